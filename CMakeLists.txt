@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+# C is needed by HDF5's C component and VTK's MPI check (TOOLCHAIN.md).
+project(regnet VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(REGNET_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(REGNET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(REGNET_ASAN "Build with AddressSanitizer (for the fuzz label)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+if(REGNET_ASAN)
+  add_compile_options(-fsanitize=address -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Dependencies)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Executables load only the shared libraries they use: a test of Eigen-only code
+# should not pay for loading LibTorch, VTK and Open3D at start-up.
+add_link_options(-Wl,--as-needed)
+
+add_subdirectory(core)
+add_subdirectory(loaders)
+add_subdirectory(viz)
+add_subdirectory(tools)
+
+if(REGNET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(REGNET_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

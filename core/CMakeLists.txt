@@ -1,0 +1,18 @@
+# regnet_core: geometry, warping, residuals, Jacobians, the LM solver, networks,
+# training, metrics, registration methods and classical baselines. Never VTK or HDF5.
+add_library(regnet_core
+  camera.cc
+  parallel.cc
+  progress_bar.cc
+  registration_method.cc
+  registration_summary.cc
+)
+target_include_directories(regnet_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(regnet_core
+  PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+)
+# LibTorch is PUBLIC only for the few internal torch headers that tests include;
+# public headers of core speak Eigen and plain types.
+target_link_libraries(regnet_core PUBLIC ${TORCH_LIBRARIES})
+target_link_libraries(regnet_core PRIVATE Open3D::Open3D)

@@ -1,0 +1,15 @@
+# The single `regnet` executable. Subcommands live in regnet_tools so tests can call
+# them as functions.
+add_library(regnet_tools
+  regnet.cc
+  pending_commands.cc
+)
+target_include_directories(regnet_tools PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(regnet_tools PRIVATE REGNET_VERSION="${PROJECT_VERSION}")
+target_link_libraries(regnet_tools
+  PUBLIC regnet_core regnet_loaders regnet_viz
+  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
+)
+
+add_executable(regnet main.cc)
+target_link_libraries(regnet PRIVATE regnet_tools)
