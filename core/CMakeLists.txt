@@ -2,6 +2,7 @@
 # training, metrics, registration methods and classical baselines. Never VTK or HDF5.
 add_library(regnet_core
   camera.cc
+  file_util.cc
   parallel.cc
   progress_bar.cc
   registration_method.cc

@@ -1,6 +1,7 @@
 # The single `regnet` executable. Subcommands live in regnet_tools so tests can call
 # them as functions.
 add_library(regnet_tools
+  command_util.cc
   regnet.cc
   pending_commands.cc
 )
