@@ -1,2 +1,16 @@
 # Google Benchmark programs. Speed and memory targets are measured here, never in
 # unit tests. Each module adds its benchmarks below.
+
+# H5: synthetic pair generator throughput.
+add_executable(synth_bench synth_bench.cc)
+target_link_libraries(synth_bench PRIVATE regnet_loaders benchmark::benchmark)
+
+# H4: milliseconds per pair of conventional, opencv-rgbd and open3d (README).
+add_executable(registration_bench registration_bench.cc)
+target_link_libraries(registration_bench PRIVATE regnet_core regnet_loaders
+  benchmark::benchmark)
+if(NOT REGNET_SHARED_DIR)
+  set(REGNET_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
+endif()
+target_compile_definitions(registration_bench PRIVATE
+  REGNET_SHARED_DIR="${REGNET_SHARED_DIR}")

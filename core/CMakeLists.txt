@@ -2,7 +2,25 @@
 # training, metrics, registration methods and classical baselines. Never VTK or HDF5.
 add_library(regnet_core
   camera.cc
+  conventional_method.cc
+  jacobian_source.cc
+  lm_solver.cc
+  se3.cc
+  torch_geometry.cc
+  warp.cc
+  depth_network.cc
+  feature_network.cc
+  jacobian_network.cc
+  learned_methods.cc
+  network_config.cc
+  regnet_model.cc
+  trainer.cc
+  evaluation.cc
   file_util.cc
+  metrics.cc
+  pose_distortion.cc
+  classical_methods.cc
+  open3d_method.cc
   parallel.cc
   progress_bar.cc
   registration_method.cc

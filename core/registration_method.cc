@@ -3,6 +3,9 @@
 #include <sstream>
 
 #include "core/check.h"
+#include "core/classical_methods.h"
+#include "core/conventional_method.h"
+#include "core/learned_methods.h"
 
 namespace regnet {
 
@@ -24,6 +27,12 @@ std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
     const std::string& name, const MethodOptions& options) {
   options.Check();
   // Each method adds its line here as it lands.
+  if (name == "conventional") return std::make_unique<ConventionalMethod>(options);
+  if (name == "opencv-rgbd") return CreateOpenCvRgbdMethod(options);
+  if (name == "open3d") return CreateOpen3dMethod(options);
+  if (name == "sift") return CreateSiftMethod(options);
+  if (name == "sift-pnp") return CreateSiftPnpMethod(options);
+  if (IsLearnedMethodName(name)) return CreateLearnedMethod(name, options);
   std::ostringstream known;
   for (const auto& n : RegistrationMethodNames()) known << " " << n;
   REGNET_THROW() << "unknown or unavailable registration method '" << name

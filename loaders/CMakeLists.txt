@@ -2,6 +2,16 @@
 # synthetic scene generator. HDF5, WebP, LZ4 and OpenImageIO stay private.
 add_library(regnet_loaders
   dataset.cc
+  demon_codec.cc
+  demon_h5_dataset.cc
+  demon_h5_util.cc
+  demon_h5_writer.cc
+  directory_dataset.cc
+  procedural_texture.cc
+  synth_generator.cc
+  synth_renderer.cc
+  synth_scene.cc
+  tum_dataset.cc
 )
 target_include_directories(regnet_loaders PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(regnet_loaders

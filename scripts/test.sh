@@ -16,3 +16,10 @@ if [ -z "${DISPLAY:-}" ] && command -v Xvfb >/dev/null; then
 fi
 cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
+cd ..
+# The fuzz label again under AddressSanitizer, in a second small build: its one
+# target compiles only the DeMoN HDF5 sources (no LibTorch), about a minute.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREGNET_ASAN=ON \
+  -DREGNET_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build build-asan -j"$(nproc)" --target loaders_demon_fuzz_test
+(cd build-asan && ctest -L fuzz --output-on-failure --timeout 900)

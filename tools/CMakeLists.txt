@@ -2,8 +2,15 @@
 # them as functions.
 add_library(regnet_tools
   command_util.cc
+  convert_command.cc
+  info_command.cc
+  landscape_command.cc
+  eval_command.cc
   regnet.cc
-  pending_commands.cc
+  register_command.cc
+  render_command.cc
+  synth_command.cc
+  train_command.cc
 )
 target_include_directories(regnet_tools PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(regnet_tools PRIVATE REGNET_VERSION="${PROJECT_VERSION}")

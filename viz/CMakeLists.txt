@@ -1,4 +1,20 @@
 # regnet_viz: offscreen VTK rendering of figures, point clouds, landscapes, charts.
 # VTK stays private: public headers speak core types.
-add_library(regnet_viz INTERFACE)
-target_link_libraries(regnet_viz INTERFACE regnet_core)
+find_package(X11 REQUIRED)
+add_library(regnet_viz
+  color_map.cc
+  display.cc
+  chart.cc
+  figure.cc
+  landscape.cc
+  pair_warp.cc
+  point_cloud.cc
+  surface.cc
+  vtk_render.cc
+)
+target_include_directories(regnet_viz PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(regnet_viz
+  PUBLIC regnet_core
+  PRIVATE ${VTK_LIBRARIES} X11::X11
+)
+vtk_module_autoinit(TARGETS regnet_viz MODULES ${VTK_LIBRARIES})
