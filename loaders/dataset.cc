@@ -1,6 +1,13 @@
 #include "loaders/dataset.h"
 
+#include <filesystem>
+#include <system_error>
+
 #include "core/check.h"
+#include "loaders/demon_h5_dataset.h"
+#include "loaders/demon_h5_writer.h"
+#include "loaders/directory_dataset.h"
+#include "loaders/tum_dataset.h"
 
 namespace regnet {
 
@@ -12,8 +19,61 @@ size_t PairDataset::IndexOf(const std::string& name) const {
   REGNET_THROW() << path() << ": no pair named '" << name << "'";
 }
 
+namespace {
+
+bool EndsWithH5(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext == ".h5" || ext == ".hdf5";
+}
+
+// True when some subdirectory of `dir` holds cameras.json.
+bool HasPairDirectories(const std::filesystem::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.is_directory(ec) &&
+        std::filesystem::exists(entry.path() / "cameras.json", ec)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::unique_ptr<PairDataset> OpenDataset(const std::string& path,
+                                         const DatasetOptions& options) {
+  options.Check();
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  REGNET_CHECK(fs::exists(status)) << path << ": no such file or directory";
+  if (fs::is_regular_file(status)) {
+    REGNET_CHECK(EndsWithH5(path))
+        << path << ": not a dataset (expected a DeMoN .h5 file, a TUM RGB-D "
+        << "directory with rgb.txt or a directory of <pair>/cameras.json)";
+    return OpenDemonH5Dataset(path);
+  }
+  REGNET_CHECK(fs::is_directory(status))
+      << path << ": neither a regular file nor a directory";
+  if (fs::exists(fs::path(path) / "rgb.txt", ec)) {
+    return OpenTumDataset(path, options);
+  }
+  REGNET_CHECK(HasPairDirectories(path))
+      << path << ": directory is not a dataset (expected rgb.txt for TUM RGB-D "
+      << "or subdirectories <pair>/cameras.json)";
+  return OpenDirectoryDataset(path);
+}
+
+std::unique_ptr<PairWriter> CreatePairWriter(const std::string& path,
+                                             const WriteOptions& options) {
+  options.Check();
+  if (EndsWithH5(path)) return CreateDemonH5Writer(path, options);
+  return CreateDirectoryWriter(path, options);
+}
+
 void DatasetOptions::Check() const {
-  REGNET_CHECK(tum_stride >= 1) << "TUM stride must be >= 1, got " << tum_stride;
+  REGNET_CHECK(tum_stride >= 1)
+      << "TUM stride must be >= 1, got " << tum_stride;
 }
 
 void WriteOptions::Check() const {

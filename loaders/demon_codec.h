@@ -1,0 +1,39 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+
+namespace regnet {
+
+// The encodings of DeMoN's HDF5 files (see ../shared/data/demon/README.md):
+// depth as one raw LZ4 block (no header, no size prefix) of row-major IEEE
+// float16, and images as WebP files. All functions throw regnet::Error on bad
+// input; `context` (e.g. "file.h5: pair 'x': v0/depth") prefixes every message.
+
+// IEEE 754 binary16 <-> binary32. FloatToHalf rounds to nearest, ties to even;
+// values beyond the half range become +-inf, NaN stays NaN.
+uint16_t FloatToHalf(float value);
+float HalfToFloat(uint16_t half);
+
+// Decompresses a raw LZ4 block that must expand to exactly width * height * 2
+// bytes of float16 and converts to camera depth: 0, negative, NaN and inf
+// become 0 (invalid). Throws naming the expected and the actual decompressed
+// size.
+ImageF DecodeLz4HalfDepth(const void* data, size_t size, int width, int height,
+                          const std::string& context);
+// The inverse: invalid depth (<= 0, NaN, inf) is written as 0; depth above the
+// float16 range (65504) becomes inf, which reads back as invalid.
+std::vector<uint8_t> EncodeLz4HalfDepth(const ImageF& depth);
+
+// Decodes a WebP file into RGB8 (alpha, if any, is dropped).
+ImageRgb8 DecodeWebp(const void* data, size_t size, const std::string& context);
+// Encodes RGB8 as WebP: lossy with `quality` in [0, 100], or lossless (the
+// image then decodes bit-identically).
+std::vector<uint8_t> EncodeWebp(const ImageRgb8& image, int quality,
+                                bool lossless);
+
+}  // namespace regnet

@@ -1,0 +1,208 @@
+// `regnet convert` end to end on synthetic files: h5 -> directory -> h5 round
+// trip, --select, --shard, and bad inputs (non-zero exit, one line, no output).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "core/check.h"
+#include "loaders/dataset.h"
+#include "loaders/demon_codec.h"
+#include "tests/test_util.h"
+#include "tools/commands.h"
+
+namespace regnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunTool(int (*command)(int, char**), std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return command(static_cast<int>(args.size()), argv.data());
+}
+
+Frame TestFrame(int w, int h, int seed) {
+  Frame f;
+  f.image = ImageRgb8(w, h, 3);
+  f.depth = ImageF(w, h, 1);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        f.image.at(x, y, c) = static_cast<uint8_t>(
+            (x * 7 + y * 11 + c * 40 + seed * 29) ^ (x * y));
+      }
+      f.depth.at(x, y) =
+          (x + y) % 9 == 0 ? 0.f : 0.7f + 0.013f * x + 0.021f * y;
+    }
+  }
+  f.camera.fx = 30.5 + seed;
+  f.camera.fy = 31.25;
+  f.camera.cx = w / 2.0;
+  f.camera.cy = h / 2.0 + 0.1;
+  f.cam_from_world.rotation =
+      Eigen::AngleAxisd(0.2 * seed + 0.1, Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
+  f.cam_from_world.translation = Eigen::Vector3d(0.1 * seed, 1.0 / 7.0, -0.3);
+  return f;
+}
+
+// Writes a lossless h5 with pairs "p0".."p{n-1}" and returns them.
+std::vector<ImagePair> WriteInput(const std::string& path, int n) {
+  std::vector<ImagePair> pairs;
+  WriteOptions options;
+  options.lossless = true;
+  auto writer = CreatePairWriter(path, options);
+  for (int i = 0; i < n; ++i) {
+    ImagePair p;
+    p.name = "p" + std::to_string(i);
+    p.v0 = TestFrame(24, 18, 2 * i);
+    p.v1 = TestFrame(24, 18, 2 * i + 1);
+    writer->Write(p);
+    pairs.push_back(p);
+  }
+  writer->Commit();
+  return pairs;
+}
+
+std::vector<std::string> Names(const std::string& path) {
+  return OpenDataset(path)->PairNames();
+}
+
+TEST(ConvertCommand, H5ToDirectoryToH5RoundTrip) {
+  const std::string dir = test::MakeTempDir();
+  const std::vector<ImagePair> pairs = WriteInput(dir + "/in.h5", 3);
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/pairs",
+                             "--quiet", "--jobs", "2"}),
+            0);
+  ASSERT_TRUE(fs::exists(dir + "/pairs/p1/cameras.json"));
+  ASSERT_TRUE(fs::exists(dir + "/pairs/p1/v0.png"));
+  ASSERT_TRUE(fs::exists(dir + "/pairs/p1/v1_depth.exr"));
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/pairs", "--to", dir + "/out.h5",
+                             "--lossless", "--quiet"}),
+            0);
+  auto out = OpenDataset(dir + "/out.h5");
+  ASSERT_EQ(out->PairNames(), (std::vector<std::string>{"p0", "p1", "p2"}));
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const ImagePair got = out->ReadPair(i);
+    const ImagePair& want = pairs[i];
+    for (int v = 0; v < 2; ++v) {
+      const Frame& g = v ? got.v1 : got.v0;
+      const Frame& w = v ? want.v1 : want.v0;
+      EXPECT_EQ(g.image, w.image);  // lossless WebP all the way
+      ASSERT_EQ(g.depth.size(), w.depth.size());
+      for (size_t k = 0; k < g.depth.size(); ++k) {
+        ASSERT_EQ(g.depth.data()[k],
+                  HalfToFloat(FloatToHalf(w.depth.data()[k])));
+      }
+      EXPECT_TRUE(g.camera == w.camera);
+      EXPECT_EQ(g.cam_from_world.rotation, w.cam_from_world.rotation);
+      EXPECT_EQ(g.cam_from_world.translation, w.cam_from_world.translation);
+    }
+  }
+}
+
+TEST(ConvertCommand, SelectByGlobAndRange) {
+  const std::string dir = test::MakeTempDir();
+  WriteInput(dir + "/in.h5", 5);
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/g.h5",
+                             "--select", "p[13]", "--quiet"}),
+            0);
+  EXPECT_EQ(Names(dir + "/g.h5"), (std::vector<std::string>{"p1", "p3"}));
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/r.h5",
+                             "--select", "2:4", "--quiet"}),
+            0);
+  EXPECT_EQ(Names(dir + "/r.h5"), (std::vector<std::string>{"p2", "p3"}));
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/t.h5",
+                             "--select", "3:", "--quiet"}),
+            0);
+  EXPECT_EQ(Names(dir + "/t.h5"), (std::vector<std::string>{"p3", "p4"}));
+}
+
+TEST(ConvertCommand, ShardsPartitionTheSelection) {
+  const std::string dir = test::MakeTempDir();
+  WriteInput(dir + "/in.h5", 7);
+  std::multiset<std::string> all;
+  for (int k = 1; k <= 3; ++k) {
+    const std::string out = dir + "/s" + std::to_string(k) + ".h5";
+    ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", out,
+                               "--shard", std::to_string(k) + "/3", "--quiet"}),
+              0);
+    for (const auto& n : Names(out)) all.insert(n);
+  }
+  EXPECT_EQ(all, (std::multiset<std::string>{"p0", "p1", "p2", "p3", "p4", "p5",
+                                             "p6"}));
+  EXPECT_EQ(Names(dir + "/s2.h5"), (std::vector<std::string>{"p1", "p4"}));
+}
+
+// Runs convert expecting failure: non-zero, one line on stderr naming `needle`,
+// and `dir` unchanged (no output, no temporaries).
+void ExpectCleanFailure(const std::string& dir, std::vector<std::string> args,
+                        const std::string& needle) {
+  std::set<std::string> before;
+  for (const auto& e : fs::directory_iterator(dir))
+    before.insert(e.path().string());
+  testing::internal::CaptureStderr();
+  const int rc = RunTool(RunConvert, args);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(rc, 0);
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find(needle), std::string::npos) << err;
+  std::set<std::string> after;
+  for (const auto& e : fs::directory_iterator(dir))
+    after.insert(e.path().string());
+  EXPECT_EQ(before, after);
+}
+
+TEST(ConvertCommand, BadInputsFailCleanly) {
+  const std::string dir = test::MakeTempDir();
+  WriteInput(dir + "/in.h5", 4);
+  ExpectCleanFailure(dir,
+                     {"convert", dir + "/missing.h5", "--to", dir + "/o.h5"},
+                     "missing.h5: no such file");
+  ExpectCleanFailure(
+      dir, {"convert", dir + "/in.h5", "--to", dir + "/o.h5", "--shard", "4/3"},
+      "--shard");
+  ExpectCleanFailure(
+      dir,
+      {"convert", dir + "/in.h5", "--to", dir + "/o.h5", "--quality", "200"},
+      "quality");
+  ExpectCleanFailure(dir,
+                     {"convert", dir + "/in.h5", "--to", dir + "/o.h5",
+                      "--select", "nothing*"},
+                     "matches none");
+
+  // Corrupt the WebP bytes of the third pair's first image: the conversion
+  // fails part-way, names the pair, and leaves no output behind.
+  std::string bytes;
+  {
+    std::ifstream in(dir + "/in.h5", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::vector<size_t> riff;
+  for (size_t pos = bytes.find("RIFF"); pos != std::string::npos;
+       pos = bytes.find("RIFF", pos + 1)) {
+    riff.push_back(pos);
+  }
+  ASSERT_EQ(riff.size(), 8u);  // 4 pairs x 2 views, in writing order
+  for (size_t k = 30; k < 80; ++k) bytes[riff[4] + k] ^= 0x5a;
+  {
+    std::ofstream out(dir + "/bad.h5", std::ios::binary);
+    out << bytes;
+  }
+  ExpectCleanFailure(
+      dir, {"convert", dir + "/bad.h5", "--to", dir + "/o_dir", "--quiet"},
+      "pair 'p2': v0/image");
+  ExpectCleanFailure(dir,
+                     {"convert", dir + "/bad.h5", "--to", dir + "/o.h5",
+                      "--quiet", "--jobs", "2"},
+                     "pair 'p2': v0/image");
+  // Not a dataset at all.
+  ExpectCleanFailure(dir, {"convert", dir, "--to", dir + "/o.h5"},
+                     "not a dataset");
+}
+
+}  // namespace
+}  // namespace regnet

@@ -1,0 +1,185 @@
+// `regnet info PATH [--json]`: what a dataset holds, pair by pair.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/check.h"
+#include "core/parallel.h"
+#include "loaders/dataset.h"
+#include "tools/command_util.h"
+#include "tools/commands.h"
+
+namespace regnet {
+namespace {
+
+struct DepthStats {
+  double valid_fraction = 0;
+  float min = 0;  // over valid pixels; 0 when none
+  float max = 0;
+};
+
+DepthStats ComputeDepthStats(const ImageF& depth) {
+  DepthStats s;
+  if (depth.empty()) return s;
+  size_t valid = 0;
+  float lo = std::numeric_limits<float>::infinity(), hi = 0;
+  for (size_t i = 0; i < depth.size(); ++i) {
+    const float d = depth.data()[i];
+    if (d > 0) {
+      ++valid;
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+  }
+  s.valid_fraction = static_cast<double>(valid) / depth.size();
+  if (valid > 0) {
+    s.min = lo;
+    s.max = hi;
+  }
+  return s;
+}
+
+struct PairInfo {
+  std::string name;
+  int width = 0;
+  int height = 0;
+  PinholeCamera camera;  // v0's
+  DepthStats depth0, depth1;
+  double rotation_deg = 0;  // of cam1_from_cam0
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+
+double RotationAngleDeg(const Eigen::Matrix3d& r) {
+  const double c = std::clamp((r.trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
+}
+
+PairInfo Describe(const ImagePair& pair) {
+  PairInfo info;
+  info.name = pair.name;
+  info.width = pair.v0.image.width();
+  info.height = pair.v0.image.height();
+  info.camera = pair.v0.camera;
+  info.depth0 = ComputeDepthStats(pair.v0.depth);
+  info.depth1 = ComputeDepthStats(pair.v1.depth);
+  const Rigid3d motion = pair.cam1_from_cam0();
+  info.rotation_deg = RotationAngleDeg(motion.rotation);
+  info.translation = motion.translation;
+  return info;
+}
+
+std::string DepthText(const DepthStats& s) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%5.1f%% [%.3g, %.3g]",
+                100 * s.valid_fraction, s.min, s.max);
+  return buf;
+}
+
+}  // namespace
+
+int RunInfo(int argc, char** argv) {
+  CLI::App app{
+      "Print the pairs of a dataset (DeMoN .h5, TUM RGB-D directory or "
+      "converted "
+      "directory): image size, v0's intrinsics, valid depth fraction and range "
+      "of "
+      "both views, and the ground-truth motion cam1_from_cam0 (rotation angle "
+      "and "
+      "translation); then totals. --json prints {\"pairs\": [{\"name\", "
+      "\"width\", "
+      "\"height\", \"fx\", \"fy\", \"cx\", \"cy\", \"valid_depth_fraction\", "
+      "\"rotation_deg\", \"translation\": [x, y, z]}, ...]} where the "
+      "intrinsics and "
+      "valid_depth_fraction are v0's (the source view, whose depth is warped).",
+      "regnet info"};
+  std::string path;
+  bool json = false;
+  int jobs = 1;
+  DatasetOptions dataset_options;
+  app.add_option("path", path, "dataset file or directory")->required();
+  app.add_flag("--json", json, "machine-readable output on stdout");
+  app.add_option("--jobs", jobs, "decoding threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--tum-stride", dataset_options.tum_stride,
+                 "TUM input: pair frame i with frame i + stride")
+      ->capture_default_str();
+  app.add_option("--tum-pairs", dataset_options.tum_pairs,
+                 "TUM input: explicit pairs \"t0:t1,t0:t1\" of rgb timestamps");
+  app.add_option(
+      "--tum-intrinsics", dataset_options.tum_intrinsics,
+      "TUM input: \"fx,fy,cx,cy\" (default: fr1/fr2/fr3 from the path)");
+
+  return RunCommand(app, argc, argv, [&]() {
+    auto dataset = OpenDataset(path, dataset_options);
+    const int n = static_cast<int>(dataset->NumPairs());
+    std::vector<PairInfo> infos(n);
+    ParallelFor(n, jobs,
+                [&](int i) { infos[i] = Describe(dataset->ReadPair(i)); });
+
+    if (json) {
+      nlohmann::json pairs = nlohmann::json::array();
+      for (const PairInfo& p : infos) {
+        pairs.push_back(
+            {{"name", p.name},
+             {"width", p.width},
+             {"height", p.height},
+             {"fx", p.camera.fx},
+             {"fy", p.camera.fy},
+             {"cx", p.camera.cx},
+             {"cy", p.camera.cy},
+             {"valid_depth_fraction", p.depth0.valid_fraction},
+             {"rotation_deg", p.rotation_deg},
+             {"translation",
+              {p.translation.x(), p.translation.y(), p.translation.z()}}});
+      }
+      std::printf("%s\n", nlohmann::json{{"pairs", pairs}}.dump(2).c_str());
+      return 0;
+    }
+
+    std::printf("%s: %d pairs\n", dataset->path().c_str(), n);
+    std::printf("%-28s %-9s %-36s %-24s %-24s %8s  %s\n", "pair", "size",
+                "v0 intrinsics fx fy cx cy", "v0 depth valid [range]",
+                "v1 depth valid [range]", "rot deg",
+                "translation (cam1_from_cam0)");
+    double sum_valid = 0, sum_rot = 0, max_rot = 0, sum_t = 0;
+    float depth_lo = std::numeric_limits<float>::infinity(), depth_hi = 0;
+    for (const PairInfo& p : infos) {
+      char intr[64], size[24];
+      std::snprintf(size, sizeof(size), "%dx%d", p.width, p.height);
+      std::snprintf(intr, sizeof(intr), "%.2f %.2f %.2f %.2f", p.camera.fx,
+                    p.camera.fy, p.camera.cx, p.camera.cy);
+      std::printf("%-28s %-9s %-36s %-24s %-24s %8.3f  [%.4f %.4f %.4f]\n",
+                  p.name.c_str(), size, intr, DepthText(p.depth0).c_str(),
+                  DepthText(p.depth1).c_str(), p.rotation_deg,
+                  p.translation.x(), p.translation.y(), p.translation.z());
+      sum_valid += p.depth0.valid_fraction + p.depth1.valid_fraction;
+      sum_rot += p.rotation_deg;
+      max_rot = std::max(max_rot, p.rotation_deg);
+      sum_t += p.translation.norm();
+      for (const DepthStats* s : {&p.depth0, &p.depth1}) {
+        if (s->valid_fraction > 0) {
+          depth_lo = std::min(depth_lo, s->min);
+          depth_hi = std::max(depth_hi, s->max);
+        }
+      }
+    }
+    if (n > 0) {
+      std::printf(
+          "total: %d pairs, mean valid depth %.1f%% (range [%.3g, %.3g]), "
+          "rotation "
+          "mean %.3f deg max %.3f deg, mean |t| %.4f\n",
+          n, 100 * sum_valid / (2 * n), depth_hi > 0 ? depth_lo : 0.f, depth_hi,
+          sum_rot / n, max_rot, sum_t / n);
+    } else {
+      std::printf("total: 0 pairs\n");
+    }
+    return 0;
+  });
+}
+
+}  // namespace regnet
