@@ -1,0 +1,741 @@
+#include "loaders/procedural_texture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+
+namespace regnet {
+
+// ---------------------------------------------------------------------------
+// SynthRandom
+
+uint64_t SynthRandom::Mix(uint64_t seed, uint64_t index) {
+  // Two rounds of the SplitMix64 finaliser over (seed, index).
+  uint64_t z = seed * 0x9E3779B97F4A7C15ull + index + 0x632BE59BD9B4E019ull;
+  for (int round = 0; round < 2; ++round) {
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    z += index * 0xD1B54A32D192ED03ull;
+  }
+  return z;
+}
+
+uint64_t SynthRandom::Next() {
+  uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double SynthRandom::Uniform() {
+  return static_cast<double>(Next() >> 11) * (1.0 / 9007199254740992.0);
+}
+
+int SynthRandom::UniformInt(int lo, int hi) {
+  REGNET_CHECK(hi >= lo) << "UniformInt: empty range [" << lo << ", " << hi
+                         << "]";
+  const uint64_t span = static_cast<uint64_t>(hi - lo) + 1;
+  return lo + static_cast<int>(Next() % span);
+}
+
+double SynthRandom::Normal() {
+  const double u1 = 1.0 - Uniform();  // (0, 1]
+  const double u2 = Uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+Eigen::Vector3d SynthRandom::UnitVector() {
+  const double z = Uniform(-1.0, 1.0);
+  const double phi = Uniform(0.0, 2.0 * M_PI);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+}
+
+// ---------------------------------------------------------------------------
+// Texture
+
+namespace {
+
+bool IsPowerOfTwo(int n) { return n >= 1 && (n & (n - 1)) == 0; }
+
+// floor() without a libm call (baseline x86-64 has no rounding instruction);
+// valid for |x| < 2^31, which texture coordinates are.
+inline int FloorToInt(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i) ? 1 : 0);
+}
+
+// log2 for x >= 1 to about 0.01: exponent bits plus a quadratic in the mantissa
+// (a mip level needs no more, and std::log2 is a large part of a lookup's
+// cost).
+inline float FastLog2(float x) {
+  uint32_t bits;
+  std::memcpy(&bits, &x, sizeof(bits));
+  const float exponent = static_cast<float>(static_cast<int>(bits >> 23) - 128);
+  bits = (bits & 0x007FFFFFu) | 0x3F800000u;
+  float m;
+  std::memcpy(&m, &bits, sizeof(m));  // mantissa in [1, 2)
+  return exponent + (-0.34484843f * m + 2.02466578f) * m - 0.67487759f;
+}
+
+uint8_t ToByte(float v) {
+  return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
+
+}  // namespace
+
+Texture::Texture(const ImageF& rgb) {
+  REGNET_CHECK(rgb.channels() == 3)
+      << "texture: expected 3 channels, got " << rgb.channels();
+  REGNET_CHECK(IsPowerOfTwo(rgb.width()) && IsPowerOfTwo(rgb.height()))
+      << "texture: sides must be powers of two, got " << rgb.width() << "x"
+      << rgb.height();
+  std::vector<float> current = rgb.vector();
+  int w = rgb.width();
+  int h = rgb.height();
+  while (true) {
+    Level level;
+    level.width = w;
+    level.height = h;
+    level.texels.resize(static_cast<size_t>(w) * h);
+    for (size_t i = 0; i < level.texels.size(); ++i) {
+      level.texels[i] =
+          static_cast<uint32_t>(ToByte(current[3 * i])) |
+          (static_cast<uint32_t>(ToByte(current[3 * i + 1])) << 8) |
+          (static_cast<uint32_t>(ToByte(current[3 * i + 2])) << 16);
+    }
+    levels_.push_back(std::move(level));
+    if (w == 1 && h == 1) break;
+    // 2x2 box filter in float (a side of 1 stays 1).
+    const int nw = std::max(1, w / 2);
+    const int nh = std::max(1, h / 2);
+    std::vector<float> next(static_cast<size_t>(nw) * nh * 3, 0.0f);
+    for (int y = 0; y < nh; ++y) {
+      for (int x = 0; x < nw; ++x) {
+        for (int c = 0; c < 3; ++c) {
+          float sum = 0.0f;
+          int n = 0;
+          for (int dy = 0; dy < (h > 1 ? 2 : 1); ++dy) {
+            for (int dx = 0; dx < (w > 1 ? 2 : 1); ++dx) {
+              const int sx = (w > 1 ? 2 * x : x) + dx;
+              const int sy = (h > 1 ? 2 * y : y) + dy;
+              sum += current[(static_cast<size_t>(sy) * w + sx) * 3 + c];
+              ++n;
+            }
+          }
+          next[(static_cast<size_t>(y) * nw + x) * 3 + c] = sum / n;
+        }
+      }
+    }
+    current.swap(next);
+    w = nw;
+    h = nh;
+  }
+}
+
+Eigen::Vector3f Texture::Bilinear(const Level& level, float s, float t) const {
+  const float x = s - 0.5f;
+  const float y = t - 0.5f;
+  const int ix = FloorToInt(x);
+  const int iy = FloorToInt(y);
+  const float ax = x - static_cast<float>(ix);
+  const float ay = y - static_cast<float>(iy);
+  // Wrap with a power-of-two mask (two's complement makes negative indices
+  // wrap).
+  const int wm = level.width - 1;
+  const int hm = level.height - 1;
+  const int x0 = ix & wm;
+  const int y0 = iy & hm;
+  const int x1 = (x0 + 1) & wm;
+  const int y1 = (y0 + 1) & hm;
+  const uint32_t* row0 =
+      level.texels.data() + static_cast<size_t>(y0) * level.width;
+  const uint32_t* row1 =
+      level.texels.data() + static_cast<size_t>(y1) * level.width;
+  const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay);
+  const float w01 = (1 - ax) * ay, w11 = ax * ay;
+#if defined(__SSE2__)
+  // Four RGBA8 texels widened to float lanes and blended at once.
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i top =
+      _mm_unpacklo_epi8(_mm_set_epi32(0, 0, static_cast<int>(row0[x1]),
+                                      static_cast<int>(row0[x0])),
+                        zero);
+  const __m128i bottom =
+      _mm_unpacklo_epi8(_mm_set_epi32(0, 0, static_cast<int>(row1[x1]),
+                                      static_cast<int>(row1[x0])),
+                        zero);
+  const __m128 t00 = _mm_cvtepi32_ps(_mm_unpacklo_epi16(top, zero));
+  const __m128 t10 = _mm_cvtepi32_ps(_mm_unpackhi_epi16(top, zero));
+  const __m128 t01 = _mm_cvtepi32_ps(_mm_unpacklo_epi16(bottom, zero));
+  const __m128 t11 = _mm_cvtepi32_ps(_mm_unpackhi_epi16(bottom, zero));
+  __m128 sum = _mm_mul_ps(t00, _mm_set1_ps(w00 * (1.0f / 255.0f)));
+  sum = _mm_add_ps(sum, _mm_mul_ps(t10, _mm_set1_ps(w10 * (1.0f / 255.0f))));
+  sum = _mm_add_ps(sum, _mm_mul_ps(t01, _mm_set1_ps(w01 * (1.0f / 255.0f))));
+  sum = _mm_add_ps(sum, _mm_mul_ps(t11, _mm_set1_ps(w11 * (1.0f / 255.0f))));
+  alignas(16) float lanes[4];
+  _mm_store_ps(lanes, sum);
+  return Eigen::Vector3f(lanes[0], lanes[1], lanes[2]);
+#else
+  const uint32_t t00 = row0[x0], t10 = row0[x1], t01 = row1[x0], t11 = row1[x1];
+  Eigen::Vector3f out;
+  for (int c = 0; c < 3; ++c) {
+    const int shift = 8 * c;
+    out[c] = w00 * ((t00 >> shift) & 255) + w10 * ((t10 >> shift) & 255) +
+             w01 * ((t01 >> shift) & 255) + w11 * ((t11 >> shift) & 255);
+  }
+  return out * (1.0f / 255.0f);
+#endif
+}
+
+Eigen::Vector3f Texture::Lookup(float s, float t, float lod) const {
+  const int last = num_levels() - 1;
+  if (!(lod > 0.0f)) return Bilinear(levels_[0], s, t);  // also NaN
+  if (lod >= static_cast<float>(last)) {
+    const float scale = 1.0f / static_cast<float>(1 << last);
+    return Bilinear(levels_[last], s * scale, t * scale);
+  }
+  int l0 = static_cast<int>(lod);
+  // "Brilinear": levels are blended only in the middle half of each octave
+  // (GPUs' cheap trilinear); near a level one bilinear lookup does. Continuous
+  // in lod.
+  const float a =
+      std::clamp(2.0f * (lod - static_cast<float>(l0)) - 0.5f, 0.0f, 1.0f);
+  if (a >= 1.0f) ++l0;
+  const float scale0 = 1.0f / static_cast<float>(1 << l0);
+  const Eigen::Vector3f c0 = Bilinear(levels_[l0], s * scale0, t * scale0);
+  if (a <= 0.0f || a >= 1.0f) return c0;
+  const Eigen::Vector3f c1 =
+      Bilinear(levels_[l0 + 1], s * scale0 * 0.5f, t * scale0 * 0.5f);
+  return c0 + a * (c1 - c0);
+}
+
+Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
+                                float dsdy, float dtdy, int max_taps) const {
+  const float lx2 = dsdx * dsdx + dtdx * dtdx;
+  const float ly2 = dsdy * dsdy + dtdy * dtdy;
+  float major_s = dsdx, major_t = dtdx;
+  float major2 = lx2, minor2 = ly2;
+  if (ly2 > lx2) {
+    major_s = dsdy;
+    major_t = dtdy;
+    major2 = ly2;
+    minor2 = lx2;
+  }
+  const float major = std::sqrt(major2);
+  float minor = std::sqrt(minor2);
+  int taps = 1;
+  if (max_taps > 1 && major > 1.0f && major > 1.5f * minor) {
+    taps = std::min(max_taps, -FloorToInt(-major / std::max(minor, 1e-6f)));
+    minor = std::max(minor, major / static_cast<float>(taps));
+  } else {
+    minor = major;  // isotropic: the larger axis decides the level
+  }
+  const float lod = minor > 1.0f ? FastLog2(minor) : 0.0f;
+  if (taps == 1) return Lookup(s, t, lod);
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (int k = 0; k < taps; ++k) {
+    const float a =
+        (static_cast<float>(k) + 0.5f) / static_cast<float>(taps) - 0.5f;
+    sum += Lookup(s + a * major_s, t + a * major_t, lod);
+  }
+  return sum / static_cast<float>(taps);
+}
+
+ImageF Texture::LevelImage(int level) const {
+  REGNET_CHECK(level >= 0 && level < num_levels())
+      << "texture level " << level << " out of range [0, " << num_levels()
+      << ")";
+  const Level& l = levels_[level];
+  ImageF out(l.width, l.height, 3);
+  for (size_t i = 0; i < l.texels.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      out.data()[3 * i + c] = ((l.texels[i] >> (8 * c)) & 255) / 255.0f;
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Procedural patterns
+
+namespace {
+
+// Integer lattice hash -> [0, 1).
+inline float Hash01(uint32_t x, uint32_t y, uint32_t seed) {
+  uint32_t h = x * 0x8DA6B343u ^ y * 0xD8163841u ^ seed * 0xCB1AB31Fu;
+  h ^= h >> 16;
+  h *= 0x7FEB352Du;
+  h ^= h >> 15;
+  h *= 0x846CA68Bu;
+  h ^= h >> 16;
+  return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
+}
+
+inline float Fade(float t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+
+inline int Wrap(int i, int period) {
+  const int m = i % period;
+  return m < 0 ? m + period : m;
+}
+
+// Value noise of period `period` lattice cells over u, v in [0, period): in [0,
+// 1].
+float ValueNoise(float u, float v, int period, uint32_t seed) {
+  const float fu = static_cast<float>(FloorToInt(u));
+  const float fv = static_cast<float>(FloorToInt(v));
+  const int i0 = Wrap(static_cast<int>(fu), period),
+            j0 = Wrap(static_cast<int>(fv), period);
+  const int i1 = Wrap(i0 + 1, period), j1 = Wrap(j0 + 1, period);
+  const float a = Fade(u - fu), b = Fade(v - fv);
+  const float n00 = Hash01(i0, j0, seed), n10 = Hash01(i1, j0, seed);
+  const float n01 = Hash01(i0, j1, seed), n11 = Hash01(i1, j1, seed);
+  const float top = n00 + a * (n10 - n00);
+  const float bottom = n01 + a * (n11 - n01);
+  return top + b * (bottom - top);
+}
+
+// Gradient noise of period `period`: roughly in [-0.7, 0.7].
+float GradientNoise(float u, float v, int period, uint32_t seed) {
+  const float fu = static_cast<float>(FloorToInt(u));
+  const float fv = static_cast<float>(FloorToInt(v));
+  const float du = u - fu, dv = v - fv;
+  const int i0 = Wrap(static_cast<int>(fu), period),
+            j0 = Wrap(static_cast<int>(fv), period);
+  const int i1 = Wrap(i0 + 1, period), j1 = Wrap(j0 + 1, period);
+  auto grad = [&](int i, int j, float x, float y) {
+    const float angle = Hash01(i, j, seed) * 6.2831853f;
+    return std::cos(angle) * x + std::sin(angle) * y;
+  };
+  const float a = Fade(du), b = Fade(dv);
+  const float n00 = grad(i0, j0, du, dv), n10 = grad(i1, j0, du - 1, dv);
+  const float n01 = grad(i0, j1, du, dv - 1),
+              n11 = grad(i1, j1, du - 1, dv - 1);
+  const float top = n00 + a * (n10 - n00);
+  const float bottom = n01 + a * (n11 - n01);
+  return top + b * (bottom - top);
+}
+
+struct Fractal {
+  int base_period = 4;  // lattice cells across the tile at the first octave
+  int octaves = 4;
+  float persistence = 0.5f;
+  uint32_t seed = 0;
+};
+
+Fractal RandomFractal(SynthRandom& rng, int size, int min_log2, int max_log2) {
+  Fractal f;
+  f.base_period = 1 << rng.UniformInt(min_log2, max_log2);
+  const int max_octaves =
+      std::max(1, static_cast<int>(std::log2(size / 2.0 / f.base_period)) + 1);
+  f.octaves = std::min(max_octaves, rng.UniformInt(2, 6));
+  f.persistence = static_cast<float>(rng.Uniform(0.35, 0.7));
+  f.seed = static_cast<uint32_t>(rng.Next());
+  return f;
+}
+
+// x, y in [0, 1) tile coordinates. kind 0 = value, 1 = gradient, 2 =
+// turbulence.
+float FractalAt(const Fractal& f, float x, float y, int kind) {
+  float sum = 0.0f, norm = 0.0f, amplitude = 1.0f;
+  int period = f.base_period;
+  for (int o = 0; o < f.octaves; ++o) {
+    const uint32_t s = f.seed + 7919u * static_cast<uint32_t>(o);
+    float n;
+    if (kind == 0) {
+      n = ValueNoise(x * period, y * period, period, s);
+    } else if (kind == 1) {
+      n = GradientNoise(x * period, y * period, period, s);
+    } else {
+      n = std::fabs(GradientNoise(x * period, y * period, period, s));
+    }
+    sum += amplitude * n;
+    norm += amplitude;
+    amplitude *= f.persistence;
+    period *= 2;
+  }
+  return sum / norm;
+}
+
+Eigen::Vector3f RandomColor(SynthRandom& rng) {
+  // HSV with a wide range of saturation and value.
+  const float h = static_cast<float>(rng.Uniform(0.0, 6.0));
+  const float s = static_cast<float>(rng.Uniform(0.1, 1.0));
+  const float v = static_cast<float>(rng.Uniform(0.15, 1.0));
+  const int i = static_cast<int>(h) % 6;
+  const float f = h - std::floor(h);
+  const float p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
+  switch (i) {
+    case 0:
+      return {v, t, p};
+    case 1:
+      return {q, v, p};
+    case 2:
+      return {p, v, t};
+    case 3:
+      return {p, q, v};
+    case 4:
+      return {t, p, v};
+    default:
+      return {v, p, q};
+  }
+}
+
+// A piecewise-linear colour map through 2-4 random colours.
+struct Palette {
+  std::vector<Eigen::Vector3f> colors;
+  Eigen::Vector3f At(float v) const {
+    v = std::clamp(v, 0.0f, 1.0f) * static_cast<float>(colors.size() - 1);
+    const int i =
+        std::min(static_cast<int>(v), static_cast<int>(colors.size()) - 2);
+    const float a = v - static_cast<float>(i);
+    return colors[i] + a * (colors[i + 1] - colors[i]);
+  }
+};
+
+Palette RandomPalette(SynthRandom& rng, int min_colors = 2,
+                      int max_colors = 4) {
+  Palette p;
+  const int n = rng.UniformInt(min_colors, max_colors);
+  for (int i = 0; i < n; ++i) p.colors.push_back(RandomColor(rng));
+  // Ensure contrast between the ends, or the texture is nearly flat.
+  if ((p.colors.front() - p.colors.back()).norm() < 0.3f) {
+    p.colors.back() = Eigen::Vector3f::Ones() - p.colors.front();
+  }
+  return p;
+}
+
+// Rescales a scalar field to [0, 1] by its range.
+void Normalize(std::vector<float>& field) {
+  const auto [lo, hi] = std::minmax_element(field.begin(), field.end());
+  const float a = *lo, range = std::max(*hi - *lo, 1e-6f);
+  for (float& v : field) v = (v - a) / range;
+}
+
+float Smoothstep(float e0, float e1, float x) {
+  const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3 - 2 * t);
+}
+
+}  // namespace
+
+void ProceduralTextureOptions::Check() const {
+  REGNET_CHECK(IsPowerOfTwo(size) && size >= 8)
+      << "procedural texture size must be a power of two >= 8, got " << size;
+  REGNET_CHECK(detail_amplitude >= 0.0 && detail_amplitude <= 1.0)
+      << "texture detail amplitude must be in [0, 1], got " << detail_amplitude;
+}
+
+ImageF MakeProceduralTexture(uint64_t seed,
+                             const ProceduralTextureOptions& options) {
+  SynthRandom rng(SynthRandom::Mix(seed, 0x7E47));
+  const auto pattern = static_cast<ProceduralPattern>(
+      rng.UniformInt(0, static_cast<int>(ProceduralPattern::kNumPatterns) - 1));
+  return MakeProceduralTexture(seed, pattern, options);
+}
+
+ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
+                             const ProceduralTextureOptions& options) {
+  options.Check();
+  const int n = options.size;
+  const float inv = 1.0f / static_cast<float>(n);
+  SynthRandom rng(SynthRandom::Mix(seed, 0x7E48));
+  ImageF out(n, n, 3);
+  std::vector<float> field(static_cast<size_t>(n) * n);
+  auto for_each = [&](auto&& fn) {
+    for (int y = 0; y < n; ++y) {
+      for (int x = 0; x < n; ++x) fn(x, y, (x + 0.5f) * inv, (y + 0.5f) * inv);
+    }
+  };
+  auto write_palette = [&](const Palette& palette, float gamma) {
+    Normalize(field);
+    for (size_t i = 0; i < field.size(); ++i) {
+      const Eigen::Vector3f c = palette.At(std::pow(field[i], gamma));
+      for (int k = 0; k < 3; ++k) out.data()[3 * i + k] = c[k];
+    }
+  };
+  const float gamma = static_cast<float>(std::exp(rng.Uniform(-0.5, 0.5)));
+
+  switch (pattern) {
+    case ProceduralPattern::kValueNoise:
+    case ProceduralPattern::kGradientNoise:
+    case ProceduralPattern::kTurbulence: {
+      const int kind = pattern == ProceduralPattern::kValueNoise      ? 0
+                       : pattern == ProceduralPattern::kGradientNoise ? 1
+                                                                      : 2;
+      const Fractal f = RandomFractal(rng, n, 1, 4);
+      for_each([&](int x, int y, float u, float v) {
+        field[static_cast<size_t>(y) * n + x] = FractalAt(f, u, v, kind);
+      });
+      write_palette(RandomPalette(rng), gamma);
+      break;
+    }
+    case ProceduralPattern::kStripes: {
+      int kx = 0, ky = 0;
+      while (kx == 0 && ky == 0) {
+        kx = rng.UniformInt(-12, 12);
+        ky = rng.UniformInt(0, 12);
+      }
+      const Fractal warp = RandomFractal(rng, n, 1, 3);
+      const float warp_amount = static_cast<float>(rng.Uniform(0.0, 1.5));
+      const float sharpness = static_cast<float>(rng.Uniform(0.0, 0.45));
+      for_each([&](int x, int y, float u, float v) {
+        const float phase =
+            6.2831853f *
+            (kx * u + ky * v + warp_amount * FractalAt(warp, u, v, 1));
+        const float s = 0.5f + 0.5f * std::sin(phase);
+        field[static_cast<size_t>(y) * n + x] =
+            Smoothstep(sharpness, 1 - sharpness, s);
+      });
+      write_palette(RandomPalette(rng, 2, 3), 1.0f);
+      break;
+    }
+    case ProceduralPattern::kCheckers: {
+      const int cx = 1 << rng.UniformInt(1, 4);
+      const int cy = rng.Bernoulli(0.7) ? cx : 1 << rng.UniformInt(1, 4);
+      const bool per_cell = rng.Bernoulli(0.5);
+      const Palette palette = RandomPalette(rng, 2, 4);
+      const Fractal mod = RandomFractal(rng, n, 2, 4);
+      const float mod_amount = static_cast<float>(rng.Uniform(0.0, 0.4));
+      const uint32_t cell_seed = static_cast<uint32_t>(rng.Next());
+      for_each([&](int x, int y, float u, float v) {
+        const int i = static_cast<int>(u * cx), j = static_cast<int>(v * cy);
+        const float base =
+            per_cell ? Hash01(i, j, cell_seed) : ((i + j) & 1 ? 1.0f : 0.0f);
+        const Eigen::Vector3f c =
+            palette.At(base) *
+            (1.0f + mod_amount * (FractalAt(mod, u, v, 0) - 0.5f));
+        for (int k = 0; k < 3; ++k) out.at(x, y, k) = c[k];
+      });
+      break;
+    }
+    case ProceduralPattern::kBricks: {
+      const int rows = 1 << rng.UniformInt(2, 4);
+      const int cols = std::max(1, rows / (1 << rng.UniformInt(0, 2)));
+      const float mortar = static_cast<float>(rng.Uniform(0.03, 0.12));
+      const Eigen::Vector3f brick = RandomColor(rng);
+      const Eigen::Vector3f mortar_color = RandomColor(rng);
+      const float jitter = static_cast<float>(rng.Uniform(0.05, 0.4));
+      const uint32_t cell_seed = static_cast<uint32_t>(rng.Next());
+      const Fractal grain = RandomFractal(rng, n, 3, 5);
+      for_each([&](int x, int y, float u, float v) {
+        const float row = v * rows;
+        const int j = static_cast<int>(row);
+        const float col = u * cols + ((j & 1) ? 0.5f : 0.0f);
+        const int i = Wrap(static_cast<int>(std::floor(col)), cols);
+        const float fu = col - std::floor(col),
+                    fv = row - static_cast<float>(j);
+        const float edge =
+            std::min(std::min(fu, 1 - fu) * rows / cols, std::min(fv, 1 - fv));
+        const float m = Smoothstep(mortar * 0.5f, mortar, edge);
+        const float g = FractalAt(grain, u, v, 0);
+        const Eigen::Vector3f b =
+            brick * (1.0f + jitter * (Hash01(i, j, cell_seed) - 0.5f) * 2.0f) *
+            (0.8f + 0.4f * g);
+        const Eigen::Vector3f c =
+            mortar_color * (0.9f + 0.2f * g) + m * (b - mortar_color);
+        for (int k = 0; k < 3; ++k) out.at(x, y, k) = c[k];
+      });
+      break;
+    }
+    case ProceduralPattern::kColorField: {
+      Fractal f[3];
+      for (auto& fi : f) fi = RandomFractal(rng, n, 0, 2);
+      std::vector<float> channels[3];
+      for (int k = 0; k < 3; ++k) {
+        channels[k].resize(field.size());
+        for_each([&](int x, int y, float u, float v) {
+          channels[k][static_cast<size_t>(y) * n + x] =
+              FractalAt(f[k], u, v, 1);
+        });
+        Normalize(channels[k]);
+      }
+      // A random colour basis: each field pulls towards its own colour.
+      const Eigen::Vector3f base = RandomColor(rng) * 0.5f;
+      const Eigen::Vector3f axes[3] = {RandomColor(rng), RandomColor(rng),
+                                       RandomColor(rng)};
+      for (size_t i = 0; i < field.size(); ++i) {
+        Eigen::Vector3f c = base;
+        for (int k = 0; k < 3; ++k) c += (channels[k][i] - 0.5f) * axes[k];
+        for (int k = 0; k < 3; ++k) out.data()[3 * i + k] = c[k];
+      }
+      break;
+    }
+    case ProceduralPattern::kSpots:
+    default: {
+      const Fractal f = RandomFractal(rng, n, 1, 3);
+      for_each([&](int x, int y, float u, float v) {
+        field[static_cast<size_t>(y) * n + x] = FractalAt(f, u, v, 0);
+      });
+      write_palette(RandomPalette(rng, 2, 3), gamma);
+      const int spots = rng.UniformInt(8, 60);
+      for (int s = 0; s < spots; ++s) {
+        const float sx = static_cast<float>(rng.Uniform()),
+                    sy = static_cast<float>(rng.Uniform());
+        const float r = static_cast<float>(rng.Uniform(0.01, 0.12));
+        const Eigen::Vector3f c = RandomColor(rng);
+        const int x0 = static_cast<int>(std::floor((sx - r) * n)) - 1;
+        const int x1 = static_cast<int>(std::ceil((sx + r) * n)) + 1;
+        const int y0 = static_cast<int>(std::floor((sy - r) * n)) - 1;
+        const int y1 = static_cast<int>(std::ceil((sy + r) * n)) + 1;
+        for (int y = y0; y <= y1; ++y) {
+          for (int x = x0; x <= x1; ++x) {
+            const float du = (x + 0.5f) * inv - sx, dv = (y + 0.5f) * inv - sy;
+            const float d = std::sqrt(du * du + dv * dv);
+            // Anti-aliased disc edge one texel wide.
+            const float a = std::clamp((r - d) * n + 0.5f, 0.0f, 1.0f);
+            if (a <= 0.0f) continue;
+            const int wx = Wrap(x, n), wy = Wrap(y, n);
+            for (int k = 0; k < 3; ++k) {
+              float& o = out.at(wx, wy, k);
+              o += a * (c[k] - o);
+            }
+          }
+        }
+      }
+      break;
+    }
+  }
+
+  // Fine detail over everything, at a random high frequency.
+  const float amount =
+      static_cast<float>(options.detail_amplitude * rng.Uniform(0.5, 1.5));
+  if (amount > 0.0f) {
+    Fractal detail;
+    detail.base_period = n / (1 << rng.UniformInt(2, 4));
+    detail.octaves = 2;
+    detail.persistence = 0.5f;
+    detail.seed = static_cast<uint32_t>(rng.Next());
+    for_each([&](int x, int y, float u, float v) {
+      const float d =
+          1.0f + amount * 2.0f * (FractalAt(detail, u, v, 0) - 0.5f);
+      for (int k = 0; k < 3; ++k) out.at(x, y, k) *= d;
+    });
+  }
+  for (float& v : out.vector()) v = std::clamp(v, 0.0f, 1.0f);
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Image textures
+
+std::vector<ImageRgb8> LoadTextureImages(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  REGNET_CHECK(fs::is_directory(dir, ec))
+      << "--textures: '" << dir << "' is not a directory";
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file()) continue;
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) {
+      return static_cast<char>(std::tolower(c));
+    });
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" ||
+        ext == ".tif" || ext == ".tiff" || ext == ".webp" || ext == ".ppm") {
+      files.push_back(entry.path().string());
+    }
+  }
+  REGNET_CHECK(!ec) << "--textures: cannot list '" << dir
+                    << "': " << ec.message();
+  std::sort(files.begin(), files.end());
+  REGNET_CHECK(!files.empty())
+      << "--textures: no image files (png, jpg, bmp, tif, webp, ppm) in '"
+      << dir << "'";
+  std::vector<ImageRgb8> images;
+  for (const auto& file : files) {
+    const cv::Mat bgr = cv::imread(file, cv::IMREAD_COLOR);
+    REGNET_CHECK(!bgr.empty())
+        << "--textures: cannot decode image '" << file << "'";
+    cv::Mat rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    ImageRgb8 image(rgb.cols, rgb.rows, 3);
+    for (int y = 0; y < rgb.rows; ++y) {
+      std::copy(rgb.ptr<uint8_t>(y), rgb.ptr<uint8_t>(y) + 3 * rgb.cols,
+                image.data() + static_cast<size_t>(y) * rgb.cols * 3);
+    }
+    images.push_back(std::move(image));
+  }
+  return images;
+}
+
+ImageF TextureFromImage(const ImageRgb8& image, int size) {
+  REGNET_CHECK(image.channels() == 3 && !image.empty())
+      << "texture image must be a non-empty RGB image";
+  REGNET_CHECK(IsPowerOfTwo(size))
+      << "texture size must be a power of two, got " << size;
+  const cv::Mat src(image.height(), image.width(), CV_8UC3,
+                    const_cast<uint8_t*>(image.data()));
+  cv::Mat resized;
+  cv::resize(src, resized, cv::Size(size, size), 0, 0, cv::INTER_AREA);
+  ImageF out(2 * size, 2 * size, 3);
+  for (int y = 0; y < 2 * size; ++y) {
+    const int sy = y < size ? y : 2 * size - 1 - y;
+    const uint8_t* row = resized.ptr<uint8_t>(sy);
+    for (int x = 0; x < 2 * size; ++x) {
+      const int sx = x < size ? x : 2 * size - 1 - x;
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = row[3 * sx + c] / 255.0f;
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// TextureBank
+
+void TextureBankOptions::Check() const {
+  REGNET_CHECK(num_procedural >= 0)
+      << "number of procedural textures must be >= 0";
+  procedural.Check();
+  REGNET_CHECK(IsPowerOfTwo(image_size))
+      << "image texture size must be a power of two, got " << image_size;
+}
+
+TextureBank::TextureBank(uint64_t seed, const TextureBankOptions& options)
+    : seed_(seed), options_(options) {
+  options_.Check();
+  if (!options_.image_dir.empty())
+    images_ = LoadTextureImages(options_.image_dir);
+  REGNET_CHECK(options_.num_procedural + images_.size() > 0)
+      << "texture bank is empty: no procedural textures and no images";
+  for (size_t i = 0; i < options_.num_procedural + images_.size(); ++i) {
+    slots_.push_back(std::make_unique<Slot>());
+  }
+}
+
+int TextureBank::TextureWidth(int index) const {
+  REGNET_CHECK(index >= 0 && index < size())
+      << "texture index " << index << " out of range [0, " << size() << ")";
+  return index < options_.num_procedural ? options_.procedural.size
+                                         : 2 * options_.image_size;
+}
+
+const Texture& TextureBank::Get(int index) const {
+  REGNET_CHECK(index >= 0 && index < size())
+      << "texture index " << index << " out of range [0, " << size() << ")";
+  Slot& slot = *slots_[index];
+  std::call_once(slot.once, [&]() {
+    if (index < options_.num_procedural) {
+      slot.texture = Texture(MakeProceduralTexture(
+          SynthRandom::Mix(seed_, index), options_.procedural));
+    } else {
+      slot.texture = Texture(TextureFromImage(
+          images_[index - options_.num_procedural], options_.image_size));
+    }
+  });
+  return slot.texture;
+}
+
+}  // namespace regnet

@@ -1,0 +1,165 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+
+namespace regnet {
+
+// The deterministic random source of the synthetic generator (textures, scenes,
+// photometry). SplitMix64 with uniform and normal variates computed here rather
+// than by <random>'s distributions, whose output differs between standard
+// libraries: a seed gives the same data on every machine and at every thread
+// count.
+class SynthRandom {
+ public:
+  explicit SynthRandom(uint64_t seed) : state_(seed) {}
+
+  // A well-mixed seed for sub-stream `index` of `seed` (pair i of a run,
+  // texture k of a bank): streams of different indices are unrelated.
+  static uint64_t Mix(uint64_t seed, uint64_t index);
+
+  uint64_t Next();
+  // Uniform in [0, 1).
+  double Uniform();
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  // Uniform integer in [lo, hi] (inclusive).
+  int UniformInt(int lo, int hi);
+  // Standard normal (Box-Muller).
+  double Normal();
+  bool Bernoulli(double p) { return Uniform() < p; }
+  // Uniform on the unit sphere.
+  Eigen::Vector3d UnitVector();
+
+ private:
+  uint64_t state_;
+};
+
+// A tileable RGB texture with a mip pyramid, sampled with wrap-around
+// addressing. Texture coordinates (s, t) are in texels of the finest level;
+// texel (i, j) has its centre at (i + 0.5, j + 0.5), as for images.
+class Texture {
+ public:
+  Texture() = default;
+  // `rgb`: 3 channels in [0, 1], width and height powers of two (>= 1).
+  explicit Texture(const ImageF& rgb);
+
+  int width() const { return levels_.empty() ? 0 : levels_[0].width; }
+  int height() const { return levels_.empty() ? 0 : levels_[0].height; }
+  int num_levels() const { return static_cast<int>(levels_.size()); }
+
+  // Trilinear lookup at level of detail `lod` (0 = finest; a fraction blends
+  // two levels in the middle half of each octave, one level does near
+  // integers).
+  Eigen::Vector3f Lookup(float s, float t, float lod) const;
+
+  // Anti-aliased lookup for a pixel whose footprint in texture space is spanned
+  // by the derivatives (ds/dx, dt/dx) and (ds/dy, dt/dy) (texels per pixel):
+  // the mip level follows the minor axis and up to `max_taps` trilinear taps
+  // are spread along the major axis (anisotropic filtering, as GPUs do), so
+  // grazing surfaces neither alias nor blur away.
+  Eigen::Vector3f Sample(float s, float t, float dsdx, float dtdx, float dsdy,
+                         float dtdy, int max_taps = 4) const;
+
+  // Level `level` as an RGB float image (for tests and figures).
+  ImageF LevelImage(int level) const;
+
+ private:
+  struct Level {
+    int width = 0;
+    int height = 0;
+    // RGBA8 texels (A unused) so that one texel is one aligned 32-bit load.
+    std::vector<uint32_t> texels;
+  };
+  Eigen::Vector3f Bilinear(const Level& level, float s, float t) const;
+
+  std::vector<Level> levels_;
+};
+
+// What kind of pattern a procedural texture shows.
+enum class ProceduralPattern {
+  kValueNoise,     // fractal value noise through a colour palette
+  kGradientNoise,  // fractal gradient (Perlin-style) noise through a palette
+  kTurbulence,     // |gradient noise| summed: veins and ridges
+  kStripes,        // noise-warped stripes of random direction and frequency
+  kCheckers,       // checkerboard with per-cell colours
+  kBricks,         // offset rows of rectangular cells with mortar
+  kColorField,     // three independent low-frequency noise fields as R, G, B
+  kSpots,          // random discs of random colours over a noise background
+  kNumPatterns
+};
+
+struct ProceduralTextureOptions {
+  // Side of the square texture in texels (a power of two).
+  int size = 256;
+  // Amplitude of the fine noise layered over every pattern (0 = none), so that
+  // flat areas still carry the high-frequency detail that registration needs.
+  double detail_amplitude = 0.12;
+
+  void Check() const;
+};
+
+// A tileable procedural texture: pattern, frequencies, palette and detail all
+// drawn from `seed`. The same seed always gives the same texels.
+ImageF MakeProceduralTexture(uint64_t seed,
+                             const ProceduralTextureOptions& options);
+// The same with a given pattern (the others are drawn from `seed`).
+ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
+                             const ProceduralTextureOptions& options);
+
+// Reads every image file (png, jpg, jpeg, bmp, tif, tiff, webp, ppm) in `dir`,
+// sorted by file name, as RGB8 (OpenCV reads BGR; converted). Throws
+// regnet::Error naming the directory when it does not exist, holds no readable
+// image, or a file fails to decode.
+std::vector<ImageRgb8> LoadTextureImages(const std::string& dir);
+
+// Makes a texture from a photograph: resized to size x size (area filter) and
+// mirrored into a seamless 2size x 2size tile so wrap-around shows no seams.
+ImageF TextureFromImage(const ImageRgb8& image, int size);
+
+struct TextureBankOptions {
+  // Number of procedural textures in the bank.
+  int num_procedural = 96;
+  // Procedural texture parameters (size, detail).
+  ProceduralTextureOptions procedural;
+  // Directory of texture images (--textures); empty = procedural only.
+  std::string image_dir;
+  // Side to which image textures are resized before mirroring (a power of two).
+  int image_size = 256;
+
+  void Check() const;
+};
+
+// The textures a synthetic run draws from: procedural ones derived from (seed,
+// k) and, with an image directory, one per image file. Textures are built
+// lazily on first use (thread-safe), so a short run pays only for what it uses;
+// the content of texture k depends only on the seed and k.
+class TextureBank {
+ public:
+  TextureBank(uint64_t seed, const TextureBankOptions& options);
+
+  int size() const { return static_cast<int>(slots_.size()); }
+  int num_procedural() const { return options_.num_procedural; }
+  // Textures [num_procedural(), size()) come from image files.
+  int num_images() const { return size() - num_procedural(); }
+  const Texture& Get(int index) const;
+  // Width in texels of texture `index` (known without building it).
+  int TextureWidth(int index) const;
+
+ private:
+  struct Slot {
+    std::once_flag once;
+    Texture texture;
+  };
+  uint64_t seed_;
+  TextureBankOptions options_;
+  std::vector<ImageRgb8> images_;
+  std::vector<std::unique_ptr<Slot>> slots_;
+};
+
+}  // namespace regnet

@@ -1,0 +1,128 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/image.h"
+#include "core/image_pair.h"
+#include "core/rigid3.h"
+#include "loaders/procedural_texture.h"
+#include "loaders/synth_scene.h"
+
+namespace regnet {
+
+// Ranges of the per-view photometric changes that make brightness constancy
+// fail the way it does with real cameras (exposure, white balance, offset, lens
+// vignetting, response curve, sensor noise). Each view draws its own values.
+struct PhotometricOptions {
+  // False: views show the scene's radiance exactly (identity response, no
+  // noise).
+  bool enabled = true;
+  // Exposure gain drawn log-uniformly in [1 / (1 + x), 1 + x].
+  double max_gain_change = 0.35;
+  // Per-channel white-balance gain in [1 - x, 1 + x].
+  double max_white_balance = 0.08;
+  // Additive offset in [-x, x] (fraction of full scale), shared by the
+  // channels.
+  double max_bias = 0.06;
+  // Radial falloff: colour *= 1 - v r^2 with r = 1 at the image corners and v
+  // in [0, x].
+  double max_vignetting = 0.4;
+  // Response curve colour^gamma with gamma drawn log-uniformly in
+  // [1 / (1 + x), 1 + x].
+  double max_gamma_change = 0.2;
+  // Gaussian sensor noise with a standard deviation in [0, x] (fraction of full
+  // scale), independent per pixel and channel.
+  double max_noise_sigma = 0.012;
+
+  void Check() const;
+};
+
+// The photometric change of one view.
+struct PhotometricParams {
+  Eigen::Vector3f gain = Eigen::Vector3f::Ones();
+  Eigen::Vector3f bias = Eigen::Vector3f::Zero();
+  float vignetting = 0.0f;
+  float gamma = 1.0f;
+  float noise_sigma = 0.0f;
+  // Seeds the per-pixel noise (counter-based, so independent of threading).
+  uint64_t noise_seed = 0;
+
+  // No change at all: the output is the quantised radiance.
+  static PhotometricParams Identity() { return PhotometricParams(); }
+  // Draws one view's change (Identity() when options.enabled is false; the
+  // random stream advances by the same amount either way).
+  static PhotometricParams Sample(const PhotometricOptions& options,
+                                  SynthRandom& rng);
+};
+
+struct SynthRenderOptions {
+  // Re-shade pixels on primitive / face boundaries with 4 rotated-grid
+  // sub-pixel rays (colour only; depth stays the exact centre-ray depth).
+  // Texture detail is anti-aliased separately by the filtered lookup.
+  bool antialias_edges = true;
+  // Most taps of the anisotropic texture filter (1 = isotropic trilinear).
+  int max_anisotropic_taps = 4;
+  // Side of the square tiles used to cull objects per screen region (pixels).
+  int tile_size = 16;
+
+  void Check() const;
+};
+
+// A CPU ray caster for SynthScene: per pixel the nearest intersection with the
+// analytic primitives gives the exact camera-z depth of the ray through the
+// pixel centre (x + 0.5, y + 0.5) and a filtered texture lookup in the
+// primitive's own surface parametrisation (anisotropic trilinear mip-mapping
+// driven by the ray differentials). Shading is Lambertian under the scene's
+// directional light, hence view-independent. Thread-safe: Render may be called
+// from several threads. The scene and bank must outlive the renderer;
+// construction builds the textures the scene uses.
+class SynthRenderer {
+ public:
+  SynthRenderer(const SynthScene& scene, const TextureBank& bank,
+                const SynthRenderOptions& options = {});
+
+  // Camera-z depth only (no shading), for choosing poses quickly at low
+  // resolution.
+  ImageF RenderDepth(const PinholeCamera& camera, const Rigid3d& cam_from_world,
+                     int width, int height) const;
+
+  // The full view: image (RGB8 after the photometric change), exact depth,
+  // camera and pose. `primitive_ids`, when given, receives per pixel 8 *
+  // primitive index + face (faces as in SynthPrimitive), 0xFFFF for no hit.
+  Frame Render(const PinholeCamera& camera, const Rigid3d& cam_from_world,
+               int width, int height, const PhotometricParams& photometric,
+               Image<uint16_t>* primitive_ids = nullptr) const;
+
+ private:
+  struct View;
+  struct Hit;
+  View MakeView(const PinholeCamera& camera, const Rigid3d& cam_from_world,
+                int width, int height) const;
+  bool Trace(const View& view, const int* candidates, int num_candidates,
+             const Eigen::Vector3d& direction, Hit* hit) const;
+  Eigen::Vector3f Shade(const View& view, const Hit& hit) const;
+
+  // Per material, what every shaded pixel needs (texture built, angle
+  // resolved).
+  struct MaterialCache {
+    const Texture* texture = nullptr;
+    double cos_scale = 1.0;  // cos(angle) * texels_per_unit
+    double sin_scale = 0.0;
+    double width = 1.0, height = 1.0, inv_width = 1.0, inv_height = 1.0;
+  };
+
+  const SynthScene& scene_;
+  const TextureBank& bank_;
+  SynthRenderOptions options_;
+  std::vector<MaterialCache> materials_;
+};
+
+// Applies a photometric change to a linear RGB image in [0, 1] (3 channels) and
+// quantises it: gain, bias, vignetting, response curve, noise (in that order).
+ImageRgb8 ApplyPhotometric(const ImageF& radiance,
+                           const PhotometricParams& params);
+
+}  // namespace regnet

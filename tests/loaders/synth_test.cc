@@ -1,0 +1,382 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <vector>
+
+#include "loaders/procedural_texture.h"
+#include "loaders/synth_generator.h"
+#include "loaders/synth_renderer.h"
+#include "loaders/synth_scene.h"
+#include "tests/test_util.h"
+
+namespace regnet {
+namespace {
+
+TextureBankOptions SmallBank() {
+  TextureBankOptions options;
+  options.num_procedural = 8;
+  options.procedural.size = 64;
+  return options;
+}
+
+// A bare room: the camera sees only its six faces.
+SynthScene RoomScene(const TextureBank& bank) {
+  SynthScene scene;
+  SynthPrimitive room;
+  room.shape = SynthShape::kRoom;
+  room.half_size = Eigen::Vector3d(3.0, 1.5, 4.0);
+  room.material = 0;
+  scene.primitives.push_back(room);
+  for (int f = 0; f < 6; ++f) {
+    SynthMaterial m;
+    m.texture = f % bank.size();
+    m.texels_per_unit = 40.0f;
+    scene.materials.push_back(m);
+  }
+  return scene;
+}
+
+// Reference ray-plane intersection: camera-z depth of the ray through pixel
+// centre (x + 0.5, y + 0.5) hitting the plane {X : n . X = c} (world frame).
+double AnalyticPlaneDepth(const PinholeCamera& camera,
+                          const Rigid3d& cam_from_world, int x, int y,
+                          const Eigen::Vector3d& n, double c) {
+  const Eigen::Vector3d ray_cam =
+      camera.KInverse() * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0);
+  const Rigid3d world_from_cam = cam_from_world.Inverse();
+  const Eigen::Vector3d origin = world_from_cam.translation;
+  const Eigen::Vector3d dir = world_from_cam.rotation * ray_cam;
+  const double s = (c - n.dot(origin)) / n.dot(dir);
+  return s * ray_cam.z();  // ray_cam.z() == 1: s is the camera z
+}
+
+TEST(SynthRandom, IsDeterministicAndUniform) {
+  SynthRandom a(7), b(7), c(8);
+  double sum = 0.0;
+  bool differs = false;
+  for (int i = 0; i < 10000; ++i) {
+    const double u = a.Uniform();
+    EXPECT_EQ(u, b.Uniform());
+    differs |= u != c.Uniform();
+    EXPECT_GE(u, 0.0);
+    EXPECT_LT(u, 1.0);
+    sum += u;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_NEAR(sum / 10000, 0.5, 0.02);
+  EXPECT_NE(SynthRandom::Mix(1, 2), SynthRandom::Mix(2, 1));
+}
+
+TEST(Texture, MipLevelsAverageAndWrap) {
+  ImageF checker(8, 8, 3);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x)
+      for (int c = 0; c < 3; ++c)
+        checker.at(x, y, c) = (x + y) % 2 ? 1.0f : 0.0f;
+  const Texture texture(checker);
+  EXPECT_EQ(texture.num_levels(), 4);
+  // The 2x2 average of a one-texel checker is uniform grey.
+  const ImageF level1 = texture.LevelImage(1);
+  for (float v : level1.vector()) EXPECT_NEAR(v, 0.5f, 1.0f / 255);
+  // Texel centres read back exactly, and addressing wraps.
+  EXPECT_NEAR(texture.Lookup(1.5f, 0.5f, 0.0f)[0], 1.0f, 1e-6);
+  EXPECT_NEAR(texture.Lookup(1.5f + 8.0f, 0.5f - 16.0f, 0.0f)[0], 1.0f, 1e-6);
+  // A footprint of two texels selects level 1 (no aliasing of the checker).
+  EXPECT_NEAR(texture.Sample(1.5f, 0.5f, 2.0f, 0.0f, 0.0f, 2.0f)[0], 0.5f,
+              0.01f);
+  // Anisotropic: 8 texels along x, 1 along y spreads taps along x, also grey.
+  EXPECT_NEAR(texture.Sample(1.5f, 0.5f, 8.0f, 0.0f, 0.0f, 1.0f)[1], 0.5f,
+              0.05f);
+}
+
+TEST(ProceduralTexture, EveryPatternIsDeterministicAndTextured) {
+  ProceduralTextureOptions options;
+  options.size = 64;
+  for (int p = 0; p < static_cast<int>(ProceduralPattern::kNumPatterns); ++p) {
+    const auto pattern = static_cast<ProceduralPattern>(p);
+    const ImageF a = MakeProceduralTexture(11, pattern, options);
+    const ImageF b = MakeProceduralTexture(11, pattern, options);
+    EXPECT_EQ(a, b) << "pattern " << p;
+    // Contrast: the standard deviation of the green channel is not negligible.
+    double mean = 0, sq = 0;
+    for (int i = 0; i < 64 * 64; ++i) mean += a.data()[3 * i + 1];
+    mean /= 64 * 64;
+    for (int i = 0; i < 64 * 64; ++i)
+      sq += std::pow(a.data()[3 * i + 1] - mean, 2);
+    EXPECT_GT(std::sqrt(sq / (64 * 64)), 0.01) << "pattern " << p;
+    for (float v : a.vector()) {
+      ASSERT_GE(v, 0.0f);
+      ASSERT_LE(v, 1.0f);
+    }
+  }
+}
+
+TEST(TextureBank, ImageTexturesAreRgbAndSeamless) {
+  const std::string dir = test::MakeTempDir("synth_textures");
+  // OpenCV writes BGR: a pure-red image in BGR order is (0, 0, 255).
+  cv::Mat red(20, 30, CV_8UC3, cv::Scalar(0, 0, 255));
+  ASSERT_TRUE(cv::imwrite(dir + "/b_red.png", red));
+  cv::Mat gradient(16, 16, CV_8UC3);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      gradient.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 16 * x, 0);
+  ASSERT_TRUE(cv::imwrite(dir + "/a_gradient.png", gradient));
+  const std::vector<ImageRgb8> images = LoadTextureImages(dir);
+  ASSERT_EQ(images.size(), 2u);  // sorted by name: gradient first
+  EXPECT_EQ(images[1].at(3, 3, 0), 255);
+  EXPECT_EQ(images[1].at(3, 3, 2), 0);
+
+  TextureBankOptions options;
+  options.num_procedural = 2;
+  options.image_dir = dir;
+  options.image_size = 16;
+  const TextureBank bank(1, options);
+  ASSERT_EQ(bank.size(), 4);
+  EXPECT_EQ(bank.num_images(), 2);
+  const ImageF tex = bank.Get(3).LevelImage(0);
+  EXPECT_EQ(tex.width(), 32);  // mirrored 2 x 16
+  EXPECT_NEAR(tex.at(5, 5, 0), 1.0f, 1e-6);
+  EXPECT_NEAR(tex.at(5, 5, 2), 0.0f, 1e-6);
+  // Mirrored tile: column x and column 31 - x agree, so wrap-around has no
+  // seam.
+  const ImageF g = bank.Get(2).LevelImage(0);
+  for (int x = 0; x < 32; ++x) EXPECT_EQ(g.at(x, 4, 1), g.at(31 - x, 4, 1));
+  EXPECT_THROW(LoadTextureImages(dir + "/missing"), Error);
+}
+
+TEST(SynthRenderer, DepthMatchesAnalyticRayPlaneIntersection) {
+  const TextureBank bank(1, SmallBank());
+  const SynthScene scene = RoomScene(bank);
+  const SynthRenderer renderer(scene, bank);
+  PinholeCamera camera;
+  camera.fx = camera.fy = 70.0;
+  camera.cx = 40.0;
+  camera.cy = 30.0;
+  const Rigid3d pose = LookAt(Eigen::Vector3d(0.5, -0.2, 0.3),
+                              Eigen::Vector3d(2.0, 0.4, 3.0), 0.2);
+  Image<uint16_t> ids;
+  const Frame frame = renderer.Render(camera, pose, 80, 60,
+                                      PhotometricParams::Identity(), &ids);
+  const Eigen::Vector3d& h = scene.primitives[0].half_size;
+  int checked = 0;
+  for (int y = 0; y < 60; ++y) {
+    for (int x = 0; x < 80; ++x) {
+      const int face = ids.at(x, y) % 8;
+      ASSERT_EQ(ids.at(x, y) / 8, 0);
+      const int axis = face / 2;
+      const double sign = face % 2 ? 1.0 : -1.0;
+      const double expected = AnalyticPlaneDepth(
+          camera, pose, x, y, Eigen::Vector3d::Unit(axis), sign * h[axis]);
+      ASSERT_GT(expected, 0.0);
+      EXPECT_NEAR(frame.depth.at(x, y), expected, 1e-5 * expected)
+          << x << "," << y;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 80 * 60);
+  // RenderDepth agrees with Render.
+  EXPECT_EQ(renderer.RenderDepth(camera, pose, 80, 60), frame.depth);
+}
+
+TEST(SynthRenderer, PlaneObjectDepthIsExact) {
+  const TextureBank bank(1, SmallBank());
+  SynthScene scene = RoomScene(bank);
+  SynthPrimitive plane;
+  plane.shape = SynthShape::kPlane;
+  plane.center = Eigen::Vector3d(0.0, 0.0, 2.0);
+  // Tilted: local z (the normal) leans towards x.
+  plane.world_from_local =
+      Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  plane.half_size = Eigen::Vector3d(0.8, 0.6, 0.0);
+  plane.material = 0;
+  scene.primitives.push_back(plane);
+  const SynthRenderer renderer(scene, bank);
+  PinholeCamera camera;
+  camera.fx = camera.fy = 60.0;
+  camera.cx = 32.0;
+  camera.cy = 24.0;
+  const Rigid3d pose = LookAt(Eigen::Vector3d(0.2, 0.1, -0.5),
+                              Eigen::Vector3d(0.0, 0.0, 2.0), 0.0);
+  Image<uint16_t> ids;
+  const Frame frame = renderer.Render(camera, pose, 64, 48,
+                                      PhotometricParams::Identity(), &ids);
+  const Eigen::Vector3d n = plane.world_from_local.col(2);
+  int on_plane = 0;
+  for (int y = 0; y < 48; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      if (ids.at(x, y) / 8 != 1) continue;
+      const double expected =
+          AnalyticPlaneDepth(camera, pose, x, y, n, n.dot(plane.center));
+      EXPECT_NEAR(frame.depth.at(x, y), expected, 1e-5 * expected);
+      ++on_plane;
+    }
+  }
+  EXPECT_GT(on_plane, 300);
+}
+
+// Bilinear sample of an RGB8 image at continuous (u, v) (pixel centres at
+// +0.5).
+bool SampleRgb(const ImageRgb8& image, double u, double v, double* rgb) {
+  const double x = u - 0.5, y = v - 0.5;
+  const int x0 = static_cast<int>(std::floor(x)),
+            y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= image.width() || y0 + 1 >= image.height())
+    return false;
+  const double ax = x - x0, ay = y - y0;
+  for (int c = 0; c < 3; ++c) {
+    rgb[c] = (1 - ax) * (1 - ay) * image.at(x0, y0, c) +
+             ax * (1 - ay) * image.at(x0 + 1, y0, c) +
+             (1 - ax) * ay * image.at(x0, y0 + 1, c) +
+             ax * ay * image.at(x0 + 1, y0 + 1, c);
+  }
+  return true;
+}
+
+// Mean absolute error (grey levels) of v1 warped into v0 over v0 pixels that
+// are co-visible, away from depth / primitive boundaries in both views.
+double WarpError(const ImagePair& pair, int* count) {
+  const Frame& v0 = pair.v0;
+  const Frame& v1 = pair.v1;
+  const Rigid3d t = pair.cam1_from_cam0();
+  const int w = v0.image.width(), h = v0.image.height();
+  double sum = 0.0;
+  *count = 0;
+  auto smooth = [](const ImageF& d, int x, int y) {
+    if (x < 1 || y < 1 || x + 1 >= d.width() || y + 1 >= d.height())
+      return false;
+    const float c = d.at(x, y);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (std::abs(d.at(x + dx, y + dy) - c) > 0.02f * c) return false;
+    return true;
+  };
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!smooth(v0.depth, x, y)) continue;
+      const double z = v0.depth.at(x, y);
+      const Eigen::Vector3d p =
+          t * v0.camera.Unproject(Eigen::Vector2d(x + 0.5, y + 0.5), z);
+      if (p.z() <= 0) continue;
+      const Eigen::Vector2d uv = v1.camera.Project(p);
+      const int x1 = static_cast<int>(uv.x()), y1 = static_cast<int>(uv.y());
+      if (uv.x() < 0 || uv.y() < 0 || x1 >= w || y1 >= h) continue;
+      if (!smooth(v1.depth, x1, y1)) continue;
+      if (std::abs(v1.depth.at(x1, y1) - p.z()) > 0.01 * p.z())
+        continue;  // occluded
+      double rgb[3];
+      if (!SampleRgb(v1.image, uv.x(), uv.y(), rgb)) continue;
+      for (int c = 0; c < 3; ++c)
+        sum += std::abs(rgb[c] - v0.image.at(x, y, c)) / 3.0;
+      ++*count;
+    }
+  }
+  return *count ? sum / *count : 1e9;
+}
+
+SynthOptions TestOptions(const std::string& motion, bool photometric) {
+  SynthOptions options;
+  options.width = 128;
+  options.height = 96;
+  options.motion = SynthMotionPreset::ByName(motion);
+  options.textures = SmallBank();
+  options.textures.procedural.size = 128;
+  options.photometric.enabled = photometric;
+  return options;
+}
+
+TEST(SynthGenerator, WarpingWithExactDepthAndPoseIsPhotoConsistent) {
+  for (const char* motion : {"small", "demon"}) {
+    const SynthGenerator generator(3, TestOptions(motion, false));
+    for (int i = 0; i < 4; ++i) {
+      const ImagePair pair = generator.Generate(i);
+      int count = 0;
+      const double error = WarpError(pair, &count);
+      EXPECT_GT(count, 0.2 * 128 * 96) << motion << " pair " << i;
+      // Residual from resampling and differently filtered texture lookups only.
+      EXPECT_LT(error, std::string(motion) == "small" ? 2.5 : 5.0)
+          << motion << " pair " << i;
+    }
+  }
+}
+
+TEST(SynthGenerator, PhotometricChangesBreakBrightnessConstancy) {
+  const SynthGenerator plain(3, TestOptions("small", false));
+  const SynthGenerator changed(3, TestOptions("small", true));
+  double plain_error = 0, changed_error = 0;
+  for (int i = 0; i < 3; ++i) {
+    int count = 0;
+    const ImagePair a = plain.Generate(i);
+    const ImagePair b = changed.Generate(i);
+    // Same geometry: the photometric switch does not change the random stream.
+    EXPECT_EQ(a.v0.depth, b.v0.depth);
+    EXPECT_NE(a.v0.image, b.v0.image);
+    plain_error += WarpError(a, &count);
+    changed_error += WarpError(b, &count);
+  }
+  EXPECT_GT(changed_error, 2.0 * plain_error);
+}
+
+TEST(SynthGenerator, OverlapCriterionHoldsAndMotionFollowsThePreset) {
+  for (const char* motion : {"demon", "small"}) {
+    SynthOptions options = TestOptions(motion, true);
+    const SynthGenerator generator(5, options);
+    double max_rotation = 0.0;
+    for (int i = 0; i < 12; ++i) {
+      SynthPairInfo info;
+      const ImagePair pair = generator.Generate(i, &info);
+      EXPECT_EQ(pair.name, SynthGenerator::PairName(i));
+      // Recompute co-visibility independently of the generator's bookkeeping.
+      const Rigid3d t = pair.cam1_from_cam0();
+      int covisible = 0;
+      for (int y = 0; y < 96; ++y) {
+        for (int x = 0; x < 128; ++x) {
+          const double z = pair.v0.depth.at(x, y);
+          ASSERT_GT(z, 0.0);  // the room is closed: every ray hits something
+          const Eigen::Vector3d p =
+              t *
+              pair.v0.camera.Unproject(Eigen::Vector2d(x + 0.5, y + 0.5), z);
+          if (p.z() <= 0) continue;
+          const Eigen::Vector2d uv = pair.v1.camera.Project(p);
+          if (uv.x() < 0 || uv.y() < 0 || uv.x() >= 128 || uv.y() >= 96)
+            continue;
+          const double z1 = pair.v1.depth.at(static_cast<int>(uv.x()),
+                                             static_cast<int>(uv.y()));
+          if (std::abs(z1 - p.z()) <= options.covisible_depth_tolerance * p.z())
+            ++covisible;
+        }
+      }
+      const double fraction = covisible / (128.0 * 96.0);
+      EXPECT_GE(fraction, 0.4) << motion << " pair " << i;
+      EXPECT_NEAR(fraction, info.covisible, 1e-9);
+      const double rotation = RotationAngleDeg(t.rotation);
+      EXPECT_LE(rotation, options.motion.max_rotation_deg + 1e-9);
+      max_rotation = std::max(max_rotation, rotation);
+      // Translation within the preset's fraction of v0's median depth.
+      std::vector<float> d = pair.v0.depth.vector();
+      std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+      EXPECT_LE(t.translation.norm(),
+                options.motion.max_translation * d[d.size() / 2] * 1.15);
+    }
+    // The preset's range is used, not just tiny motions.
+    EXPECT_GT(max_rotation, 0.3 * options.motion.max_rotation_deg) << motion;
+  }
+}
+
+TEST(SynthGenerator, PairsDependOnlyOnSeedAndIndex) {
+  SynthOptions options = TestOptions("demon", true);
+  options.width = 64;
+  options.height = 48;
+  const SynthGenerator a(9, options), b(9, options), c(10, options);
+  const ImagePair a2 = a.Generate(2);
+  b.Generate(5);  // other pairs and textures first must not matter
+  const ImagePair b2 = b.Generate(2);
+  EXPECT_EQ(a2.v0.image, b2.v0.image);
+  EXPECT_EQ(a2.v1.image, b2.v1.image);
+  EXPECT_EQ(a2.v1.depth, b2.v1.depth);
+  EXPECT_NE(a2.v0.image, c.Generate(2).v0.image);
+}
+
+}  // namespace
+}  // namespace regnet
