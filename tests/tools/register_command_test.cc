@@ -1,0 +1,164 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "loaders/dataset.h"
+#include "loaders/synth_generator.h"
+#include "tests/test_util.h"
+#include "tools/commands.h"
+
+namespace regnet {
+namespace {
+
+int Register(std::vector<std::string> args, std::string* out = nullptr) {
+  args.insert(args.begin(), "register");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  testing::internal::CaptureStdout();
+  const int code = RunRegister(static_cast<int>(argv.size()), argv.data());
+  const std::string text = testing::internal::GetCapturedStdout();
+  if (out) *out = text;
+  return code;
+}
+
+// Three small synthetic pairs with ground-truth depth, written once.
+const std::string& SyntheticData() {
+  static const std::string path = [] {
+    const std::string p = test::MakeTempDir("register_command") + "/s.h5";
+    SynthOptions options;
+    options.width = 128;
+    options.height = 96;
+    options.motion = SynthMotionPreset::Small();
+    options.photometric.enabled = false;
+    const SynthGenerator generator(3, options);
+    WriteOptions write;
+    write.lossless = true;
+    auto writer = CreatePairWriter(p, write);
+    for (int i = 0; i < 3; ++i) writer->Write(generator.Generate(i));
+    writer->Commit();
+    return p;
+  }();
+  return path;
+}
+
+TEST(RegisterCommand, JsonHasEveryFieldPerPair) {
+  std::string out;
+  ASSERT_EQ(Register({SyntheticData(), "--method", "opencv-rgbd", "--init",
+                      "distorted:5,0.05,3", "--json", "--quiet"},
+                     &out),
+            0);
+  const nlohmann::json doc = nlohmann::json::parse(out);
+  ASSERT_EQ(doc["pairs"].size(), 3u);
+  EXPECT_EQ(doc["method"], "opencv-rgbd");
+  const auto names = OpenDataset(SyntheticData())->PairNames();
+  for (size_t i = 0; i < 3; ++i) {
+    const nlohmann::json& p = doc["pairs"][i];
+    EXPECT_EQ(p["name"], names[i]);
+    EXPECT_EQ(p["method"], "opencv-rgbd");
+    for (const char* key :
+         {"rotation_error_deg", "translation_error_deg",
+          "reprojection_error_initial", "reprojection_error_final", "time_ms",
+          "termination", "message"}) {
+      EXPECT_TRUE(p.contains(key)) << key;
+    }
+    // R is a rotation, t a 3-vector.
+    Eigen::Matrix3d r;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) r(a, b) = p["R"][a][b].get<double>();
+    EXPECT_TRUE((r.transpose() * r).isIdentity(1e-6));
+    EXPECT_EQ(p["t"].size(), 3u);
+    // A distorted start has a positive initial error.
+    EXPECT_GT(p["reprojection_error_initial"].get<double>(), 0.0);
+    EXPECT_GT(p["rotation_error_initial_deg"].get<double>(), 0.0);
+  }
+}
+
+TEST(RegisterCommand, SameSeedSameStartAndPairSelection) {
+  std::string a, b, c;
+  ASSERT_EQ(Register({SyntheticData(), "--method", "sift", "--init",
+                      "distorted:paper,4", "--json"},
+                     &a),
+            0);
+  ASSERT_EQ(Register({SyntheticData(), "--method", "sift", "--init",
+                      "distorted:paper,4", "--json"},
+                     &b),
+            0);
+  const auto ja = nlohmann::json::parse(a), jb = nlohmann::json::parse(b);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(ja["pairs"][i]["reprojection_error_initial"],
+              jb["pairs"][i]["reprojection_error_initial"]);
+  }
+  const std::string second = ja["pairs"][1]["name"];
+  ASSERT_EQ(Register({SyntheticData(), "--method", "sift", "--init",
+                      "distorted:paper,4", "--pair", second, "--json"},
+                     &c),
+            0);
+  const auto jc = nlohmann::json::parse(c);
+  ASSERT_EQ(jc["pairs"].size(), 1u);
+  EXPECT_EQ(jc["pairs"][0]["name"], second);
+  // Trial seeds depend on the pair's name, not its position in the run.
+  EXPECT_EQ(jc["pairs"][0]["reprojection_error_initial"],
+            ja["pairs"][1]["reprojection_error_initial"]);
+}
+
+TEST(RegisterCommand, TableAndIdentityStart) {
+  std::string out;
+  ASSERT_EQ(Register({SyntheticData(), "--method", "open3d", "--size", "64x48"},
+                     &out),
+            0);
+  EXPECT_NE(out.find("reproj0 %"), std::string::npos) << out;
+  EXPECT_NE(out.find("3 pairs, method open3d, init identity"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("success (< 5 %)"), std::string::npos) << out;
+}
+
+TEST(RegisterCommand, BadArgumentsFailWithACode) {
+  EXPECT_NE(Register({SyntheticData(), "--method", "no-such-method"}), 0);
+  EXPECT_NE(Register({SyntheticData(), "--method", "sift", "--size", "64"}), 0);
+  EXPECT_NE(Register({SyntheticData(), "--method", "sift", "--init", "random"}),
+            0);
+  EXPECT_NE(
+      Register({SyntheticData(), "--method", "sift", "--init", "distorted:10"}),
+      0);
+  EXPECT_NE(Register({SyntheticData(), "--method", "sift", "--pair", "nope"}),
+            0);
+  EXPECT_NE(
+      Register({SyntheticData(), "--method", "opencv-rgbd", "--mode", "mono"}),
+      0);
+  EXPECT_NE(Register({"/no/such/file.h5", "--method", "sift"}), 0);
+  EXPECT_NE(Register({SyntheticData()}), 0);  // --method is required
+  // sift needs no depth: mono mode runs.
+  EXPECT_EQ(Register({SyntheticData(), "--method", "sift", "--mode", "mono",
+                      "--json"}),
+            0);
+}
+
+TEST(RegisterCommand, RealPairsImproveFromDistortedStarts) {
+  REGNET_REQUIRE_SHARED(rgbd, "data/demon/rgbd_dev.h5");
+  const auto names = OpenDataset(rgbd)->PairNames();
+  std::string out;
+  ASSERT_EQ(Register({rgbd, "--method", "opencv-rgbd", "--size", "160x120",
+                      "--init", "distorted:3,0.03,5", "--pair", names[0],
+                      "--pair", names[5], "--pair", names[10], "--json"},
+                     &out),
+            0);
+  const auto doc = nlohmann::json::parse(out);
+  ASSERT_EQ(doc["pairs"].size(), 3u);
+  int improved = 0;
+  for (const auto& p : doc["pairs"]) {
+    if (p["reprojection_error_final"].is_number() &&
+        p["reprojection_error_final"].get<double>() <
+            p["reprojection_error_initial"].get<double>()) {
+      ++improved;
+    }
+  }
+  EXPECT_GE(improved, 2) << out;
+}
+
+}  // namespace
+}  // namespace regnet
