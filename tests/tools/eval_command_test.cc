@@ -1,0 +1,234 @@
+#include "tools/eval_command.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/check.h"
+#include "core/file_util.h"
+#include "core/registration_method.h"
+#include "core/se3.h"
+#include "loaders/dataset.h"
+#include "tests/test_util.h"
+#include "tools/commands.h"
+
+namespace regnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunCli(int (*fn)(int, char**), std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return fn(static_cast<int>(argv.size()), argv.data());
+}
+
+// Test-local methods: "keep" returns the start; "half" moves it halfway to the
+// ground truth. Register calls are counted.
+class FakeMethod : public RegistrationMethod {
+ public:
+  FakeMethod(std::string name, std::atomic<int>* calls)
+      : name_(std::move(name)), calls_(calls) {}
+  std::string Name() const override { return name_; }
+  bool RequiresDepth() const override { return false; }
+  RegistrationResult Register(const ImagePair& pair,
+                              const Rigid3d& init) override {
+    ++*calls_;
+    RegistrationResult r;
+    r.cam1_from_cam0 = init;
+    if (name_ == "half") {
+      const Rigid3d gt = pair.cam1_from_cam0();
+      const Rigid3d delta = init * gt.Inverse();
+      r.cam1_from_cam0 = Rigid3d(SO3Exp(0.5 * SO3Log(delta.rotation)),
+                                 0.5 * delta.translation) *
+                         gt;
+    }
+    return r;
+  }
+
+ private:
+  std::string name_;
+  std::atomic<int>* calls_;
+};
+
+std::atomic<int> g_calls{0};
+
+MethodFactory Factory() {
+  return [](const std::string& name, const MethodOptions&) {
+    REGNET_CHECK(name == "keep" || name == "half") << "unknown method " << name;
+    return std::unique_ptr<RegistrationMethod>(new FakeMethod(name, &g_calls));
+  };
+}
+
+int RunFakeEval(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return RunEvalWithFactory(static_cast<int>(argv.size()), argv.data(),
+                            Factory());
+}
+
+// A small DeMoN .h5 file: 5 pairs of a textured plane at z = 2 with different
+// motions.
+std::string WriteSyntheticFile(const std::string& dir,
+                               const std::string& name) {
+  const std::string path = dir + "/" + name;
+  auto writer = CreatePairWriter(path);
+  for (int i = 0; i < 5; ++i) {
+    ImagePair p;
+    p.name = "pair" + std::to_string(i);
+    PinholeCamera cam;
+    cam.fx = cam.fy = 40.0;
+    cam.cx = 20.0;
+    cam.cy = 15.0;
+    for (Frame* f : {&p.v0, &p.v1}) {
+      f->image = ImageRgb8(40, 30, 3);
+      for (size_t k = 0; k < f->image.size(); ++k) {
+        f->image.data()[k] = static_cast<uint8_t>((k * 37 + i * 11) % 251);
+      }
+      f->depth = ImageF(40, 30, 1, 2.0f);
+      f->camera = cam;
+    }
+    p.v1.cam_from_world = Rigid3d(SO3Exp(Eigen::Vector3d(0.0, 0.01 * i, 0.0)),
+                                  Eigen::Vector3d(0.05 + 0.02 * i, 0.01, 0.0));
+    writer->Write(p);
+  }
+  writer->Commit();
+  return path;
+}
+
+class EvalCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::MakeTempDir("eval_cli");
+    data_ = WriteSyntheticFile(dir_, "synthetic_a.h5") + "," +
+            WriteSyntheticFile(dir_, "synthetic_b.h5");
+  }
+  std::vector<std::string> Args(const std::string& out) const {
+    return {"eval",     "--data",  data_,        "--methods", "half,keep",
+            "--trials", "6",       "--seed",     "3",         "--out",
+            out,        "--quiet", "--no-charts"};
+  }
+  std::string dir_;
+  std::string data_;
+};
+
+TEST_F(EvalCommandTest, WritesTheReportAndItsSummaryShape) {
+  const std::string out = dir_ + "/one";
+  ASSERT_EQ(RunFakeEval(Args(out)), 0);
+  for (const char* f : {"report.json", "summary.json", "summary.md",
+                        "trials.csv", "cdf.csv", "success_by_bin.csv"}) {
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  }
+  const auto summary = nlohmann::json::parse(ReadFile(out + "/summary.json"));
+  EXPECT_EQ(summary["config"]["seed"], 3);
+  EXPECT_EQ(summary["config"]["trials"], 6);
+  EXPECT_EQ(summary["data"].size(), 2u);
+  const auto& e = summary["results"]["half"]["synthetic_a"];
+  for (const char* key : {"rotation_error_deg", "translation_error_deg"}) {
+    EXPECT_TRUE(e[key].contains("mean")) << key;
+    EXPECT_TRUE(e[key].contains("median")) << key;
+  }
+  EXPECT_TRUE(e["success_ratio"].is_number());
+  EXPECT_TRUE(e["recall"].contains("1") && e["recall"].contains("2") &&
+              e["recall"].contains("5"));
+  ASSERT_EQ(e["bins"].size(), 7u);
+  int count = 0;
+  for (const auto& b : e["bins"]) count += b["count"].get<int>();
+  EXPECT_EQ(count, 5 * 6);
+  EXPECT_EQ(e["bins"][6]["lo"], 30.0);
+  EXPECT_EQ(e["bins"][6]["hi"], 100.0);
+  const auto report = nlohmann::json::parse(ReadFile(out + "/report.json"));
+  EXPECT_EQ(report["trials"].size(),
+            2u * 5 * 2 * 7);  // files x pairs x methods x trials
+  EXPECT_EQ(report["trials"][0]["trial"], "identity");
+}
+
+TEST_F(EvalCommandTest, ResumeAndShardsGiveTheSummaryOfOneRun) {
+  const std::string one = dir_ + "/one";
+  ASSERT_EQ(RunFakeEval(Args(one)), 0);
+  const std::string reference = ReadFile(one + "/summary.json");
+
+  // Resume: nothing is run again.
+  g_calls = 0;
+  ASSERT_EQ(RunFakeEval(Args(one)), 0);
+  EXPECT_EQ(g_calls.load(), 0);
+  EXPECT_EQ(ReadFile(one + "/summary.json"), reference);
+
+  // Three shards with two jobs each, then eval-merge.
+  std::vector<std::string> merge = {"eval-merge"};
+  for (int k = 1; k <= 3; ++k) {
+    const std::string out = dir_ + "/shard" + std::to_string(k);
+    auto args = Args(out);
+    args.insert(args.end(),
+                {"--shard", std::to_string(k) + "/3", "--jobs", "2"});
+    ASSERT_EQ(RunFakeEval(args), 0);
+    merge.push_back(out);
+  }
+  merge.insert(merge.end(), {"--out", dir_ + "/merged", "--no-charts"});
+  ASSERT_EQ(RunCli(RunEvalMerge, merge), 0);
+  EXPECT_EQ(ReadFile(dir_ + "/merged/summary.json"), reference);
+
+  // A shard with another seed does not merge.
+  auto other = Args(dir_ + "/other");
+  other[8] = "4";  // --seed
+  ASSERT_EQ(RunFakeEval(other), 0);
+  EXPECT_EQ(RunCli(RunEvalMerge, {"eval-merge", one, dir_ + "/other", "--out",
+                                  dir_ + "/bad", "--no-charts"}),
+            1);
+  // Nor does resuming into a directory of another configuration.
+  auto resume_other = Args(one);
+  resume_other[8] = "4";
+  EXPECT_EQ(RunFakeEval(resume_other), 1);
+}
+
+TEST_F(EvalCommandTest, BadArgumentsFailWithACode) {
+  auto with = [&](std::vector<std::string> extra) {
+    auto args = Args(dir_ + "/bad");
+    args.insert(args.end(), extra.begin(), extra.end());
+    return RunFakeEval(args);
+  };
+  EXPECT_EQ(with({"--shard", "3/2"}), 1);
+  EXPECT_EQ(with({"--mode", "stereo"}), 1);
+  EXPECT_EQ(with({"--preset", "huge"}), 1);
+  EXPECT_EQ(with({"--size", "320"}), 1);
+  EXPECT_NE(RunFakeEval({"eval", "--methods", "keep", "--out", dir_ + "/x"}),
+            0);
+  auto unknown = Args(dir_ + "/bad");
+  unknown[4] = "keep,nope";
+  EXPECT_EQ(RunFakeEval(unknown), 1);
+  auto missing = Args(dir_ + "/bad");
+  missing[2] = dir_ + "/absent.h5";
+  EXPECT_EQ(RunFakeEval(missing), 1);
+  EXPECT_EQ(RunCli(RunEvalMerge,
+                   {"eval-merge", dir_ + "/empty", "--out", dir_ + "/m"}),
+            1);
+}
+
+// The registered `conventional` method on one real DeMoN pair, through RunEval.
+TEST(EvalCommandRealData, ConventionalOnOneSun3dPair) {
+  REGNET_REQUIRE_SHARED(path, "data/demon/sun3d_dev.h5");
+  const std::string first = OpenDataset(path)->PairNames().front();
+  const std::string out = test::MakeTempDir("eval_real");
+  ASSERT_EQ(
+      RunCli(RunEval, {"eval", "--data", path, "--methods", "conventional",
+                       "--trials", "3", "--size", "160x120", "--pairs", first,
+                       "--out", out, "--quiet", "--no-charts"}),
+      0);
+  const auto report = nlohmann::json::parse(ReadFile(out + "/report.json"));
+  ASSERT_EQ(report["trials"].size(), 4u);
+  for (const auto& t : report["trials"]) {
+    EXPECT_EQ(t["pair"], first);
+    EXPECT_TRUE(t["initial_error_pct"].is_number());
+    EXPECT_TRUE(t["rotation_error_deg"].is_number());
+  }
+  const auto summary = nlohmann::json::parse(ReadFile(out + "/summary.json"));
+  EXPECT_EQ(summary["results"]["conventional"]["sun3d_dev"]["num_pairs"], 1);
+}
+
+}  // namespace
+}  // namespace regnet
