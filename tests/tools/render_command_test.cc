@@ -1,0 +1,194 @@
+// regnet render / view / landscape end to end on a small synthetic data file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "loaders/dataset.h"
+#include "loaders/synth_generator.h"
+#include "tests/test_util.h"
+#include "tests/viz/viz_test_util.h"
+#include "tools/commands.h"
+#include "viz/png.h"
+#include "viz/point_cloud.h"
+
+namespace regnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunTool(int (*command)(int, char**), std::vector<std::string> args,
+            std::string* out = nullptr) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const int code = command(static_cast<int>(argv.size()), argv.data());
+  const std::string text = testing::internal::GetCapturedStdout() +
+                           testing::internal::GetCapturedStderr();
+  if (out) *out = text;
+  return code;
+}
+
+// One small synthetic pair with ground-truth depth, written once.
+const std::string& SyntheticData() {
+  static const std::string path = [] {
+    const std::string p = test::MakeTempDir("render_command") + "/s.h5";
+    SynthOptions options;
+    options.width = 96;
+    options.height = 72;
+    options.motion = SynthMotionPreset::Small();
+    options.photometric.enabled = false;
+    const SynthGenerator generator(1, options);
+    WriteOptions write;
+    write.lossless = true;
+    auto writer = CreatePairWriter(p, write);
+    writer->Write(generator.Generate(0));
+    writer->Commit();
+    return p;
+  }();
+  return path;
+}
+
+std::string FirstPair() { return OpenDataset(SyntheticData())->PairNames()[0]; }
+
+TEST(RenderCommand, FigureCloudAndPly) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = test::MakeTempDir("render_out");
+  std::string out;
+  ASSERT_EQ(
+      RunTool(RunRender,
+              {"render", SyntheticData(), "--pair", FirstPair(), "--method",
+               "conventional", "--out", dir + "/fig.png", "--cloud",
+               dir + "/cloud.png", "--ply", dir + "/cloud.ply", "--stride", "3",
+               "--view-width", "200", "--view-height", "150"},
+              &out),
+      0)
+      << out;
+  const ImageRgb8 fig = ReadPng(dir + "/fig.png");
+  test::KeepForInspection(fig, "render_command_figure");
+  EXPECT_GT(fig.width(), 4 * 300);
+  EXPECT_GT(test::CountColors(fig), 200u);
+  EXPECT_GT(test::CountColors(ReadPng(dir + "/cloud.png")), 50u);
+  // Both views back-projected at stride 3 where they have depth.
+  const ImagePair pair = OpenDataset(SyntheticData())->ReadPair(0);
+  size_t expected = 0;
+  for (const ImageF* d : {&pair.v0.depth, &pair.v1.depth}) {
+    for (int y = 0; y < d->height(); y += 3) {
+      for (int x = 0; x < d->width(); x += 3) expected += d->at(x, y) > 0.0f;
+    }
+  }
+  EXPECT_EQ(ReadPly(dir + "/cloud.ply").size(), expected);
+  EXPECT_NE(out.find("conventional: rot"), std::string::npos) << out;
+}
+
+TEST(RenderCommand, ResultJsonAndErrors) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = test::MakeTempDir("render_json");
+  const ImagePair pair = OpenDataset(SyntheticData())->ReadPair(0);
+  const Rigid3d gt = pair.cam1_from_cam0();
+  std::ofstream(dir + "/r.json")
+      << "{\"method\": \"file\", \"pairs\": [{\"name\": \"" << pair.name
+      << "\", \"R\": [[" << gt.rotation(0, 0) << "," << gt.rotation(0, 1) << ","
+      << gt.rotation(0, 2) << "],[" << gt.rotation(1, 0) << ","
+      << gt.rotation(1, 1) << "," << gt.rotation(1, 2) << "],["
+      << gt.rotation(2, 0) << "," << gt.rotation(2, 1) << ","
+      << gt.rotation(2, 2) << "]], \"t\": [" << gt.translation.x() << ","
+      << gt.translation.y() << "," << gt.translation.z() << "]}]}";
+  std::string out;
+  ASSERT_EQ(RunTool(RunRender,
+                    {"render", SyntheticData(), "--pair", pair.name, "--result",
+                     dir + "/r.json", "--out", dir + "/f.png"},
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("file: rot 0.00 deg"), std::string::npos) << out;
+  // Exactly one pose source; a missing pair in the file names it.
+  EXPECT_EQ(RunTool(RunRender,
+                    {"render", SyntheticData(), "--pair", pair.name, "--out",
+                     dir + "/g.png"},
+                    &out),
+            1);
+  std::ofstream(dir + "/empty.json") << "{\"pairs\": []}";
+  EXPECT_EQ(RunTool(RunRender,
+                    {"render", SyntheticData(), "--pair", pair.name, "--result",
+                     dir + "/empty.json", "--out", dir + "/g.png"},
+                    &out),
+            1);
+  EXPECT_NE(out.find("no entry for pair"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir + "/g.png"));
+}
+
+TEST(ViewCommand, RendersOffscreenWithOut) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = test::MakeTempDir("view_out");
+  std::string out;
+  ASSERT_EQ(
+      RunTool(RunView,
+              {"view", SyntheticData(), "--pair", FirstPair(), "--gt", "--out",
+               dir + "/v.png", "--view-width", "160", "--view-height", "120"},
+              &out),
+      0)
+      << out;
+  EXPECT_EQ(ReadPng(dir + "/v.png").width(), 160);
+}
+
+TEST(LandscapeCommand, TwoAxesWritesGridsAndFigures) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = test::MakeTempDir("landscape_out") + "/l";
+  std::string out;
+  ASSERT_EQ(RunTool(RunLandscape,
+                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+                     "--axes", "rx,tz", "--range", "4deg,0.05", "--grid", "9",
+                     "--iterations", "2", "--levels", "2", "--out", dir},
+                    &out),
+            0)
+      << out;
+  for (const char* f :
+       {"landscape.csv", "cost_heatmap.png", "cost_surface.png", "basin.png"}) {
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  }
+  test::KeepForInspection(ReadPng(dir + "/cost_heatmap.png"),
+                          "landscape_heatmap");
+  test::KeepForInspection(ReadPng(dir + "/basin.png"), "landscape_basin");
+  test::KeepForInspection(ReadPng(dir + "/cost_surface.png"),
+                          "landscape_surface");
+  std::ifstream csv(dir + "/landscape.csv");
+  int rows = -1;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 81);
+  EXPECT_NE(out.find("basin numerical"), std::string::npos) << out;
+}
+
+TEST(LandscapeCommand, OneAxisAndClearRefusals) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = test::MakeTempDir("landscape_1d") + "/l";
+  std::string out;
+  ASSERT_EQ(RunTool(RunLandscape,
+                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+                     "--axes", "tz", "--range", "0.05", "--grid", "7",
+                     "--iterations", "1", "--levels", "2", "--out", dir},
+                    &out),
+            0)
+      << out;
+  for (const char* f : {"cost.png", "step.png", "basin.png", "landscape.csv"}) {
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  }
+  EXPECT_EQ(RunTool(RunLandscape,
+                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+                     "--jacobian", "learned,numerical", "--out", dir + "2"},
+                    &out),
+            1);
+  EXPECT_NE(out.find("--jacobian learned is not available"), std::string::npos)
+      << out;
+  EXPECT_EQ(RunTool(RunLandscape,
+                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+                     "--axes", "rx,rx", "--out", dir + "3"},
+                    &out),
+            1);
+}
+
+}  // namespace
+}  // namespace regnet

@@ -1,0 +1,453 @@
+// `regnet landscape`: slices of the registration energy around the ground-truth
+// pose (cost heat map and surface, the LM step field per Jacobian kind, the
+// convergence basin), plus the raw grids as CSV.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/check.h"
+#include "core/lm_solver.h"
+#include "core/metrics.h"
+#include "loaders/dataset.h"
+#include "tools/command_util.h"
+#include "tools/commands.h"
+#include "viz/chart.h"
+#include "viz/display.h"
+#include "viz/figure.h"
+#include "viz/landscape.h"
+#include "viz/png.h"
+#include "viz/surface.h"
+
+namespace regnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+// "10deg" / "10" (degrees) / "0.1rad" for rotation axes; a plain number (depth
+// units) for translation axes. Returns radians or depth units.
+double ParseRange(const std::string& text, int axis) {
+  std::string number = text;
+  double scale = 1.0;
+  auto strip = [&](const std::string& suffix) {
+    if (number.size() > suffix.size() &&
+        number.compare(number.size() - suffix.size(), suffix.size(), suffix) ==
+            0) {
+      number.resize(number.size() - suffix.size());
+      return true;
+    }
+    return false;
+  };
+  const bool deg = strip("deg");
+  const bool rad = !deg && strip("rad");
+  REGNET_CHECK(IsRotationAxis(axis) || (!deg && !rad))
+      << "--range '" << text << "' for translation axis " << PoseAxisName(axis)
+      << " must be a plain number (depth units)";
+  if (IsRotationAxis(axis) && !rad) scale = M_PI / 180.0;
+  double value = 0.0;
+  try {
+    size_t used = 0;
+    value = std::stod(number, &used);
+    REGNET_CHECK(used == number.size()) << "";
+  } catch (const std::exception&) {
+    REGNET_THROW() << "--range: cannot read '" << text << "' as a number";
+  }
+  REGNET_CHECK(value > 0.0)
+      << "--range values must be > 0, got '" << text << "'";
+  return value * scale;
+}
+
+void ParseSize(const std::string& text, int* width, int* height) {
+  const size_t x = text.find('x');
+  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
+  try {
+    ok = ok && (*width = std::stoi(text.substr(0, x))) > 0 &&
+         (*height = std::stoi(text.substr(x + 1))) > 0;
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  REGNET_CHECK(ok) << "--size must be WxH, e.g. 160x120, got '" << text << "'";
+}
+
+// Axis value as shown: degrees for rotations.
+double Shown(int axis, double v) {
+  return IsRotationAxis(axis) ? v * 180.0 / M_PI : v;
+}
+std::string AxisLabel(int axis) {
+  return std::string(PoseAxisName(axis)) +
+         (IsRotationAxis(axis) ? " (deg)" : "");
+}
+
+// A grid of values per cell as a heat-map image: x = axis 0, y = axis 1
+// upwards.
+ImageF GridImage(const LandscapeGridSpec& s,
+                 const std::vector<double>& values) {
+  ImageF image(s.grid, s.grid, 1);
+  for (int j = 0; j < s.grid; ++j) {
+    for (int i = 0; i < s.grid; ++i) {
+      image.at(i, s.grid - 1 - j) =
+          static_cast<float>(values[s.CellIndex(i, j)]);
+    }
+  }
+  return image;
+}
+
+void SetAxes(const LandscapeGridSpec& s, ImagePanel* p) {
+  p->x_label = AxisLabel(s.axes[0]);
+  p->y_label = AxisLabel(s.axes[1]);
+  p->x_min = Shown(s.axes[0], -s.half_ranges[0]);
+  p->x_max = Shown(s.axes[0], s.half_ranges[0]);
+  p->y_min = Shown(s.axes[1], -s.half_ranges[1]);
+  p->y_max = Shown(s.axes[1], s.half_ranges[1]);
+  p->nearest = true;
+}
+
+// A cross on the ground-truth cell (the centre of the image grid).
+void AddGroundTruthMarker(const LandscapeGridSpec& s, ImagePanel* p) {
+  const double c = s.grid / 2.0, r = std::max(0.8, s.grid / 40.0);
+  p->overlay.push_back({c - r, c, c + r, c});
+  p->overlay.push_back({c, c - r, c, c + r});
+}
+
+// Arrows of the projected LM steps from a subset of cells.
+void AddStepArrows(const LandscapeSlice& slice, ImagePanel* p) {
+  const LandscapeGridSpec& s = slice.spec;
+  const auto steps = ProjectedSteps(slice);
+  const int stride = std::max(1, (s.grid + 14) / 15);
+  const double max_len = 0.95 * stride;
+  for (int j = stride / 2; j < s.grid; j += stride) {
+    for (int i = stride / 2; i < s.grid; i += stride) {
+      const int cell = s.CellIndex(i, j);
+      if (std::isnan(slice.cost[cell])) continue;
+      double du = steps[cell][0], dv = -steps[cell][1];  // image y points down
+      const double len = std::hypot(du, dv);
+      if (len < 1e-9) continue;
+      if (len > max_len) {
+        du *= max_len / len;
+        dv *= max_len / len;
+      }
+      const double x0 = i + 0.5, y0 = s.grid - 1 - j + 0.5;
+      const double x1 = x0 + du, y1 = y0 + dv;
+      p->overlay.push_back({x0, y0, x1, y1});
+      const double head = 0.35 * std::hypot(du, dv);
+      const double angle = std::atan2(dv, du);
+      for (double side : {-1.0, 1.0}) {
+        const double a = angle + M_PI + side * 0.45;
+        p->overlay.push_back(
+            {x1, y1, x1 + head * std::cos(a), y1 + head * std::sin(a)});
+      }
+    }
+  }
+}
+
+struct JacobianRun {
+  std::string name;
+  LandscapeSlice slice;
+  Basin basin;
+};
+
+}  // namespace
+
+int RunLandscape(int argc, char** argv) {
+  CLI::App app{
+      "Slice the registration energy around the ground-truth pose of one pair "
+      "over "
+      "one or two of the six pose axes (tx ty tz rx ry rz of the left "
+      "perturbation "
+      "exp(delta) * T_gt): the cost as a heat map and a 3-D surface, the LM "
+      "step "
+      "field of each Jacobian kind as arrows over the cost, and the "
+      "convergence "
+      "basin (K LM iterations from every cell, coloured by the final "
+      "reprojection "
+      "error, all kinds on one colour scale). Writes PNGs and landscape.csv to "
+      "DIR. "
+      "Needs an X display for the PNGs.",
+      "regnet landscape"};
+  std::string data, pair_name, axes_text = "rx,tz", range_text = "10deg,0.2",
+                               jacobians_text = "numerical", model, out, size;
+  int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2;
+  double lambda = 1e-3, basin_max = 10.0;
+  bool no_basin = false, fixed_lambda = false;
+  app.add_option("DATA", data,
+                 "DeMoN .h5 file, TUM directory or pair directory")
+      ->required();
+  app.add_option("--pair", pair_name, "the pair")->required();
+  app.add_option("--axes", axes_text, "one or two of tx,ty,tz,rx,ry,rz")
+      ->capture_default_str();
+  app.add_option(
+         "--range", range_text,
+         "half-width per axis: rotations in degrees ('10deg', '10') or "
+         "'0.1rad', translations in depth units; one value for all axes")
+      ->capture_default_str();
+  app.add_option("--grid", grid,
+                 "cells per axis (odd: the ground truth is a cell)")
+      ->capture_default_str();
+  app.add_option("--jacobian", jacobians_text,
+                 "comma list of numerical, learned")
+      ->capture_default_str();
+  app.add_option("--model", model,
+                 "RegNet model: feature-metric cost and the learned Jacobian");
+  app.add_option("--level", level, "pyramid level to slice (0 = coarsest)")
+      ->capture_default_str();
+  app.add_option("--levels", num_levels, "pyramid levels built")
+      ->capture_default_str();
+  app.add_option("--size", size, "working resolution WxH (default: stored)");
+  app.add_option("--lambda", lambda,
+                 "LM damping of the step field and first step")
+      ->capture_default_str();
+  app.add_option("--iterations", iterations,
+                 "basin: LM iterations from each cell")
+      ->capture_default_str();
+  app.add_flag(
+      "--fixed-lambda", fixed_lambda,
+      "basin: take every step with constant damping (no acceptance test)");
+  app.add_option(
+         "--basin-max", basin_max,
+         "basin colour scale: reprojection error (% of width) at the top")
+      ->capture_default_str();
+  app.add_flag("--no-basin", no_basin, "skip the convergence basin");
+  app.add_option("--threads", threads, "CPU threads")->capture_default_str();
+  app.add_option("--out", out, "output directory")->required();
+  return RunCommand(app, argc, argv, [&]() {
+    RequireDisplay("regnet landscape");
+    LandscapeGridSpec spec;
+    for (const std::string& a : SplitList(axes_text))
+      spec.axes.push_back(ParsePoseAxis(a));
+    const auto ranges = SplitList(range_text);
+    REGNET_CHECK(ranges.size() == 1 || ranges.size() == spec.axes.size())
+        << "--range needs one value or one per axis, got '" << range_text
+        << "'";
+    for (size_t k = 0; k < spec.axes.size(); ++k) {
+      spec.half_ranges.push_back(
+          ParseRange(ranges[ranges.size() == 1 ? 0 : k], spec.axes[k]));
+    }
+    spec.grid = grid;
+    spec.Check();
+    REGNET_CHECK(basin_max > 0.0) << "--basin-max must be > 0";
+    const std::vector<std::string> kinds = SplitList(jacobians_text);
+    REGNET_CHECK(!kinds.empty()) << "--jacobian needs at least one kind";
+    for (const std::string& k : kinds) {
+      REGNET_CHECK(k == "numerical" || k == "learned")
+          << "--jacobian: unknown kind '" << k
+          << "' (expected numerical, learned)";
+      // The learned Jacobian (and the feature-metric cost of a model) needs a
+      // per-pose cost-and-step evaluation of a model in core's torch-free API,
+      // which does not exist yet; PhotometricProblem covers the numerical case.
+      REGNET_CHECK(k != "learned")
+          << "--jacobian learned is not available in this build: core has no "
+             "torch-free per-pose evaluation of a model's feature-metric cost "
+             "and "
+             "learned-Jacobian step yet; use --jacobian numerical (photometric "
+             "cost)";
+    }
+    REGNET_CHECK(model.empty())
+        << "--model: feature-metric landscapes are not available in this build "
+           "(no torch-free per-pose model evaluation in core yet); omit "
+           "--model for "
+           "the photometric cost";
+
+    auto dataset = OpenDataset(data);
+    const ImagePair pair = dataset->ReadPair(dataset->IndexOf(pair_name));
+    REGNET_CHECK(!pair.v0.depth.empty())
+        << "pair '" << pair.name << "': the landscape needs v0's depth";
+    RegistrationOptions ro;
+    ro.num_levels = num_levels;
+    ro.initial_lambda = lambda;
+    ro.num_threads = threads;
+    if (!size.empty()) ParseSize(size, &ro.width, &ro.height);
+    const PhotometricProblem problem(pair, ro);
+    REGNET_CHECK(level >= 0 && level < problem.NumLevels())
+        << "--level " << level << " out of range: the pyramid has "
+        << problem.NumLevels() << " levels";
+    const Rigid3d gt = pair.cam1_from_cam0();
+    std::printf("%s: level %d of %d (%dx%d), %d cells\n", pair.name.c_str(),
+                level, problem.NumLevels(), problem.LevelWidth(level),
+                problem.LevelHeight(level), spec.NumCells());
+
+    std::vector<JacobianRun> runs;
+    for (const std::string& kind : kinds) {
+      JacobianRun run;
+      run.name = kind;
+      const CostStepEvaluator evaluator = PhotometricEvaluator(&problem, level);
+      run.slice = ComputeLandscapeSlice(spec, gt, evaluator, lambda);
+      if (!no_basin) {
+        BasinOptions bo;
+        bo.iterations = iterations;
+        bo.initial_lambda = lambda;
+        bo.adaptive = !fixed_lambda;
+        run.basin =
+            ComputeBasin(spec, gt, evaluator, bo, [&](const Rigid3d& pose) {
+              return ReprojectionErrorPercent(pair, pose);
+            });
+        int success = 0;
+        for (double e : run.basin.final_error_pct) {
+          success += e < kSuccessReprojectionPercent;
+        }
+        std::printf(
+            "basin %s: %d iterations from %d cells in %.1f ms (%.1f ms with "
+            "the reprojection errors); %.1f %% of cells end below %.0f %% "
+            "reprojection error\n",
+            kind.c_str(), iterations, spec.NumCells(), run.basin.iterations_ms,
+            run.basin.time_ms, 100.0 * success / spec.NumCells(),
+            kSuccessReprojectionPercent);
+        std::fflush(stdout);
+      }
+      runs.push_back(std::move(run));
+    }
+    const LandscapeSlice& cost = runs.front().slice;
+    const int min_cell = cost.MinCostCell();
+    const int gt_cell = spec.GroundTruthCell();
+    std::printf("cost minimum at cell %d (ground truth cell %d)\n", min_cell,
+                gt_cell);
+
+    fs::create_directories(out);
+    std::vector<std::pair<std::string, const LandscapeSlice*>> steps;
+    std::vector<std::pair<std::string, const Basin*>> basins;
+    for (const auto& r : runs) {
+      steps.push_back({r.name, &r.slice});
+      if (!no_basin) basins.push_back({r.name, &r.basin});
+    }
+    WriteLandscapeCsv((fs::path(out) / "landscape.csv").string(), cost, steps,
+                      basins);
+
+    const std::string where =
+        pair.name + ", photometric cost, level " + std::to_string(level);
+    double cmin = INFINITY, cmax = -INFINITY;
+    for (double c : cost.cost) {
+      if (std::isnan(c)) continue;
+      cmin = std::min(cmin, c);
+      cmax = std::max(cmax, c);
+    }
+    REGNET_CHECK(std::isfinite(cmin))
+        << "pair '" << pair.name
+        << "': no cell of the slice has enough valid pixels";
+    if (!(cmax > cmin)) cmax = cmin + 1e-12;
+
+    if (spec.axes.size() == 2) {
+      // Heat map, then one step-field panel per Jacobian kind.
+      Figure heat;
+      heat.title = where;
+      ImagePanel cp =
+          ImagePanel::Scalar("cost", GridImage(spec, cost.cost),
+                             ColorMap::kViridis, cmin, cmax, "cost");
+      SetAxes(spec, &cp);
+      AddGroundTruthMarker(spec, &cp);
+      heat.panels.push_back(cp);
+      for (const auto& r : runs) {
+        ImagePanel sp = cp;
+        sp.title = "LM step, " + r.name + " Jacobian";
+        sp.overlay.clear();
+        AddStepArrows(r.slice, &sp);
+        AddGroundTruthMarker(spec, &sp);
+        heat.panels.push_back(sp);
+      }
+      FigureOptions fo;
+      fo.columns = static_cast<int>(heat.panels.size());
+      fo.panel_width = 360;
+      WriteFigurePng(heat, fo, (fs::path(out) / "cost_heatmap.png").string());
+
+      SurfaceSpec surface;
+      surface.nx = surface.ny = spec.grid;
+      surface.values = cost.cost;
+      surface.x_min = Shown(spec.axes[0], -spec.half_ranges[0]);
+      surface.x_max = Shown(spec.axes[0], spec.half_ranges[0]);
+      surface.y_min = Shown(spec.axes[1], -spec.half_ranges[1]);
+      surface.y_max = Shown(spec.axes[1], spec.half_ranges[1]);
+      surface.x_label = AxisLabel(spec.axes[0]);
+      surface.y_label = AxisLabel(spec.axes[1]);
+      surface.value_label = "cost";
+      surface.title = where;
+      WritePng(RenderSurface(surface).image,
+               (fs::path(out) / "cost_surface.png").string());
+
+      if (!no_basin) {
+        Figure bf;
+        bf.title = pair.name + ": final reprojection error after " +
+                   std::to_string(iterations) + " LM iterations (% of width)";
+        for (const auto& r : runs) {
+          ImagePanel bp = ImagePanel::Scalar(
+              r.name + " Jacobian", GridImage(spec, r.basin.final_error_pct),
+              ColorMap::kTurbo, 0.0, basin_max, "reproj %");
+          SetAxes(spec, &bp);
+          AddGroundTruthMarker(spec, &bp);
+          bf.panels.push_back(bp);
+        }
+        FigureOptions fo2;
+        fo2.columns = static_cast<int>(bf.panels.size());
+        fo2.panel_width = 360;
+        WriteFigurePng(bf, fo2, (fs::path(out) / "basin.png").string());
+      }
+    } else {
+      // 1-D slices as line charts.
+      const int axis = spec.axes[0];
+      std::vector<double> xs(spec.grid);
+      for (int i = 0; i < spec.grid; ++i) xs[i] = Shown(axis, spec.Value(0, i));
+      auto valid_series = [&](const std::string& name,
+                              const std::vector<double>& y) {
+        LineSeries s;
+        s.name = name;
+        for (int i = 0; i < spec.grid; ++i) {
+          if (std::isfinite(y[i])) {
+            s.x.push_back(xs[i]);
+            s.y.push_back(y[i]);
+          }
+        }
+        return s;
+      };
+      LineChartSpec cc;
+      cc.title = where;
+      cc.x_label = AxisLabel(axis);
+      cc.y_label = "cost";
+      cc.series.push_back(valid_series("cost", cost.cost));
+      RenderLineChart(cc, (fs::path(out) / "cost.png").string());
+      LineChartSpec sc;
+      sc.title = pair.name + ": LM step along " + PoseAxisName(axis);
+      sc.x_label = AxisLabel(axis);
+      sc.y_label = "step " + AxisLabel(axis);
+      for (const auto& r : runs) {
+        std::vector<double> y(spec.grid);
+        for (int i = 0; i < spec.grid; ++i) {
+          y[i] = std::isnan(r.slice.cost[i])
+                     ? NAN
+                     : Shown(axis, r.slice.step[i][axis]);
+        }
+        sc.series.push_back(valid_series(r.name, y));
+      }
+      RenderLineChart(sc, (fs::path(out) / "step.png").string());
+      if (!no_basin) {
+        LineChartSpec bc;
+        bc.title = pair.name + ": reprojection error after " +
+                   std::to_string(iterations) + " LM iterations";
+        bc.x_label = "initial offset, " + AxisLabel(axis);
+        bc.y_label = "reprojection error (% of width)";
+        LineSeries init =
+            valid_series("initial", runs.front().basin.initial_error_pct);
+        init.dashed = true;
+        bc.series.push_back(init);
+        for (const auto& r : runs) {
+          bc.series.push_back(valid_series(r.name, r.basin.final_error_pct));
+        }
+        RenderLineChart(bc, (fs::path(out) / "basin.png").string());
+      }
+    }
+    std::printf("wrote %s\n", out.c_str());
+    return 0;
+  });
+}
+
+}  // namespace regnet

@@ -1,0 +1,458 @@
+// `regnet render` (the paper's qualitative figure, optionally the point clouds)
+// and `regnet view` (the registered pair's point cloud, interactive or to PNG).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/check.h"
+#include "core/evaluation.h"
+#include "core/file_util.h"
+#include "core/metrics.h"
+#include "core/registration_method.h"
+#include "loaders/dataset.h"
+#include "tools/command_util.h"
+#include "tools/commands.h"
+#include "viz/display.h"
+#include "viz/figure.h"
+#include "viz/pair_warp.h"
+#include "viz/png.h"
+#include "viz/point_cloud.h"
+
+namespace regnet {
+namespace {
+
+using json = nlohmann::json;
+
+// A pose of the pair to draw: a method's estimate, a result file's or the
+// ground truth, with its errors.
+struct PoseEstimate {
+  std::string label;
+  Rigid3d cam1_from_cam0;
+  // The depth of v0 the warp uses (empty = v0's stored depth).
+  ImageF depth0;
+  MotionErrors motion;
+  double reprojection_pct = 0.0;
+  bool is_ground_truth = false;
+};
+
+// Options shared by render and view for obtaining poses.
+struct PoseArgs {
+  std::string data;
+  std::string pair;
+  std::string method;
+  std::string result;
+  std::string model;
+  std::string mode = "rgbd";
+  int iterations = 5;
+  std::string size;
+  int threads = 2;
+};
+
+void AddPoseOptions(CLI::App& app, PoseArgs* a) {
+  app.add_option("DATA", a->data,
+                 "DeMoN .h5 file, TUM directory or pair directory")
+      ->required();
+  app.add_option("--pair", a->pair, "name of the pair to draw")->required();
+  app.add_option("--method", a->method,
+                 "register the pair with this method (from the identity pose)");
+  app.add_option("--result", a->result,
+                 "take the pose from a `regnet register --json` file instead");
+  app.add_option("--model", a->model, "model file for the learned methods");
+  app.add_option("--mode", a->mode, "rgbd or mono")->capture_default_str();
+  app.add_option("--iterations", a->iterations,
+                 "LM iterations per pyramid level")
+      ->capture_default_str();
+  app.add_option("--size", a->size, "working resolution WxH (default: stored)");
+  app.add_option("--threads", a->threads, "CPU threads of the method")
+      ->capture_default_str();
+}
+
+void ParseSize(const std::string& text, int* width, int* height) {
+  const size_t x = text.find('x');
+  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
+  try {
+    ok = ok && (*width = std::stoi(text.substr(0, x))) > 0 &&
+         (*height = std::stoi(text.substr(x + 1))) > 0;
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  REGNET_CHECK(ok) << "--size must be WxH, e.g. 320x240, got '" << text << "'";
+}
+
+void FillErrors(const ImagePair& pair, PoseEstimate* e) {
+  e->motion = ComputeMotionErrors(pair.cam1_from_cam0(), e->cam1_from_cam0);
+  e->reprojection_pct =
+      pair.v0.depth.empty()
+          ? std::numeric_limits<double>::quiet_NaN()
+          : ReprojectionErrorPercent(pair, e->cam1_from_cam0, e->depth0);
+}
+
+PoseEstimate GroundTruth(const ImagePair& pair) {
+  PoseEstimate e;
+  e.label = "ground truth";
+  e.cam1_from_cam0 = pair.cam1_from_cam0();
+  e.is_ground_truth = true;
+  FillErrors(pair, &e);
+  return e;
+}
+
+PoseEstimate RunMethod(const std::string& name, const ImagePair& pair,
+                       const PoseArgs& a) {
+  MethodOptions options;
+  options.mode = ParseDepthMode(a.mode);
+  options.iterations_per_level = a.iterations;
+  options.model_path = a.model;
+  options.num_threads = a.threads;
+  if (!a.size.empty()) ParseSize(a.size, &options.width, &options.height);
+  auto method = CreateRegistrationMethod(name, options);
+  ImagePair input = pair;
+  if (options.mode == DepthMode::kMono) {
+    input.v0.depth = ImageF();
+    input.v1.depth = ImageF();
+  }
+  const RegistrationResult result =
+      method->Register(input, Rigid3d::Identity());
+  std::fprintf(stderr, "%s on %s: %s\n", name.c_str(), pair.name.c_str(),
+               result.summary.BriefReport().c_str());
+  PoseEstimate e;
+  e.label = name;
+  e.cam1_from_cam0 = result.cam1_from_cam0;
+  e.depth0 = result.depth0;
+  if (!e.depth0.empty() && (e.depth0.width() != pair.v0.image.width() ||
+                            e.depth0.height() != pair.v0.image.height())) {
+    e.depth0 = ImageF();  // not at v0's stored size: fall back to D0
+  }
+  FillErrors(pair, &e);
+  return e;
+}
+
+Eigen::Matrix3d ReadRotation(const json& r, const std::string& where) {
+  Eigen::Matrix3d m;
+  if (r.is_array() && r.size() == 3 && r[0].is_array()) {
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < 3; ++k) m(i, k) = r.at(i).at(k).get<double>();
+    }
+  } else if (r.is_array() && r.size() == 9) {
+    for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = r[i].get<double>();
+  } else {
+    REGNET_THROW() << where
+                   << ": R must be 3x3 (nested, row-major) or 9 numbers";
+  }
+  return m;
+}
+
+// The pose of `pair_name` in a `regnet register --json` file: {"pairs":
+// [{"name", "R", "t", ...}], "method": ...} (a bare array of entries, and
+// "pair" for "name", are accepted too).
+PoseEstimate ReadResult(const std::string& path, const ImagePair& pair) {
+  json j;
+  try {
+    j = json::parse(ReadFile(path));
+  } catch (const json::exception& e) {
+    REGNET_THROW() << path << ": not valid JSON (" << e.what() << ")";
+  }
+  const json* entries =
+      j.is_array() ? &j : (j.contains("pairs") ? &j["pairs"] : nullptr);
+  REGNET_CHECK(entries != nullptr && entries->is_array())
+      << path << ": expected a \"pairs\" array of {name, R, t}";
+  for (const json& entry : *entries) {
+    const std::string name =
+        entry.contains("name")   ? entry["name"].get<std::string>()
+        : entry.contains("pair") ? entry["pair"].get<std::string>()
+                                 : "";
+    if (name != pair.name) continue;
+    const std::string where = path + ", pair '" + name + "'";
+    REGNET_CHECK(entry.contains("R") && entry.contains("t") &&
+                 entry["t"].is_array() && entry["t"].size() == 3)
+        << where << ": needs R (3x3) and t (3 numbers)";
+    PoseEstimate e;
+    e.cam1_from_cam0.rotation = ReadRotation(entry["R"], where);
+    for (int i = 0; i < 3; ++i)
+      e.cam1_from_cam0.translation[i] = entry["t"][i].get<double>();
+    e.label =
+        entry.contains("method") ? entry["method"].get<std::string>()
+        : (j.is_object() && j.contains("method") && j["method"].is_string())
+            ? j["method"].get<std::string>()
+            : std::filesystem::path(path).filename().string();
+    FillErrors(pair, &e);
+    return e;
+  }
+  REGNET_THROW() << path << ": no entry for pair '" << pair.name << "'";
+}
+
+ImagePair LoadPair(const PoseArgs& a) {
+  auto dataset = OpenDataset(a.data);
+  return dataset->ReadPair(dataset->IndexOf(a.pair));
+}
+
+PoseEstimate PrimaryEstimate(const ImagePair& pair, const PoseArgs& a) {
+  REGNET_CHECK(a.method.empty() != a.result.empty())
+      << "give exactly one of --method M and --result FILE";
+  return a.method.empty() ? ReadResult(a.result, pair)
+                          : RunMethod(a.method, pair, a);
+}
+
+std::string Fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+
+std::string ErrorText(const PoseEstimate& e) {
+  if (e.is_ground_truth) return e.label;
+  return e.label + ": rot " + Fmt("%.2f", e.motion.rotation_deg) +
+         " deg, trans " + Fmt("%.2f", e.motion.translation_deg) +
+         " deg, reproj " + Fmt("%.2f", e.reprojection_pct) + " %";
+}
+
+// Depth with invalid pixels as NaN and a robust display range.
+ImagePanel DepthPanel(const ImageF& depth) {
+  ImageF shown = depth;
+  std::vector<float> valid;
+  for (float& d : shown.vector()) {
+    if (d > 0.0f && std::isfinite(d)) {
+      valid.push_back(d);
+    } else {
+      d = std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  double lo = 0.0, hi = 1.0;
+  if (!valid.empty()) {
+    std::sort(valid.begin(), valid.end());
+    lo = valid[valid.size() * 2 / 100];
+    hi = valid[std::min(valid.size() - 1, valid.size() * 98 / 100)];
+    if (!(hi > lo)) hi = lo + 1e-3;
+  }
+  return ImagePanel::Scalar("D0 (v0 depth)", shown, ColorMap::kTurbo, lo, hi,
+                            "depth");
+}
+
+// The two clouds: v0 in its own frame, v1 moved into v0's frame by the
+// estimate.
+PointCloud PairCloud(const ImagePair& pair, const PoseEstimate& e, int stride,
+                     double tint) {
+  BackProjectOptions o;
+  o.stride = stride;
+  o.tint_weight = tint;
+  o.tint = {255, 140, 0};
+  const ImageF& d0 = e.depth0.empty() ? pair.v0.depth : e.depth0;
+  PointCloud cloud;
+  if (!d0.empty()) {
+    cloud = BackProjectView(pair.v0.image, d0, pair.v0.camera,
+                            Rigid3d::Identity(), o);
+  }
+  if (!pair.v1.depth.empty()) {
+    o.tint = {0, 120, 255};
+    cloud.Append(BackProjectView(pair.v1.image, pair.v1.depth, pair.v1.camera,
+                                 e.cam1_from_cam0.Inverse(), o));
+  }
+  REGNET_CHECK(cloud.size() > 0)
+      << "pair '" << pair.name
+      << "': no view has depth, nothing to back-project";
+  return cloud;
+}
+
+struct CloudArgs {
+  std::string png;
+  std::string ply;
+  int stride = 2;
+  double tint = 0.0;
+  double azimuth = 30.0;
+  double elevation = 20.0;
+  double distance = 1.5;
+  int width = 480;
+  int height = 360;
+};
+
+void AddCloudOptions(CLI::App& app, CloudArgs* c) {
+  app.add_option("--stride", c->stride, "back-project every n-th pixel")
+      ->capture_default_str();
+  app.add_option("--tint", c->tint,
+                 "blend v0 orange and v1 blue by this weight in [0, 1]")
+      ->capture_default_str();
+  app.add_option("--azimuth", c->azimuth,
+                 "viewpoint: orbit about the cloud (deg)")
+      ->capture_default_str();
+  app.add_option("--elevation", c->elevation, "viewpoint: elevation (deg)")
+      ->capture_default_str();
+  app.add_option("--distance", c->distance,
+                 "viewpoint: distance as a multiple of v0's distance")
+      ->capture_default_str();
+  app.add_option("--view-width", c->width, "cloud view width in pixels")
+      ->capture_default_str();
+  app.add_option("--view-height", c->height, "cloud view height in pixels")
+      ->capture_default_str();
+}
+
+PointCloudViewOptions ViewOptions(const CloudArgs& c,
+                                  const std::string& title) {
+  PointCloudViewOptions v;
+  v.width = c.width;
+  v.height = c.height;
+  v.azimuth_deg = c.azimuth;
+  v.elevation_deg = c.elevation;
+  v.distance_scale = c.distance;
+  v.title = title;
+  return v;
+}
+
+}  // namespace
+
+int RunRender(int argc, char** argv) {
+  CLI::App app{
+      "Render the qualitative figure of one pair: I1, I2, I2 warped into I1's "
+      "frame "
+      "with the estimated pose and depth beside the same with the ground truth "
+      "(or a "
+      "second method), and the photometric error maps |I1 - warped I2| (grey "
+      "levels "
+      "in [0, 1]) with colour bars. Needs an X display (run under xvfb-run).",
+      "regnet render"};
+  PoseArgs a;
+  AddPoseOptions(app, &a);
+  std::string compare = "gt", out;
+  double error_max = 1.0;
+  int panel_width = 300;
+  CloudArgs cloud;
+  app.add_option("--compare", compare,
+                 "second column: gt (ground truth) or another method")
+      ->capture_default_str();
+  app.add_option("--out", out, "output PNG of the figure")->required();
+  app.add_option(
+         "--error-max", error_max,
+         "upper end of the error maps' colour range (errors are in [0, 1])")
+      ->capture_default_str();
+  app.add_option("--panel-width", panel_width, "width of each panel in pixels")
+      ->capture_default_str();
+  app.add_option(
+      "--cloud", cloud.png,
+      "also render the point clouds (estimate | comparison) to this PNG");
+  app.add_option("--ply", cloud.ply,
+                 "also write the estimated point cloud (v0 + moved v1) as PLY");
+  AddCloudOptions(app, &cloud);
+  return RunCommand(app, argc, argv, [&]() {
+    RequireDisplay("regnet render");
+    REGNET_CHECK(error_max > 0.0)
+        << "--error-max must be > 0, got " << error_max;
+    const ImagePair pair = LoadPair(a);
+    REGNET_CHECK(!pair.v0.depth.empty())
+        << "pair '" << pair.name
+        << "': v0 has no depth; the warped panels need it";
+    const PoseEstimate primary = PrimaryEstimate(pair, a);
+    const PoseEstimate second =
+        compare == "gt" ? GroundTruth(pair) : RunMethod(compare, pair, a);
+    PoseEstimate initial;
+    initial.label = "identity (initial)";
+    FillErrors(pair, &initial);
+
+    const WarpedTarget w_primary =
+        WarpTargetIntoSource(pair, primary.cam1_from_cam0, primary.depth0);
+    const WarpedTarget w_second =
+        WarpTargetIntoSource(pair, second.cam1_from_cam0, second.depth0);
+    const WarpedTarget w_initial =
+        WarpTargetIntoSource(pair, initial.cam1_from_cam0);
+    auto error_panel = [&](const std::string& label, const WarpedTarget& w) {
+      return ImagePanel::Scalar(
+          "|I1 - I2w| " + label + ", mean " + Fmt("%.3f", w.mean_error),
+          w.error, ColorMap::kInferno, 0.0, error_max, "error");
+    };
+    Figure figure;
+    figure.title =
+        pair.name + "   " + ErrorText(primary) + "   |   " + ErrorText(second);
+    figure.panels = {
+        ImagePanel::Rgb("I1 (v0)", pair.v0.image),
+        ImagePanel::Rgb("I2 (v1)", pair.v1.image),
+        ImagePanel::Rgb("I2 warped, " + primary.label, w_primary.image),
+        error_panel(primary.label, w_primary),
+        DepthPanel(primary.depth0.empty() ? pair.v0.depth : primary.depth0),
+        error_panel("identity", w_initial),
+        ImagePanel::Rgb("I2 warped, " + second.label, w_second.image),
+        error_panel(second.label, w_second),
+    };
+    FigureOptions options;
+    options.columns = 4;
+    options.panel_width = panel_width;
+    options.title_font_size = 16;
+    options.panel_title_font_size = 13;
+    WriteFigurePng(figure, options, out);
+    std::printf("wrote %s\n  %s\n  %s\n  identity: reproj %.2f %%\n",
+                out.c_str(), ErrorText(primary).c_str(),
+                ErrorText(second).c_str(), initial.reprojection_pct);
+
+    if (!cloud.ply.empty()) {
+      const PointCloud c = PairCloud(pair, primary, cloud.stride, cloud.tint);
+      WritePly(c, cloud.ply);
+      std::printf("wrote %s (%zu points)\n", cloud.ply.c_str(), c.size());
+    }
+    if (!cloud.png.empty()) {
+      Figure clouds;
+      clouds.title = pair.name + ": v0 and v1 back-projected, v1 moved into v0";
+      for (const PoseEstimate* e : {&primary, &second}) {
+        const PointCloud c = PairCloud(pair, *e, cloud.stride, cloud.tint);
+        clouds.panels.push_back(ImagePanel::Rgb(
+            ErrorText(*e), RenderPointCloud(c, ViewOptions(cloud, "")).image));
+      }
+      FigureOptions co;
+      co.columns = 2;
+      co.panel_width = cloud.width;
+      co.panel_title_font_size = 13;
+      WriteFigurePng(clouds, co, cloud.png);
+      std::printf("wrote %s\n", cloud.png.c_str());
+    }
+    return 0;
+  });
+}
+
+int RunView(int argc, char** argv) {
+  CLI::App app{
+      "Show a registered pair's point cloud: v0 back-projected with its depth "
+      "and v1 "
+      "moved into v0's frame by the estimated pose (or the ground truth). "
+      "Opens an "
+      "interactive window (mouse: rotate, zoom, pan); with --out it renders "
+      "the "
+      "viewpoint to a PNG instead. Needs an X display.",
+      "regnet view"};
+  PoseArgs a;
+  CloudArgs cloud;
+  bool use_gt = false;
+  std::string out, ply;
+  AddPoseOptions(app, &a);
+  AddCloudOptions(app, &cloud);
+  app.add_flag("--gt", use_gt,
+               "use the ground-truth pose (no --method needed)");
+  app.add_option("--out", out,
+                 "render offscreen to this PNG instead of a window");
+  app.add_option("--ply", ply, "also write the cloud as PLY");
+  return RunCommand(app, argc, argv, [&]() {
+    RequireDisplay("regnet view");
+    const ImagePair pair = LoadPair(a);
+    const PoseEstimate e =
+        use_gt ? GroundTruth(pair) : PrimaryEstimate(pair, a);
+    const PointCloud c = PairCloud(pair, e, cloud.stride, cloud.tint);
+    std::printf("%s: %zu points; %s\n", pair.name.c_str(), c.size(),
+                ErrorText(e).c_str());
+    if (!ply.empty()) {
+      WritePly(c, ply);
+      std::printf("wrote %s\n", ply.c_str());
+    }
+    const PointCloudViewOptions view =
+        ViewOptions(cloud, pair.name + ": " + ErrorText(e));
+    if (!out.empty()) {
+      WritePng(RenderPointCloud(c, view).image, out);
+      std::printf("wrote %s\n", out.c_str());
+    } else {
+      ShowPointCloud(c, view);
+    }
+    return 0;
+  });
+}
+
+}  // namespace regnet

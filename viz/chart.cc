@@ -1,0 +1,131 @@
+#include "viz/chart.h"
+
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextScene.h>
+#include <vtkContextView.h>
+#include <vtkDoubleArray.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+
+#include <cmath>
+
+#include "core/check.h"
+#include "viz/png.h"
+#include "viz/vtk_render.h"
+
+namespace regnet {
+
+const std::vector<Rgb8>& ChartPalette() {
+  static const std::vector<Rgb8> kPalette = {
+      {31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
+      {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127},
+      {188, 189, 34},  {23, 190, 207}};
+  return kPalette;
+}
+
+void LineChartSpec::Check() const {
+  REGNET_CHECK(width >= 64 && height >= 64 && width <= 8192 && height <= 8192)
+      << "chart '" << title << "': size must be in [64, 8192]^2, got " << width
+      << "x" << height;
+  REGNET_CHECK(!series.empty()) << "chart '" << title << "' has no series";
+  for (const LineSeries& s : series) {
+    REGNET_CHECK(!s.x.empty() && s.x.size() == s.y.size())
+        << "chart '" << title << "', series '" << s.name
+        << "': x and y need the "
+        << "same non-zero length, got " << s.x.size() << " and " << s.y.size();
+  }
+  REGNET_CHECK(std::isnan(x_min) == std::isnan(x_max) &&
+               std::isnan(y_min) == std::isnan(y_max))
+      << "chart '" << title << "': give both ends of an axis range or neither";
+  REGNET_CHECK((std::isnan(x_min) || x_max > x_min) &&
+               (std::isnan(y_min) || y_max > y_min))
+      << "chart '" << title << "': an axis range is empty";
+  REGNET_CHECK(line_width > 0.0)
+      << "chart '" << title << "': line width must be > 0";
+}
+
+ChartRender RenderLineChartImage(const LineChartSpec& spec) {
+  spec.Check();
+  auto window = internal::MakeOffscreenWindow(spec.width, spec.height,
+                                              "rendering a chart");
+  auto view = vtkSmartPointer<vtkContextView>::New();
+  view->SetRenderWindow(window);
+  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+
+  auto chart = vtkSmartPointer<vtkChartXY>::New();
+  view->GetScene()->AddItem(chart);
+  chart->SetTitle(spec.title);
+  chart->GetTitleProperties()->SetFontSize(18);
+  chart->GetTitleProperties()->SetColor(0, 0, 0);
+  chart->SetShowLegend(spec.show_legend);
+  if (spec.show_legend) {
+    chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
+    chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::BOTTOM);
+  }
+  vtkAxis* x_axis = chart->GetAxis(vtkAxis::BOTTOM);
+  vtkAxis* y_axis = chart->GetAxis(vtkAxis::LEFT);
+  x_axis->SetTitle(spec.x_label);
+  y_axis->SetTitle(spec.y_label);
+  x_axis->GetTitleProperties()->SetFontSize(15);
+  y_axis->GetTitleProperties()->SetFontSize(15);
+  x_axis->GetLabelProperties()->SetFontSize(13);
+  y_axis->GetLabelProperties()->SetFontSize(13);
+
+  const auto& palette = ChartPalette();
+  for (size_t i = 0; i < spec.series.size(); ++i) {
+    const LineSeries& s = spec.series[i];
+    auto table = vtkSmartPointer<vtkTable>::New();
+    auto xs = vtkSmartPointer<vtkDoubleArray>::New();
+    xs->SetName("x");
+    auto ys = vtkSmartPointer<vtkDoubleArray>::New();
+    // vtkTable needs distinct, non-empty column names; the legend shows the y
+    // name.
+    ys->SetName(s.name.empty() ? ("series " + std::to_string(i + 1)).c_str()
+                               : s.name.c_str());
+    for (size_t k = 0; k < s.x.size(); ++k) {
+      xs->InsertNextValue(s.x[k]);
+      ys->InsertNextValue(s.y[k]);
+    }
+    table->AddColumn(xs);
+    table->AddColumn(ys);
+    vtkPlot* plot = chart->AddPlot(vtkChart::LINE);
+    plot->SetInputData(table, 0, 1);
+    const Rgb8 c = s.has_color ? s.color : palette[i % palette.size()];
+    plot->SetColor(c[0], c[1], c[2], 255);
+    plot->SetWidth(static_cast<float>(spec.line_width));
+    if (s.dashed) plot->GetPen()->SetLineType(vtkPen::DASH_LINE);
+    if (auto* points = vtkPlotPoints::SafeDownCast(plot)) {
+      points->SetMarkerStyle(s.markers ? vtkPlotPoints::CIRCLE
+                                       : vtkPlotPoints::NONE);
+    }
+  }
+  if (!std::isnan(spec.x_min)) {
+    x_axis->SetBehavior(vtkAxis::FIXED);
+    x_axis->SetRange(spec.x_min, spec.x_max);
+  }
+  if (!std::isnan(spec.y_min)) {
+    y_axis->SetBehavior(vtkAxis::FIXED);
+    y_axis->SetRange(spec.y_min, spec.y_max);
+  }
+
+  ChartRender result;
+  result.image = internal::CaptureWindow(window);
+  result.num_plots = static_cast<int>(chart->GetNumberOfPlots());
+  result.x_range = {x_axis->GetMinimum(), x_axis->GetMaximum()};
+  result.y_range = {y_axis->GetMinimum(), y_axis->GetMaximum()};
+  return result;
+}
+
+void RenderLineChart(const LineChartSpec& spec, const std::string& png_path) {
+  WritePng(RenderLineChartImage(spec).image, png_path);
+}
+
+}  // namespace regnet
