@@ -406,11 +406,11 @@ std::vector<TrialRecord> EvaluatePair(
       }
       r.final_error_pct = ReprojectionErrorPercent(
           pair, result.cam1_from_cam0, own_depth ? result.depth0 : ImageF());
-      // DeMoN depth errors where the method produced depth (identity start
-      // only).
-      if (r.trial == kIdentityTrial && !result.depth0.empty() &&
-          result.depth0.width() == pair.v0.depth.width() &&
-          result.depth0.height() == pair.v0.depth.height()) {
+      // DeMoN depth errors where the method predicted depth (PROTOCOL.md
+      // section 2; identity start only). In RGB-D mode the depth a method
+      // returns is the given D0, and its "errors" would only measure the
+      // translation scale.
+      if (r.trial == kIdentityTrial && own_depth) {
         const double tn_gt = gt.translation.norm();
         const double tn_pred = result.cam1_from_cam0.translation.norm();
         if (tn_gt > 0 && tn_pred > 0) {

@@ -44,8 +44,10 @@ void ProgressBar::DrawLocked(bool force) {
     if (tty_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
     if (!tty_ && decile == last_decile_) return;
   }
-  if (!tty_ && force && decile == last_decile_ && done_ != total_) return;
+  // In logs the final state is printed once, not again by Finish().
+  if (!tty_ && done_ == last_drawn_done_) return;
   last_draw_ = now;
+  last_drawn_done_ = done_;
   last_decile_ = decile;
   const double elapsed =
       std::chrono::duration<double>(now - start_).count();

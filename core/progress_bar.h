@@ -32,6 +32,7 @@ class ProgressBar {
   bool tty_;
   bool finished_ = false;
   int last_decile_ = -1;
+  int64_t last_drawn_done_ = -1;
   std::string message_;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;

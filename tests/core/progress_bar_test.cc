@@ -17,6 +17,8 @@ TEST(ProgressBar, PrintsCountsWhenNotATerminal) {
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("convert"), std::string::npos);
   EXPECT_NE(err.find("4/4"), std::string::npos);
+  // The final state is printed once.
+  EXPECT_EQ(err.find("4/4"), err.rfind("4/4"));
 }
 
 TEST(ProgressBar, QuietPrintsNothing) {
