@@ -1,16 +1,68 @@
 #!/usr/bin/env bash
-# The README's main command: installs what is missing, builds, and runs the main job
-# on the bundled sample, writing its outputs to out/sample/.
+# The README's main command: installs what is missing, builds (Release), and runs the
+# main job on the bundled sample (samples/data/sample_256x192.h5, made by
+# `regnet synth`; see samples/README.md). Outputs go to out/sample/:
+#   info.json               pairs, cameras and ground-truth motion
+#   converted/              the first pairs as plain files (PNG, EXR, cameras.json)
+#   register_*.json         one registration per method from a `paper` distorted start
+#   eval/                   the convergence study of every method on the same trials
+#                           (report.json, summary.json, summary.md, CSV, PNG charts)
+#   figure.png, cloud.png   the qualitative figure and point clouds of one pair
+#   landscape/              an energy-landscape slice (rx, tz) of that pair
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 scripts/build.sh
-out=out/sample
-mkdir -p "$out"
+export GLIBC_TUNABLES=glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=68719476736
+
 regnet=build/tools/regnet
 sample=samples/data/sample_256x192.h5
+model=samples/models/regnet_cpu.pt
+feature_model=samples/models/learned_feature_cpu.pt
+out=out/sample
+pair=synth_00000000
+rm -rf "$out"
+mkdir -p "$out"
+
+# Rendering needs an X display (Debian's VTK is GLX-only): start Xvfb if none.
+if [ -z "${DISPLAY:-}" ] && command -v Xvfb >/dev/null; then
+  export DISPLAY=:$((90 + RANDOM % 100))
+  Xvfb "$DISPLAY" -screen 0 1280x1024x24 -nolisten tcp >/dev/null 2>&1 &
+  xvfb_pid=$!
+  trap 'kill $xvfb_pid 2>/dev/null || true' EXIT
+  sleep 1
+fi
+
 $regnet info "$sample"
-$regnet info "$sample" --json > "$out/info.json"
-rm -rf "$out/converted"
-$regnet convert "$sample" --to "$out/converted"
-echo "run_sample: outputs in $out"
+$regnet info "$sample" --json >"$out/info.json"
+$regnet convert "$sample" --to "$out/converted" --select 0:4
+
+methods=(conventional opencv-rgbd open3d sift sift-pnp)
+for m in "${methods[@]}"; do
+  $regnet register "$sample" --pair "$pair" --method "$m" --init distorted:paper,1 \
+    --json >"$out/register_$m.json"
+done
+[ -f "$model" ] && $regnet register "$sample" --pair "$pair" --method regnet \
+  --model "$model" --init distorted:paper,1 --json >"$out/register_regnet.json"
+
+# The convergence study on the first 8 pairs, 10 distorted starts each.
+eval_methods=$(IFS=,; echo "${methods[*]}")
+$regnet eval --data "$sample" --methods "$eval_methods" --mode rgbd --trials 10 \
+  --preset paper --iters 5 --seed 1 --pairs 'synth_0000000[0-7]' --jobs 2 \
+  --out "$out/eval"
+if [ -f "$model" ]; then
+  $regnet eval --data "$sample" --methods regnet,regnet-nj --model "$model" \
+    --mode rgbd --trials 10 --preset paper --iters 5 --seed 1 \
+    --pairs 'synth_0000000[0-7]' --jobs 2 --out "$out/eval_regnet"
+fi
+if [ -f "$feature_model" ]; then
+  $regnet eval --data "$sample" --methods learned-feature --model "$feature_model" \
+    --mode rgbd --trials 10 --preset paper --iters 5 --seed 1 \
+    --pairs 'synth_0000000[0-7]' --jobs 2 --out "$out/eval_learned_feature"
+fi
+
+$regnet render "$sample" --pair "$pair" --result "$out/register_conventional.json" \
+  --out "$out/figure.png" --cloud "$out/cloud.png" --ply "$out/cloud.ply"
+$regnet landscape "$sample" --pair "$pair" --axes rx,tz --range 10deg,0.2 --grid 15 \
+  --iterations 3 --out "$out/landscape"
+echo "run_sample: outputs in $out (summary: $out/eval/summary.md)"
