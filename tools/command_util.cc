@@ -23,6 +23,26 @@ int RunCommand(CLI::App& app, int argc, char** argv,
   }
 }
 
+void ParseSize(const std::string& text, int* width, int* height) {
+  const size_t x = text.find('x');
+  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
+  if (ok) {
+    try {
+      size_t used = 0;
+      *width = std::stoi(text.substr(0, x), &used);
+      ok = used == x;
+      const std::string h = text.substr(x + 1);
+      *height = std::stoi(h, &used);
+      ok = ok && used == h.size() && *width > 0 && *height > 0;
+    } catch (const std::exception&) {
+      ok = false;
+    }
+  }
+  REGNET_CHECK(ok)
+      << "--size must be WxH with positive integers, e.g. 320x240, "
+      << "got '" << text << "'";
+}
+
 Shard ParseShard(const std::string& text) {
   Shard shard;
   const size_t slash = text.find('/');
@@ -35,9 +55,11 @@ Shard ParseShard(const std::string& text) {
     shard.count = std::stoi(count, &used);
     REGNET_CHECK(used == count.size()) << "";
   } catch (const std::exception&) {
-    REGNET_THROW() << "--shard must be k/n with 1 <= k <= n, got '" << text << "'";
+    REGNET_THROW() << "--shard must be k/n with 1 <= k <= n, got '" << text
+                   << "'";
   }
-  REGNET_CHECK(shard.count >= 1 && shard.index >= 1 && shard.index <= shard.count)
+  REGNET_CHECK(shard.count >= 1 && shard.index >= 1 &&
+               shard.index <= shard.count)
       << "--shard must be k/n with 1 <= k <= n, got '" << text << "'";
   return shard;
 }

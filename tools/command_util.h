@@ -1,25 +1,29 @@
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 namespace regnet {
 
-// Parses argv with `app` and runs `body`. `--help` prints the help and returns 0; a
-// parse error prints CLI11's message and returns its code; a regnet::Error or any
-// other exception from body becomes one line "regnet <command>: error: <what>" on
-// stderr and exit code 1. Every subcommand goes through here.
+// Parses argv with `app` and runs `body`. `--help` prints the help and returns
+// 0; a parse error prints CLI11's message and returns its code; a regnet::Error
+// or any other exception from body becomes one line "regnet <command>: error:
+// <what>" on stderr and exit code 1. Every subcommand goes through here.
 int RunCommand(CLI::App& app, int argc, char** argv,
                const std::function<int()>& body);
+
+// Parses "WxH" (positive integers) for --size; throws regnet::Error otherwise.
+void ParseSize(const std::string& text, int* width, int* height);
 
 // Parses "k/n" (1 <= k <= n) for --shard; throws regnet::Error otherwise.
 struct Shard {
   int index = 1;  // k, 1-based
   int count = 1;  // n
   // True when item i (0-based) belongs to this shard: i % n == k - 1.
-  bool Contains(size_t i) const { return static_cast<int>(i % count) == index - 1; }
+  bool Contains(size_t i) const {
+    return static_cast<int>(i % count) == index - 1;
+  }
 };
 Shard ParseShard(const std::string& text);
 

@@ -33,26 +33,6 @@ std::vector<std::string> SplitList(const std::string& text) {
   return items;
 }
 
-void ParseSize(const std::string& text, int* width, int* height) {
-  const size_t x = text.find('x');
-  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
-  if (ok) {
-    try {
-      size_t used = 0;
-      *width = std::stoi(text.substr(0, x), &used);
-      ok = used == x;
-      const std::string h = text.substr(x + 1);
-      *height = std::stoi(h, &used);
-      ok = ok && used == h.size() && *width > 0 && *height > 0;
-    } catch (const std::exception&) {
-      ok = false;
-    }
-  }
-  REGNET_CHECK(ok)
-      << "--size must be WxH with positive integers, e.g. 320x240, "
-      << "got '" << text << "'";
-}
-
 std::string FileNameSafe(const std::string& label) {
   return EvaluationFileName(label);
 }

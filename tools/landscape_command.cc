@@ -71,18 +71,6 @@ double ParseRange(const std::string& text, int axis) {
   return value * scale;
 }
 
-void ParseSize(const std::string& text, int* width, int* height) {
-  const size_t x = text.find('x');
-  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
-  try {
-    ok = ok && (*width = std::stoi(text.substr(0, x))) > 0 &&
-         (*height = std::stoi(text.substr(x + 1))) > 0;
-  } catch (const std::exception&) {
-    ok = false;
-  }
-  REGNET_CHECK(ok) << "--size must be WxH, e.g. 160x120, got '" << text << "'";
-}
-
 // Axis value as shown: degrees for rotations.
 double Shown(int axis, double v) {
   return IsRotationAxis(axis) ? v * 180.0 / M_PI : v;

@@ -35,26 +35,6 @@ struct PairOutcome {
   RegistrationSummary summary;
 };
 
-void ParseSize(const std::string& text, int* width, int* height) {
-  const size_t x = text.find('x');
-  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
-  if (ok) {
-    try {
-      size_t used_w = 0, used_h = 0;
-      *width = std::stoi(text.substr(0, x), &used_w);
-      *height = std::stoi(text.substr(x + 1), &used_h);
-      ok = used_w == x && used_h == text.size() - x - 1 && *width > 0 &&
-           *height > 0;
-    } catch (const std::exception&) {
-      ok = false;
-    }
-  }
-  REGNET_CHECK(ok)
-      << "--size must be WxH with positive integers (e.g. 320x240), "
-         "got '"
-      << text << "'";
-}
-
 // The starting pose of `pair` under --init.
 struct InitSpec {
   bool distorted = false;

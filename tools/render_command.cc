@@ -74,18 +74,6 @@ void AddPoseOptions(CLI::App& app, PoseArgs* a) {
       ->capture_default_str();
 }
 
-void ParseSize(const std::string& text, int* width, int* height) {
-  const size_t x = text.find('x');
-  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
-  try {
-    ok = ok && (*width = std::stoi(text.substr(0, x))) > 0 &&
-         (*height = std::stoi(text.substr(x + 1))) > 0;
-  } catch (const std::exception&) {
-    ok = false;
-  }
-  REGNET_CHECK(ok) << "--size must be WxH, e.g. 320x240, got '" << text << "'";
-}
-
 void FillErrors(const ImagePair& pair, PoseEstimate* e) {
   e->motion = ComputeMotionErrors(pair.cam1_from_cam0(), e->cam1_from_cam0);
   e->reprojection_pct =

@@ -19,29 +19,6 @@
 #include "tools/commands.h"
 
 namespace regnet {
-namespace {
-
-void ParseSynthSize(const std::string& text, int* width, int* height) {
-  const size_t x = text.find('x');
-  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
-  if (ok) {
-    try {
-      size_t used = 0;
-      *width = std::stoi(text.substr(0, x), &used);
-      ok = used == x;
-      const std::string h = text.substr(x + 1);
-      *height = std::stoi(h, &used);
-      ok = ok && used == h.size() && *width > 0 && *height > 0;
-    } catch (const std::exception&) {
-      ok = false;
-    }
-  }
-  REGNET_CHECK(ok)
-      << "--size must be WxH with positive integers, e.g. 256x192, got '"
-      << text << "'";
-}
-
-}  // namespace
 
 int RunSynth(int argc, char** argv) {
   CLI::App app{
@@ -85,7 +62,7 @@ int RunSynth(int argc, char** argv) {
 
   return RunCommand(app, argc, argv, [&]() {
     SynthOptions options;
-    ParseSynthSize(size, &options.width, &options.height);
+    ParseSize(size, &options.width, &options.height);
     options.motion = SynthMotionPreset::ByName(motion);
     options.textures.image_dir = textures;
     options.photometric.enabled = !no_photometric;
