@@ -34,5 +34,22 @@ inline double MillisecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// The classical methods all report the wall time of the whole registration
+// (resizing included): subclasses implement Run, Register times it.
+class TimedMethod : public RegistrationMethod {
+ public:
+  RegistrationResult Register(const ImagePair& pair,
+                              const Rigid3d& init) final {
+    const auto start = std::chrono::steady_clock::now();
+    RegistrationResult result = Run(pair, init);
+    result.summary.time_ms = MillisecondsSince(start);
+    return result;
+  }
+
+ protected:
+  virtual RegistrationResult Run(const ImagePair& pair,
+                                 const Rigid3d& init) const = 0;
+};
+
 }  // namespace internal
 }  // namespace regnet

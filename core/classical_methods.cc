@@ -131,8 +131,6 @@ RegistrationResult FailureResult(const Rigid3d& init,
 namespace {
 
 using internal::FailureResult;
-using internal::MillisecondsSince;
-using Clock = std::chrono::steady_clock;
 
 cv::Mat Grey8(const ImageRgb8& rgb) {
   cv::Mat src(rgb.height(), rgb.width(), CV_8UC(rgb.channels()),
@@ -224,7 +222,7 @@ std::string RgbdInputProblem(const ImagePair& p) {
   return why.str();
 }
 
-class OpenCvRgbdMethod : public RegistrationMethod {
+class OpenCvRgbdMethod : public internal::TimedMethod {
  public:
   OpenCvRgbdMethod(const MethodOptions& options,
                    const ClassicalOptions& classical)
@@ -233,16 +231,9 @@ class OpenCvRgbdMethod : public RegistrationMethod {
   std::string Name() const override { return "opencv-rgbd"; }
   bool RequiresDepth() const override { return true; }
 
-  RegistrationResult Register(const ImagePair& stored,
-                              const Rigid3d& init) override {
-    const auto start = Clock::now();
-    RegistrationResult result = Run(stored, init);
-    result.summary.time_ms = MillisecondsSince(start);
-    return result;
-  }
-
  private:
-  RegistrationResult Run(const ImagePair& stored, const Rigid3d& init) const {
+  RegistrationResult Run(const ImagePair& stored,
+                         const Rigid3d& init) const override {
     try {
       cv::setNumThreads(options_.num_threads);
       const ImagePair pair = internal::ResizePairForMethod(
@@ -340,7 +331,7 @@ std::vector<cv::DMatch> RatioMatches(const SiftFeatures& a,
   return good;
 }
 
-class SiftMethod : public RegistrationMethod {
+class SiftMethod : public internal::TimedMethod {
  public:
   SiftMethod(const MethodOptions& options, const ClassicalOptions& classical,
              bool pnp)
@@ -349,16 +340,9 @@ class SiftMethod : public RegistrationMethod {
   std::string Name() const override { return pnp_ ? "sift-pnp" : "sift"; }
   bool RequiresDepth() const override { return pnp_; }
 
-  RegistrationResult Register(const ImagePair& stored,
-                              const Rigid3d& init) override {
-    const auto start = Clock::now();
-    RegistrationResult result = Run(stored, init);
-    result.summary.time_ms = MillisecondsSince(start);
-    return result;
-  }
-
  private:
-  RegistrationResult Run(const ImagePair& stored, const Rigid3d& init) const {
+  RegistrationResult Run(const ImagePair& stored,
+                         const Rigid3d& init) const override {
     try {
       cv::setNumThreads(options_.num_threads);
       const ImagePair pair = internal::ResizePairForMethod(

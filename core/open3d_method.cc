@@ -22,8 +22,6 @@
 namespace regnet {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 open3d::geometry::Image FloatImage(const ImageF& src) {
   open3d::geometry::Image img;
   img.Prepare(src.width(), src.height(), 1, 4);
@@ -43,7 +41,7 @@ open3d::geometry::Image GreyFloatImage(const ImageRgb8& rgb) {
   return img;
 }
 
-class Open3dMethod : public RegistrationMethod {
+class Open3dMethod : public internal::TimedMethod {
  public:
   Open3dMethod(const MethodOptions& options, const ClassicalOptions& classical)
       : options_(options), classical_(classical) {
@@ -59,16 +57,9 @@ class Open3dMethod : public RegistrationMethod {
   std::string Name() const override { return "open3d"; }
   bool RequiresDepth() const override { return true; }
 
-  RegistrationResult Register(const ImagePair& stored,
-                              const Rigid3d& init) override {
-    const auto start = Clock::now();
-    RegistrationResult result = Run(stored, init);
-    result.summary.time_ms = internal::MillisecondsSince(start);
-    return result;
-  }
-
  private:
-  RegistrationResult Run(const ImagePair& stored, const Rigid3d& init) const {
+  RegistrationResult Run(const ImagePair& stored,
+                         const Rigid3d& init) const override {
     try {
       SetOpenMpThreads(options_.num_threads);
       const ImagePair pair = internal::ResizePairForMethod(
