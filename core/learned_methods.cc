@@ -42,6 +42,9 @@ class LearnedMethod : public RegistrationMethod {
     learned_jacobian_ = name == "regnet";
     const std::string lambda = info_.MetadataValue("lm_lambda");
     lambda_ = lambda.empty() ? 1e-2 : std::stod(lambda);
+    // Models from before the option ran every level with fixed lambda.
+    adaptive_fine_levels_ =
+        info_.MetadataValue("lm_adaptive_fine_levels") == "1";
     // Print each model once per process (tools create a method per thread).
     static std::mutex mutex;
     static std::string printed;
@@ -87,8 +90,12 @@ class LearnedMethod : public RegistrationMethod {
       ro.differentiable = false;
       ro.refine_depth_weights = mono;
       ro.min_valid_pixels = 8;
-      const PipelineOutput out =
-          RunPipeline(model_, batch, init, 4, mono, learned_jacobian_, ro);
+      PipelineOptions po;
+      po.mono = mono;
+      po.learned_jacobian = learned_jacobian_;
+      po.solver = ro;
+      po.adaptive_fine_levels = adaptive_fine_levels_;
+      const PipelineOutput out = RunPipeline(model_, batch, init, po);
       result.cam1_from_cam0 =
           tg::TensorToPoses(out.lm.cam1_from_cam0.to(torch::kFloat64))[0];
       if (!out.lm.summaries.empty()) result.summary = out.lm.summaries[0];
@@ -120,6 +127,7 @@ class LearnedMethod : public RegistrationMethod {
   ModelInfo info_;
   bool learned_jacobian_ = false;
   double lambda_ = 1e-2;
+  bool adaptive_fine_levels_ = false;
 };
 
 }  // namespace

@@ -255,16 +255,18 @@ PairBatch MakePairBatch(const std::vector<const ImagePair*>& pairs, int width,
 namespace regnet {
 
 PipelineOutput RunPipeline(RegNetModel& model, const PairBatch& batch,
-                           const torch::Tensor& init, int num_levels, bool mono,
-                           bool learned_jacobian,
-                           const RegistrationOptions& options) {
+                           const torch::Tensor& init,
+                           const PipelineOptions& options) {
   const NetworkConfig& config = model->config();
+  const int num_levels = options.num_levels;
+  const bool mono = options.mono;
   REGNET_CHECK(num_levels >= 1 && num_levels <= 4)
       << "RunPipeline: 1..4 levels, got " << num_levels;
-  REGNET_CHECK(!learned_jacobian || config.has_jpn())
+  REGNET_CHECK(!options.learned_jacobian || config.has_jpn())
       << "model config '" << config.name
       << "' has no Jacobian Prediction Network (trained with the numerical "
          "Jacobian)";
+  options.solver.Check();
   const int64_t b = batch.image0.size(0);
   const std::vector<torch::Tensor> features =
       model->fln()->forward(torch::cat({batch.image0, batch.image1}));
@@ -278,7 +280,7 @@ PipelineOutput RunPipeline(RegNetModel& model, const PairBatch& batch,
     out.depth_init = ResizeMap(batch.depth0, h3, w3, true);
   }
   std::unique_ptr<LearnedJacobian> jacobian;
-  if (learned_jacobian) {
+  if (options.learned_jacobian) {
     jacobian = std::make_unique<LearnedJacobian>(
         model->jpn(), config.jacobian_mode, config.jpn_residual);
   }
@@ -303,7 +305,51 @@ PipelineOutput RunPipeline(RegNetModel& model, const PairBatch& batch,
     level.jacobian = (l == 0 && jacobian) ? jacobian.get() : nullptr;
     levels.push_back(level);
   }
-  out.lm = SolveLm(levels, init, options);
+
+  // One SolveLm per level so that each level gets its own damping mode and the
+  // pose entering it can be cut from the graph. The summaries are merged into
+  // one per pair: the initial cost at the finest level, every level's
+  // iterations, the last level's termination.
+  std::vector<RegistrationSummary> merged(b);
+  {
+    torch::NoGradGuard no_grad;
+    torch::Tensor cost, num_valid;
+    EvaluateCost(levels.back(), init, options.solver, &cost, &num_valid);
+    const torch::Tensor c = cost.to(torch::kCPU, torch::kDouble).contiguous();
+    for (int64_t k = 0; k < b; ++k)
+      merged[k].initial_cost = c[k].item<double>();
+  }
+  torch::Tensor pose = init;
+  for (int l = 0; l < num_levels; ++l) {
+    RegistrationOptions ro = options.solver;
+    if (l >= 1 && options.adaptive_fine_levels) ro.adaptive_lambda = true;
+    if (l >= 1 && options.detach_between_levels) pose = pose.detach();
+    LmLevel level = levels[l];
+    const LmOutput lm = SolveLm({level}, pose, ro);
+    pose = lm.cam1_from_cam0;
+    out.lm.level_poses.push_back(pose);
+    for (int64_t k = 0; k < b; ++k) {
+      const RegistrationSummary& s = lm.summaries[k];
+      RegistrationSummary& m = merged[k];
+      m.num_iterations += s.num_iterations;
+      for (IterationRecord r : s.iterations) {
+        r.level = l;
+        m.iterations.push_back(r);
+      }
+      m.final_cost = s.final_cost;
+      if (s.termination == TerminationType::kTooFewValidPixels) {
+        // The pose is kept and the finer levels go on from it.
+        m.message += (m.message.empty() ? "" : "; ") + s.message;
+      }
+      m.termination = s.termination;
+    }
+    if (l + 1 == num_levels) {
+      out.lm.depth_weights = lm.depth_weights;
+      out.lm.depth = lm.depth;
+    }
+  }
+  out.lm.cam1_from_cam0 = pose;
+  out.lm.summaries = std::move(merged);
   if (mono && num_levels == 4 && out.lm.depth_weights.defined()) {
     out.depth_final = DepthFromBasis(basis.bases, out.lm.depth_weights);
   } else {

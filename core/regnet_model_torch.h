@@ -75,14 +75,37 @@ PairBatch MakePairBatch(const std::vector<const ImagePair*>& pairs, int width,
 torch::Tensor ResizeMap(const torch::Tensor& map, int height, int width,
                         bool depth);
 
+// How RunPipeline runs the solver.
+struct PipelineOptions {
+  // Pyramid levels to run, coarsest first (1..4; training stage s runs s + 1).
+  int num_levels = 4;
+  // Monocular: depth from the depth-basis network instead of the pair's D0.
+  bool mono = false;
+  // The JPN's Jacobian at level 0 (the model must have a JPN); false = the
+  // numerical Jacobian everywhere (`regnet-nj`, `learned-feature`).
+  bool learned_jacobian = true;
+  // The solver of every level (iterations, lambda, differentiable, ...).
+  RegistrationOptions solver;
+  // Levels >= 1 accept a step only when it lowers their feature-metric cost
+  // (adaptive lambda), whatever solver.adaptive_lambda says; level 0 keeps
+  // solver's mode. Fixed-lambda Gauss-Newton on the numerical Jacobian of
+  // half-trained features throws poses far off, and the reprojection loss of
+  // those outliers then dominates training (docs/ARCHITECTURE.md).
+  bool adaptive_fine_levels = false;
+  // Training: stop the gradient of the pose entering each level >= 1, so the
+  // loss of a finer level trains that level's features (and the shared
+  // encoder) and not, through a long LM chain, the coarser ones (the paper
+  // trains each layer "to refine the results" of the previous one).
+  bool detach_between_levels = false;
+};
+
 // The registration pipeline shared by training and the learned methods (one
 // implementation): features of both images (FLN), per-level LmLevels (level l
 // at input / 2^(5 - l), intrinsics scaled), depth from the pair (RGB-D) or from
 // the depth-basis network (monocular; at the finest level the bases and weights
 // go to the solver, which refines w jointly with the pose when
-// options.refine_depth_weights), the JPN's Jacobian at level 0 when
-// learned_jacobian (the model must have a JPN), numerical elsewhere, and
-// SolveLm.
+// solver.refine_depth_weights), the JPN's Jacobian at level 0 when
+// learned_jacobian, numerical elsewhere, and SolveLm level by level.
 struct PipelineOutput {
   LmOutput lm;
   // [B,1,H3,W3] the depth the levels started from, on the level-3 grid (RGB-D:
@@ -93,8 +116,7 @@ struct PipelineOutput {
   torch::Tensor depth_final;
 };
 PipelineOutput RunPipeline(RegNetModel& model, const PairBatch& batch,
-                           const torch::Tensor& init, int num_levels, bool mono,
-                           bool learned_jacobian,
-                           const RegistrationOptions& options);
+                           const torch::Tensor& init,
+                           const PipelineOptions& options);
 
 }  // namespace regnet

@@ -262,9 +262,14 @@ class TrainerImpl {
     const torch::Tensor init_t =
         tg::PosesToTensor(init, batch.pose_gt.options());
     const bool depth_stage = stage == 3;
-    const PipelineOutput out =
-        RunPipeline(model_, batch, init_t, stage + 1, /*mono=*/depth_stage,
-                    config_.has_jpn(), SolverOptions(train, depth_stage));
+    PipelineOptions po;
+    po.num_levels = stage + 1;
+    po.mono = depth_stage;
+    po.learned_jacobian = config_.has_jpn();
+    po.solver = SolverOptions(train, depth_stage);
+    po.adaptive_fine_levels = options_.adaptive_fine_levels;
+    po.detach_between_levels = options_.detach_between_levels && train;
+    const PipelineOutput out = RunPipeline(model_, batch, init_t, po);
     const int h3 = config_.LevelHeight(3), w3 = config_.LevelWidth(3);
     const double sx = double(w3) / config_.input_width;
     const double sy = double(h3) / config_.input_height;
@@ -371,6 +376,9 @@ std::string Metadata(const TrainOptions& o, int64_t step, double wall,
     << "learning_rate=" << o.learning_rate << "\n"
     << "lm_iterations=" << o.lm_iterations << "\n"
     << "lm_lambda=" << o.lm_lambda << "\n"
+    << "lm_adaptive_fine_levels=" << (o.adaptive_fine_levels ? 1 : 0) << "\n"
+    << "detach_between_levels=" << (o.detach_between_levels ? 1 : 0) << "\n"
+    << "max_pixel_error_percent=" << o.max_pixel_error_percent << "\n"
     << "distortion=" << o.max_rotation_deg << "deg," << o.max_translation_ratio
     << "\n"
     << "wall_seconds=" << wall << "\n";

@@ -88,6 +88,11 @@ struct TrainOptions {
   // Fixed LM damping (Marquardt, lambda * diag(J^T J)); stored in the model so
   // the learned methods run the solver exactly as it was trained.
   double lm_lambda = 1e-2;
+  // Levels >= 1 take only steps that lower their cost (adaptive lambda, see
+  // PipelineOptions); stored in the model for inference.
+  bool adaptive_fine_levels = true;
+  // Cut the gradient of the pose entering each level >= 1 (PipelineOptions).
+  bool detach_between_levels = true;
   // Fraction of every stage trained with log(L + 1) before switching to L.
   double bootstrap_fraction = 0.5;
   // lambda of Eq. 9 (weight of the reprojection loss at stage 3).

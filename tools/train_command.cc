@@ -32,19 +32,27 @@ class DatasetPairSource : public PairSource {
   std::unique_ptr<PairDataset> dataset_;
 };
 
-// Synthetic pairs rendered on demand (pair i is a function of (seed, i) only).
+// Synthetic pairs rendered on demand from one or more generator seeds, round
+// robin: pair i is pair i / K of seed i % K (K seeds), a function of (seeds, i)
+// only. Several seeds mean several texture banks, so a model does not learn
+// the 96 textures of one seed.
 class SynthPairSource : public PairSource {
  public:
-  SynthPairSource(int64_t count, uint64_t seed, const SynthOptions& options)
-      : count_(count), generator_(seed, options) {}
+  SynthPairSource(int64_t count, const std::vector<uint64_t>& seeds,
+                  const SynthOptions& options)
+      : count_(count) {
+    for (uint64_t seed : seeds)
+      generators_.push_back(std::make_unique<SynthGenerator>(seed, options));
+  }
   size_t NumPairs() const override { return static_cast<size_t>(count_); }
   ImagePair Read(size_t index) const override {
-    return generator_.Generate(static_cast<int64_t>(index));
+    const size_t k = generators_.size();
+    return generators_[index % k]->Generate(static_cast<int64_t>(index / k));
   }
 
  private:
   int64_t count_;
-  SynthGenerator generator_;
+  std::vector<std::unique_ptr<SynthGenerator>> generators_;
 };
 
 std::vector<std::string> SplitComma(const std::string& text) {
@@ -70,7 +78,7 @@ int RunTrain(int argc, char** argv) {
   TrainOptions o;
   std::string data, out, jacobian = "learned", stage_steps, device = "cpu";
   int64_t synth = 0, steps = 0;
-  uint64_t synth_seed = 1;
+  std::string synth_seed = "1";
   std::string synth_motion = "demon";
   app.add_option("--config", o.config,
                  "network configuration: paper, cpu, tiny")
@@ -80,7 +88,10 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--synth", synth,
                  "also train on N synthetic pairs rendered in memory at the "
                  "config's input size");
-  app.add_option("--synth-seed", synth_seed, "seed of the synthetic pairs")
+  app.add_option(
+         "--synth-seed", synth_seed,
+         "seed of the synthetic pairs, or a comma list of seeds (pairs are "
+         "split round robin over them)")
       ->capture_default_str();
   app.add_option("--synth-motion", synth_motion,
                  "motion preset of synthetic pairs")
@@ -103,6 +114,17 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--lm-iterations", o.lm_iterations, "LM iterations per level")
       ->capture_default_str();
   app.add_option("--lm-lambda", o.lm_lambda, "fixed LM damping")
+      ->capture_default_str();
+  bool fixed_fine = false, no_detach = false;
+  app.add_flag("--fixed-lambda-fine", fixed_fine,
+               "levels >= 1 also take every step with the fixed damping "
+               "(default: they accept only steps that lower their cost)");
+  app.add_flag("--no-detach", no_detach,
+               "let the loss of a finer level train the coarser levels "
+               "through the pose it starts from");
+  app.add_option("--max-error", o.max_pixel_error_percent,
+                 "loss: reprojection error (% of width) beyond which it grows "
+                 "linearly instead of quadratically")
       ->capture_default_str();
   app.add_option("--bootstrap", o.bootstrap_fraction,
                  "fraction of each stage trained with log(L + 1)")
@@ -133,6 +155,8 @@ int RunTrain(int argc, char** argv) {
 
   return RunCommand(app, argc, argv, [&]() -> int {
     o.device = device;
+    o.adaptive_fine_levels = !fixed_fine;
+    o.detach_between_levels = !no_detach;
     o.jacobian_mode = ParseJacobianMode(jacobian);
     const NetworkConfig config = NetworkConfig::Preset(o.config);
     if (steps > 0) {
@@ -162,11 +186,22 @@ int RunTrain(int argc, char** argv) {
       so.width = config.input_width;
       so.height = config.input_height;
       so.motion = SynthMotionPreset::ByName(synth_motion);
-      sources.push_back(
-          std::make_unique<SynthPairSource>(synth, synth_seed, so));
+      std::vector<uint64_t> seeds;
+      for (const std::string& t : SplitComma(synth_seed)) {
+        try {
+          size_t used = 0;
+          seeds.push_back(std::stoull(t, &used));
+          REGNET_CHECK(used == t.size()) << "trailing characters";
+        } catch (const std::exception&) {
+          REGNET_THROW() << "--synth-seed: '" << t
+                         << "' is not a non-negative integer";
+        }
+      }
+      REGNET_CHECK(!seeds.empty()) << "--synth-seed needs at least one seed";
+      sources.push_back(std::make_unique<SynthPairSource>(synth, seeds, so));
       description << (description.tellp() > 0 ? "; " : "") << "synth " << synth
-                  << " pairs seed " << synth_seed << " motion " << synth_motion
-                  << " " << so.width << "x" << so.height;
+                  << " pairs seed(s) " << synth_seed << " motion "
+                  << synth_motion << " " << so.width << "x" << so.height;
     }
     REGNET_CHECK(!sources.empty())
         << "no training data: give --data and/or --synth";

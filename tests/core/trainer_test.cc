@@ -9,6 +9,7 @@
 #include "core/jacobian_network.h"
 #include "core/learned_methods.h"
 #include "core/lm_solver_torch.h"
+#include "core/pose_distortion.h"
 #include "core/registration_method.h"
 #include "core/regnet_model.h"
 #include "core/regnet_model_torch.h"
@@ -223,6 +224,102 @@ TEST(Trainer, AllStagesCheckpointResumeAndLearnedMethods) {
     EXPECT_TRUE(res.summary.usable()) << name << ": " << res.summary.message;
   }
   EXPECT_THROW(CreateRegistrationMethod("learned-feature", mo), Error);
+}
+
+// RunPipeline on two tiny pairs with an untrained model, from a distorted
+// start.
+struct TinyPipeline {
+  RegNetModel model{nullptr};
+  std::vector<ImagePair> pairs = TinyPairs(2, 13);
+  PairBatch batch;
+  torch::Tensor init;
+
+  TinyPipeline() {
+    torch::manual_seed(3);
+    model = RegNetModel(NetworkConfig::Preset("tiny"));
+    model->eval();
+    std::vector<const ImagePair*> ptrs = {&pairs[0], &pairs[1]};
+    batch = MakePairBatch(ptrs, 128, 96, torch::kCPU);
+    std::vector<Rigid3d> starts;
+    DistortionOptions d;
+    for (const ImagePair& p : pairs) {
+      starts.push_back(DistortedPose(p.cam1_from_cam0(),
+                                     MeanValidDepth(p.v0.depth), d, p.name, 0));
+    }
+    init = tg::PosesToTensor(starts, batch.pose_gt.options());
+  }
+
+  PipelineOptions Options() const {
+    PipelineOptions po;
+    po.learned_jacobian = false;
+    po.solver.adaptive_lambda = false;
+    po.solver.initial_lambda = 1e-2;
+    po.solver.iterations_per_level = 3;
+    po.solver.min_valid_pixels = 4;
+    po.solver.record_iterations = true;
+    return po;
+  }
+};
+
+TEST(RunPipeline, AdaptiveFineLevelsTakeOnlyCostLoweringSteps) {
+  TinyPipeline t;
+  torch::NoGradGuard no_grad;
+  for (const bool adaptive : {false, true}) {
+    PipelineOptions po = t.Options();
+    po.adaptive_fine_levels = adaptive;
+    const PipelineOutput out = RunPipeline(t.model, t.batch, t.init, po);
+    ASSERT_EQ(out.lm.level_poses.size(), 4u);
+    ASSERT_EQ(out.lm.summaries.size(), 2u);
+    int fine_records = 0, rejected = 0;
+    for (const RegistrationSummary& s : out.lm.summaries) {
+      int last_level = 0;
+      for (const IterationRecord& r : s.iterations) {
+        // Levels are numbered 0..3 in order across the per-level solves.
+        EXPECT_GE(r.level, last_level);
+        last_level = r.level;
+        if (r.level == 0 || !adaptive) {
+          // Fixed damping takes every step that keeps enough valid pixels.
+          EXPECT_EQ(r.accepted, r.num_valid >= 4)
+              << "level " << r.level << " valid " << r.num_valid;
+          continue;
+        }
+        ++fine_records;
+        if (r.accepted) {
+          EXPECT_LT(r.new_cost, r.cost) << "level " << r.level;
+        } else {
+          ++rejected;
+          EXPECT_EQ(r.new_cost, r.cost);
+        }
+      }
+      EXPECT_EQ(last_level, 3);
+      EXPECT_EQ(s.num_iterations, static_cast<int>(s.iterations.size()));
+    }
+    if (adaptive) EXPECT_GT(fine_records, 0);
+  }
+}
+
+TEST(RunPipeline, DetachBetweenLevelsCutsTheGradientToTheStart) {
+  TinyPipeline t;
+  for (const bool detach : {false, true}) {
+    PipelineOptions po = t.Options();
+    po.solver.differentiable = true;
+    po.solver.record_iterations = false;
+    po.solver.initial_lambda = 10.0;  // small, smooth steps
+    po.detach_between_levels = detach;
+    const torch::Tensor init = t.init.clone().set_requires_grad(true);
+    const PipelineOutput out = RunPipeline(t.model, t.batch, init, po);
+    out.lm.cam1_from_cam0.sum().backward();
+    const torch::Tensor g = init.grad();
+    const double norm = g.defined() ? g.abs().sum().item<double>() : 0.0;
+    // Cut: the final pose no longer depends on the start (only on the
+    // level-0 pose's value); not cut: it does, through all four levels.
+    if (detach) {
+      EXPECT_EQ(norm, 0.0);
+    } else {
+      EXPECT_GT(norm, 0.0);
+      EXPECT_TRUE(std::isfinite(norm));
+    }
+  }
 }
 
 }  // namespace
