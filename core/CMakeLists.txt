@@ -5,6 +5,8 @@ add_library(regnet_core
   conventional_method.cc
   jacobian_source.cc
   lm_solver.cc
+  photometric_host_solver.cc
+  photometric_pyramid.cc
   se3.cc
   torch_geometry.cc
   warp.cc
@@ -12,6 +14,7 @@ add_library(regnet_core
   feature_network.cc
   jacobian_network.cc
   learned_methods.cc
+  model_problem.cc
   network_config.cc
   regnet_model.cc
   trainer.cc
@@ -35,3 +38,8 @@ target_link_libraries(regnet_core
 # public headers of core speak Eigen and plain types.
 target_link_libraries(regnet_core PUBLIC ${TORCH_LIBRARIES})
 target_link_libraries(regnet_core PRIVATE Open3D::Open3D)
+# The host photometric solver's per-pixel loops select with ternaries; without
+# FP-exception semantics (which nothing here uses) GCC if-converts and
+# vectorises them. Results are unchanged (no reassociation, no contraction).
+set_source_files_properties(photometric_host_solver.cc PROPERTIES
+  COMPILE_OPTIONS "-fno-trapping-math")

@@ -1,5 +1,7 @@
 #include "core/conventional_method.h"
 
+#include "core/trainer.h"
+
 namespace regnet {
 
 RegistrationOptions ConventionalRegistrationOptions(
@@ -13,6 +15,10 @@ RegistrationOptions ConventionalRegistrationOptions(
   r.num_threads = options.num_threads;
   r.adaptive_lambda = true;
   r.differentiable = false;
+  // Inference only: the fused host solver (core/photometric_host_solver.h),
+  // every pixel with depth (min_gradient = 0, see the README for why).
+  r.backend = PhotometricBackend::kHost;
+  r.min_gradient = 0.0;
   return r;
 }
 
@@ -20,11 +26,17 @@ ConventionalMethod::ConventionalMethod(const MethodOptions& options)
     : options_(ConventionalRegistrationOptions(options)) {
   REGNET_CHECK(options.mode == DepthMode::kRgbd)
       << "the conventional method needs v0's depth (rgbd mode), not mono mode";
+  // Every pair allocates a pyramid, the interleaved f2 and the point arrays
+  // (MBs): untuned glibc hands out fresh mmap / brk pages each time and the
+  // page faults cost more than the solve (measured: 29 vs 5 ms CPU per pair at
+  // 320x240).
+  TuneMallocForTorch();
 }
 
 ConventionalMethod::ConventionalMethod(const RegistrationOptions& options)
     : options_(options) {
   options_.Check();
+  TuneMallocForTorch();  // see above
 }
 
 RegistrationResult ConventionalMethod::Register(const ImagePair& pair,

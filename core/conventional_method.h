@@ -10,7 +10,10 @@ namespace regnet {
 // The `conventional` method (PROTOCOL.md section 4, paper Sec. 4.2): grey-level
 // residual, numerical Jacobian (Eq. 7), the engine's LM and pyramid (4 levels,
 // MethodOptions::iterations_per_level per level), resized to MethodOptions'
-// width x height when given. Needs v0's depth (RGB-D mode).
+// width x height when given. Needs v0's depth (RGB-D mode). Runs the fused
+// host solver (PhotometricBackend::kHost); the LibTorch solver is the tested
+// reference (RegistrationOptions::backend = kTorch through the second
+// constructor).
 class ConventionalMethod : public RegistrationMethod {
  public:
   explicit ConventionalMethod(const MethodOptions& options);

@@ -9,11 +9,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
 #include "core/lm_solver_torch.h"
+#include "core/photometric_host_solver.h"
+#include "core/photometric_pyramid.h"
 #include "core/torch_geometry.h"
 
 namespace regnet {
@@ -40,6 +40,8 @@ void RegistrationOptions::Check() const {
       << "working size must be both 0 or both positive, got " << width << "x"
       << height;
   REGNET_CHECK(num_threads >= 0) << "num_threads must be >= 0";
+  REGNET_CHECK(min_gradient >= 0.0 && std::isfinite(min_gradient))
+      << "min_gradient must be finite and >= 0, got " << min_gradient;
 }
 
 // ---------------------------------------------------------------------------
@@ -474,66 +476,20 @@ LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
 
 namespace {
 
-// Grey levels in [0, 1] of an RGB8 (or grey) image, resized to w x h.
-cv::Mat GreyImage(const ImageRgb8& image, int w, int h) {
-  REGNET_CHECK(!image.empty()) << "empty image";
-  const int type = image.channels() == 3 ? CV_8UC3 : CV_8UC1;
-  REGNET_CHECK(image.channels() == 3 || image.channels() == 1)
-      << "expected an RGB or grey image, got " << image.channels()
-      << " channels";
-  cv::Mat m(image.height(), image.width(), type,
-            const_cast<uint8_t*>(image.data()));
-  cv::Mat grey;
-  if (image.channels() == 3) {
-    cv::cvtColor(m, grey, cv::COLOR_RGB2GRAY);
-  } else {
-    grey = m;
-  }
-  cv::Mat f;
-  grey.convertTo(f, CV_32F, 1.0 / 255.0);
-  if (f.cols != w || f.rows != h) {
-    cv::Mat r;
-    cv::resize(f, r, cv::Size(w, h), 0, 0,
-               (w < f.cols ? cv::INTER_AREA : cv::INTER_LINEAR));
-    f = r;
-  }
-  return f;
-}
-
-cv::Mat DepthImage(const ImageF& depth, int w, int h) {
-  cv::Mat m(depth.height(), depth.width(), CV_32F,
-            const_cast<float*>(depth.data()));
-  cv::Mat d = m.clone();
-  cv::patchNaNs(d, 0.0);
-  cv::Mat bad = (d == std::numeric_limits<float>::infinity()) |
-                (d == -std::numeric_limits<float>::infinity()) | (d < 0);
-  d.setTo(0.0f, bad);
-  if (d.cols != w || d.rows != h) {
-    cv::Mat r;
-    // Nearest keeps depth edges and the 0 = invalid marker intact.
-    cv::resize(d, r, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);
-    d = r;
-  }
-  return d;
-}
-
-at::Tensor MatToTensor(const cv::Mat& m) {
-  return at::from_blob(m.data, {1, 1, m.rows, m.cols}, at::kFloat).clone();
-}
-
-// 2x2 mean of the valid (> 0) depths; 0 where none.
-at::Tensor DownsampleDepth(const at::Tensor& d) {
-  const at::Tensor valid = (d > 0).to(d.scalar_type());
-  const at::Tensor s = at::avg_pool2d(d * valid, {2, 2});
-  const at::Tensor c = at::avg_pool2d(valid, {2, 2});
-  return at::where(c > 0, s / at::clamp_min(c, 1e-12), at::zeros_like(s));
+at::Tensor ImageToTensor(const ImageF& image) {
+  return at::from_blob(const_cast<float*>(image.data()),
+                       {1, 1, image.height(), image.width()}, at::kFloat)
+      .clone();
 }
 
 }  // namespace
 
 struct PhotometricProblem::Impl {
   RegistrationOptions options;
-  std::vector<LmLevel> levels;  // coarsest first
+  // Host backend.
+  std::unique_ptr<PhotometricHostSolver> host;
+  // Torch backend: the same pyramid as tensors, coarsest first.
+  std::vector<LmLevel> levels;
 };
 
 PhotometricProblem::PhotometricProblem(const ImagePair& pair,
@@ -541,72 +497,41 @@ PhotometricProblem::PhotometricProblem(const ImagePair& pair,
     : impl_(new Impl) {
   options.Check();
   impl_->options = options;
-  const Frame& v0 = pair.v0;
-  const Frame& v1 = pair.v1;
-  REGNET_CHECK(!v0.depth.empty())
-      << "pair '" << pair.name << "': the conventional method needs v0's depth";
-  REGNET_CHECK(v0.depth.width() == v0.image.width() &&
-               v0.depth.height() == v0.image.height())
-      << "pair '" << pair.name << "': v0 depth " << v0.depth.width() << "x"
-      << v0.depth.height() << " differs from its image " << v0.image.width()
-      << "x" << v0.image.height();
-  REGNET_CHECK(!v1.image.empty())
-      << "pair '" << pair.name << "': v1 has no image";
-  if (options.num_threads > 0) at::set_num_threads(options.num_threads);
-  at::NoGradGuard no_grad;
-
-  const int w0 = options.width > 0 ? options.width : v0.image.width();
-  const int h0 = options.height > 0 ? options.height : v0.image.height();
-  const int w1 = options.width > 0 ? options.width : v1.image.width();
-  const int h1 = options.height > 0 ? options.height : v1.image.height();
-  const PinholeCamera cam0 =
-      v0.camera.Scaled(static_cast<double>(w0) / v0.image.width(),
-                       static_cast<double>(h0) / v0.image.height());
-  const PinholeCamera cam1 =
-      v1.camera.Scaled(static_cast<double>(w1) / v1.image.width(),
-                       static_cast<double>(h1) / v1.image.height());
-  at::Tensor f1 = MatToTensor(GreyImage(v0.image, w0, h0));
-  at::Tensor f2 = MatToTensor(GreyImage(v1.image, w1, h1));
-  at::Tensor d0 = MatToTensor(DepthImage(v0.depth, w0, h0));
-  const at::TensorOptions fopt = at::TensorOptions().dtype(at::kFloat);
-  at::Tensor k0 = tg::CamerasToTensor({cam0}, fopt);
-  at::Tensor k1 = tg::CamerasToTensor({cam1}, fopt);
-
-  std::vector<LmLevel> fine_first;
-  for (int l = 0; l < options.num_levels; ++l) {
-    if (l > 0) {
-      if (std::min({f1.size(2), f1.size(3), f2.size(2), f2.size(3)}) < 16)
-        break;
-      f1 = at::avg_pool2d(f1, {2, 2});
-      f2 = at::avg_pool2d(f2, {2, 2});
-      d0 = DownsampleDepth(d0);
-      // Coarse pixel centre i + 0.5 sits at fine 2 i + 1: exactly half.
-      k0 = tg::ScaleIntrinsics(k0, 0.5, 0.5);
-      k1 = tg::ScaleIntrinsics(k1, 0.5, 0.5);
-    }
-    LmLevel level;
-    level.f1 = f1;
-    level.f2 = f2;
-    level.depth = d0;
-    level.K0 = k0;
-    level.K1 = k1;
-    fine_first.push_back(level);
+  std::vector<PhotometricLevel> pyramid = BuildPhotometricPyramid(
+      pair, options.num_levels, options.width, options.height);
+  if (options.backend == PhotometricBackend::kHost) {
+    impl_->host =
+        std::make_unique<PhotometricHostSolver>(std::move(pyramid), options);
+    return;
   }
-  impl_->levels.assign(fine_first.rbegin(), fine_first.rend());
+  if (options.num_threads > 0) at::set_num_threads(options.num_threads);
+  const at::TensorOptions fopt = at::TensorOptions().dtype(at::kFloat);
+  for (const PhotometricLevel& p : pyramid) {
+    LmLevel level;
+    level.f1 = ImageToTensor(p.image0);
+    level.f2 = ImageToTensor(p.image1);
+    level.depth = ImageToTensor(p.depth0);
+    level.K0 = tg::CamerasToTensor({p.camera0}, fopt);
+    level.K1 = tg::CamerasToTensor({p.camera1}, fopt);
+    impl_->levels.push_back(level);
+  }
 }
 
 PhotometricProblem::~PhotometricProblem() = default;
 
 int PhotometricProblem::NumLevels() const {
-  return static_cast<int>(impl_->levels.size());
+  return impl_->host ? impl_->host->NumLevels()
+                     : static_cast<int>(impl_->levels.size());
 }
 int PhotometricProblem::LevelWidth(int level) const {
   REGNET_CHECK(level >= 0 && level < NumLevels()) << "no level " << level;
-  return static_cast<int>(impl_->levels[level].f1.size(3));
+  return impl_->host ? impl_->host->Level(level).image0.width()
+                     : static_cast<int>(impl_->levels[level].f1.size(3));
 }
 int PhotometricProblem::LevelHeight(int level) const {
   REGNET_CHECK(level >= 0 && level < NumLevels()) << "no level " << level;
-  return static_cast<int>(impl_->levels[level].f1.size(2));
+  return impl_->host ? impl_->host->Level(level).image0.height()
+                     : static_cast<int>(impl_->levels[level].f1.size(2));
 }
 
 std::vector<CostAndStep> PhotometricProblem::Evaluate(
@@ -615,6 +540,12 @@ std::vector<CostAndStep> PhotometricProblem::Evaluate(
       << "no level " << level_index << " (the problem has " << NumLevels()
       << ")";
   if (poses.empty()) return {};
+  if (impl_->host) {
+    std::vector<CostAndStep> out(poses.size());
+    for (size_t i = 0; i < poses.size(); ++i)
+      out[i] = impl_->host->Evaluate(poses[i], level_index, lambda);
+    return out;
+  }
   if (impl_->options.num_threads > 0)
     at::set_num_threads(impl_->options.num_threads);
   at::NoGradGuard no_grad;
@@ -654,14 +585,21 @@ CostAndStep PhotometricProblem::Evaluate(const Rigid3d& pose, int level,
 
 Rigid3d PhotometricProblem::Solve(const Rigid3d& init,
                                   RegistrationSummary* summary) const {
-  at::NoGradGuard no_grad;
-  RegistrationOptions opts = impl_->options;
-  opts.differentiable = false;
-  const at::Tensor pose0 =
-      tg::PosesToTensor({init}, impl_->levels[0].f1.options());
-  LmOutput out = SolveLm(impl_->levels, pose0, opts);
-  if (summary != nullptr) *summary = out.summaries[0];
-  const Rigid3d pose = tg::TensorToPoses(out.cam1_from_cam0)[0];
+  Rigid3d pose;
+  RegistrationSummary s;
+  if (impl_->host) {
+    pose = impl_->host->Solve(init, &s);
+  } else {
+    at::NoGradGuard no_grad;
+    RegistrationOptions opts = impl_->options;
+    opts.differentiable = false;
+    const at::Tensor pose0 =
+        tg::PosesToTensor({init}, impl_->levels[0].f1.options());
+    LmOutput out = SolveLm(impl_->levels, pose0, opts);
+    s = std::move(out.summaries[0]);
+    pose = tg::TensorToPoses(out.cam1_from_cam0)[0];
+  }
+  if (summary != nullptr) *summary = std::move(s);
   // Never hand out a non-finite pose.
   if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
     if (summary != nullptr) {

@@ -26,6 +26,17 @@ enum class DampingType {
   kHessianDiagonal,
 };
 
+// Which implementation PhotometricProblem and RegisterDirect (the
+// `conventional` method) run. SolveLm is always the LibTorch solver.
+enum class PhotometricBackend {
+  // The fused host loop (core/photometric_host_solver.h): the inference path,
+  // tens of times faster than the tensor chain on the CPU.
+  kHost,
+  // SolveLm on one-element batches: the reference the host path is tested
+  // against.
+  kTorch,
+};
+
 struct RegistrationOptions {
   // Pyramid levels RegisterDirect / PhotometricProblem build (each level halves
   // the resolution; fewer when the image gets smaller than 8 pixels). SolveLm
@@ -69,12 +80,22 @@ struct RegistrationOptions {
   // and cameras are resized to width x height first. 0 x 0 = the stored size.
   int width = 0;
   int height = 0;
-  // LibTorch intra-op threads set before solving; 0 = leave the current
-  // setting.
+  // Threads: LibTorch intra-op threads set before solving (torch backend,
+  // SolveLm; 0 = leave the current setting), or ParallelFor threads over
+  // pixel blocks (host backend; 0 or 1 = the calling thread only).
   int num_threads = 0;
   // Record per-iteration IterationRecords in the summaries (costs a host sync
   // per iteration; cheap at these sizes).
   bool record_iterations = true;
+  // Implementation of PhotometricProblem / RegisterDirect (see
+  // PhotometricBackend); ignored by SolveLm.
+  PhotometricBackend backend = PhotometricBackend::kHost;
+  // Host backend only: v0 pixels whose grey-level gradient magnitude (central
+  // differences, grey levels in [0, 1] per pixel, at each pyramid level) is
+  // below this are left out of the cost. A pixel in a flat patch of I1 carries
+  // no photometric information about the pose at the solution; skipping it
+  // saves time. 0 = every pixel with depth (what the torch backend does).
+  double min_gradient = 0.0;
 
   void Check() const;
 };
@@ -99,7 +120,9 @@ struct CostAndStep {
 // The conventional direct problem of one pair: grey images of v0 and v1 and
 // v0's depth at the working resolution, as a pyramid; the numerical Jacobian
 // (Eq. 7). Build once, evaluate at many poses. Throws regnet::Error when v0 has
-// no depth or the views' sizes disagree with their depth.
+// no depth or the views' sizes disagree with their depth. Runs on
+// options.backend: both backends share the pyramid
+// (core/photometric_pyramid.h).
 class PhotometricProblem {
  public:
   PhotometricProblem(const ImagePair& pair, const RegistrationOptions& options);

@@ -284,6 +284,7 @@ PipelineOutput RunPipeline(RegNetModel& model, const PairBatch& batch,
     jacobian = std::make_unique<LearnedJacobian>(
         model->jpn(), config.jacobian_mode, config.jpn_residual);
   }
+  NumericalJacobian jpn_base;
   std::vector<LmLevel> levels;
   for (int l = 0; l < num_levels; ++l) {
     const int wl = config.LevelWidth(l), hl = config.LevelHeight(l);
@@ -302,7 +303,16 @@ PipelineOutput RunPipeline(RegNetModel& model, const PairBatch& batch,
     } else {
       level.depth = ResizeMap(batch.depth0, hl, wl, true);
     }
-    level.jacobian = (l == 0 && jacobian) ? jacobian.get() : nullptr;
+    level.jacobian = nullptr;  // the solver's fast numerical path
+    if (l == 0 && jacobian) {
+      level.jacobian = jacobian.get();
+    } else if (l == 0 && config.has_jpn()) {
+      // `regnet-nj`: the JPN's own numerical base, so that `regnet` and
+      // `regnet-nj` differ by the learned correction only (the fast path's
+      // replicated differences differ within 1.5 pixels of f2's border, which
+      // at level 0 is most of the image).
+      level.jacobian = &jpn_base;
+    }
     levels.push_back(level);
   }
 

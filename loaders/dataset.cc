@@ -79,6 +79,8 @@ void DatasetOptions::Check() const {
 void WriteOptions::Check() const {
   REGNET_CHECK(webp_quality >= 0 && webp_quality <= 100)
       << "WebP quality must be in [0, 100], got " << webp_quality;
+  REGNET_CHECK(webp_method >= 0 && webp_method <= 6)
+      << "WebP method must be in [0, 6], got " << webp_method;
 }
 
 }  // namespace regnet

@@ -138,7 +138,7 @@ ImageRgb8 DecodeWebp(const void* data, size_t size,
 }
 
 std::vector<uint8_t> EncodeWebp(const ImageRgb8& image, int quality,
-                                bool lossless) {
+                                bool lossless, int method) {
   REGNET_CHECK(image.channels() == 3 && !image.empty())
       << "WebP encoding needs a non-empty RGB8 image, got " << image.width()
       << "x" << image.height() << "x" << image.channels();
@@ -148,21 +148,49 @@ std::vector<uint8_t> EncodeWebp(const ImageRgb8& image, int quality,
       << " exceeds WebP's limit of " << WEBP_MAX_DIMENSION;
   REGNET_CHECK(quality >= 0 && quality <= 100)
       << "WebP quality must be in [0, 100], got " << quality;
-  uint8_t* encoded = nullptr;
-  const size_t n =
-      lossless
-          ? WebPEncodeLosslessRGB(image.data(), image.width(), image.height(),
-                                  image.width() * 3, &encoded)
-          : WebPEncodeRGB(image.data(), image.width(), image.height(),
-                          image.width() * 3, static_cast<float>(quality),
-                          &encoded);
-  if (n == 0) {
+  REGNET_CHECK(method >= 0 && method <= 6)
+      << "WebP method must be in [0, 6], got " << method;
+  if (lossless) {
+    uint8_t* encoded = nullptr;
+    const size_t n =
+        WebPEncodeLosslessRGB(image.data(), image.width(), image.height(),
+                              image.width() * 3, &encoded);
+    if (n == 0) {
+      WebPFree(encoded);
+      REGNET_THROW() << "WebP encoding of a " << image.width() << " x "
+                     << image.height() << " image failed";
+    }
+    std::vector<uint8_t> out(encoded, encoded + n);
     WebPFree(encoded);
+    return out;
+  }
+  // What WebPEncodeRGB does (default preset at `quality`), with the effort
+  // chosen by the caller.
+  WebPConfig config;
+  REGNET_CHECK(WebPConfigPreset(&config, WEBP_PRESET_DEFAULT,
+                                static_cast<float>(quality)))
+      << "libwebp version mismatch";
+  config.method = method;
+  REGNET_CHECK(WebPValidateConfig(&config)) << "invalid WebP configuration";
+  WebPPicture picture;
+  REGNET_CHECK(WebPPictureInit(&picture)) << "libwebp version mismatch";
+  picture.width = image.width();
+  picture.height = image.height();
+  WebPMemoryWriter writer;
+  WebPMemoryWriterInit(&writer);
+  picture.writer = WebPMemoryWrite;
+  picture.custom_ptr = &writer;
+  const bool ok =
+      WebPPictureImportRGB(&picture, image.data(), image.width() * 3) &&
+      WebPEncode(&config, &picture);
+  WebPPictureFree(&picture);
+  if (!ok) {
+    WebPMemoryWriterClear(&writer);
     REGNET_THROW() << "WebP encoding of a " << image.width() << " x "
                    << image.height() << " image failed";
   }
-  std::vector<uint8_t> out(encoded, encoded + n);
-  WebPFree(encoded);
+  std::vector<uint8_t> out(writer.mem, writer.mem + writer.size);
+  WebPMemoryWriterClear(&writer);
   return out;
 }
 

@@ -32,8 +32,10 @@ std::vector<uint8_t> EncodeLz4HalfDepth(const ImageF& depth);
 // Decodes a WebP file into RGB8 (alpha, if any, is dropped).
 ImageRgb8 DecodeWebp(const void* data, size_t size, const std::string& context);
 // Encodes RGB8 as WebP: lossy with `quality` in [0, 100], or lossless (the
-// image then decodes bit-identically).
+// image then decodes bit-identically). `method` is libwebp's lossy effort in
+// [0, 6] (4, the default, gives the bytes of WebPEncodeRGB); lossless
+// encoding always uses libwebp's default effort.
 std::vector<uint8_t> EncodeWebp(const ImageRgb8& image, int quality,
-                                bool lossless);
+                                bool lossless, int method = 4);
 
 }  // namespace regnet

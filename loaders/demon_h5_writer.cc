@@ -26,7 +26,8 @@ EncodedView EncodeView(const Frame& frame, const WriteOptions& options,
       << context << ": expected a non-empty RGB8 image";
   view.width = frame.image.width();
   view.height = frame.image.height();
-  view.image = EncodeWebp(frame.image, options.webp_quality, options.lossless);
+  view.image = EncodeWebp(frame.image, options.webp_quality, options.lossless,
+                          options.webp_method);
   if (frame.depth.empty()) {
     view.depth = EncodeLz4HalfDepth(ImageF(view.width, view.height, 1, 0.f));
   } else {
@@ -86,9 +87,9 @@ void WriteView(hid_t t0, const char* view_name, const EncodedView& view,
                const std::string& context) {
   const std::string where = context + "/" + view_name;
   h5::Handle gcpl = NoTimesCreationList(H5P_GROUP_CREATE, where);
-  h5::Handle group = h5::Check(
-      H5Gcreate2(t0, view_name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), where,
-      "cannot create the view group");
+  h5::Handle group =
+      h5::Check(H5Gcreate2(t0, view_name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                where, "cannot create the view group");
   WriteBytesDataset(group.get(), "image", view.image, where);
   {
     h5::Handle ds = h5::Check(H5Dopen2(group.get(), "image", H5P_DEFAULT),
@@ -127,6 +128,13 @@ void WriteView(hid_t t0, const char* view_name, const EncodedView& view,
   }
 }
 
+// A pair compressed for the file, waiting to be inserted.
+struct EncodedPair : PairWriter::Encoded {
+  std::string name;
+  std::string context;
+  EncodedView v0, v1;
+};
+
 class DemonH5Writer : public PairWriter {
  public:
   DemonH5Writer(const std::string& path, const WriteOptions& options)
@@ -135,6 +143,8 @@ class DemonH5Writer : public PairWriter {
     // build does not compile.)
     REGNET_CHECK(options_.webp_quality >= 0 && options_.webp_quality <= 100)
         << "WebP quality must be in [0, 100], got " << options_.webp_quality;
+    REGNET_CHECK(options_.webp_method >= 0 && options_.webp_method <= 6)
+        << "WebP method must be in [0, 6], got " << options_.webp_method;
     auto lock = h5::Lock();
     // The HDF5 1.8 file format (superblock v2, object header v2): readable by
     // DeMoN's HDF5 1.8 reader, and its metadata carries checksums, so a
@@ -157,35 +167,17 @@ class DemonH5Writer : public PairWriter {
     // output_ removes the temporary file unless committed.
   }
 
-  void Write(const ImagePair& pair) override {
-    const std::string group_name = DemonGroupName(pair.name);
-    const std::string context = output_.path() + ": pair '" + pair.name + "'";
-    const EncodedView v0 = EncodeView(pair.v0, options_, context + ": v0");
-    const EncodedView v1 = EncodeView(pair.v1, options_, context + ": v1");
+  void Write(const ImagePair& pair) override { Insert(*EncodePair(pair)); }
 
-    auto lock = h5::Lock();
-    REGNET_CHECK(file_.valid()) << context << ": writer already committed";
-    REGNET_CHECK(written_.insert(group_name).second)
-        << context << ": a pair with group name '" << group_name
-        << "' was already written";
-    // Each level is created explicitly (not as intermediate groups) so that all
-    // of them get the timestamp-free creation list.
-    h5::Handle gcpl = NoTimesCreationList(H5P_GROUP_CREATE, context);
-    const std::string group_path = "/" + group_name;
-    h5::Handle top = h5::Check(H5Gcreate2(file_.get(), group_path.c_str(),
-                                          H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
-                               context, "cannot create group " + group_path);
-    h5::Handle frames =
-        h5::Check(H5Gcreate2(top.get(), "frames", H5P_DEFAULT, gcpl.get(),
-                             H5P_DEFAULT),
-                  context, "cannot create group " + group_path + "/frames");
-    const std::string t0_path = group_path + "/frames/t0";
-    h5::Handle t0 = h5::Check(
-        H5Gcreate2(frames.get(), "t0", H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
-        context, "cannot create group " + t0_path);
-    h5::WriteInt32Attribute(t0.get(), "viewpoint_pairs", {0, 1});
-    WriteView(t0.get(), "v0", v0, context);
-    WriteView(t0.get(), "v1", v1, context);
+  std::unique_ptr<Encoded> Encode(const ImagePair& pair) const override {
+    return EncodePair(pair);
+  }
+
+  void WriteEncoded(std::unique_ptr<Encoded> encoded) override {
+    const auto* pair = dynamic_cast<const EncodedPair*>(encoded.get());
+    REGNET_CHECK(pair != nullptr)
+        << output_.path() << ": WriteEncoded got a pair another writer encoded";
+    Insert(*pair);
   }
 
   void Commit() override {
@@ -199,6 +191,47 @@ class DemonH5Writer : public PairWriter {
   }
 
  private:
+  // WebP / LZ4 compression, outside the HDF5 lock (thread-safe).
+  std::unique_ptr<EncodedPair> EncodePair(const ImagePair& pair) const {
+    auto encoded = std::make_unique<EncodedPair>();
+    encoded->name = pair.name;
+    encoded->context = output_.path() + ": pair '" + pair.name + "'";
+    encoded->v0 = EncodeView(pair.v0, options_, encoded->context + ": v0");
+    encoded->v1 = EncodeView(pair.v1, options_, encoded->context + ": v1");
+    return encoded;
+  }
+
+  // The HDF5 part, under the process-wide lock.
+  void Insert(const EncodedPair& pair) {
+    const std::string group_name = DemonGroupName(pair.name);
+    const std::string& context = pair.context;
+    const EncodedView& v0 = pair.v0;
+    const EncodedView& v1 = pair.v1;
+
+    auto lock = h5::Lock();
+    REGNET_CHECK(file_.valid()) << context << ": writer already committed";
+    REGNET_CHECK(written_.insert(group_name).second)
+        << context << ": a pair with group name '" << group_name
+        << "' was already written";
+    // Each level is created explicitly (not as intermediate groups) so that all
+    // of them get the timestamp-free creation list.
+    h5::Handle gcpl = NoTimesCreationList(H5P_GROUP_CREATE, context);
+    const std::string group_path = "/" + group_name;
+    h5::Handle top = h5::Check(H5Gcreate2(file_.get(), group_path.c_str(),
+                                          H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                               context, "cannot create group " + group_path);
+    h5::Handle frames = h5::Check(
+        H5Gcreate2(top.get(), "frames", H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+        context, "cannot create group " + group_path + "/frames");
+    const std::string t0_path = group_path + "/frames/t0";
+    h5::Handle t0 = h5::Check(
+        H5Gcreate2(frames.get(), "t0", H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+        context, "cannot create group " + t0_path);
+    h5::WriteInt32Attribute(t0.get(), "viewpoint_pairs", {0, 1});
+    WriteView(t0.get(), "v0", v0, context);
+    WriteView(t0.get(), "v1", v1, context);
+  }
+
   WriteOptions options_;
   AtomicOutput output_;
   h5::Handle file_;

@@ -23,7 +23,8 @@ namespace regnet {
 // and a leading '.' (a reserved name in DeMoN files) gets a '_' prefix;
 // duplicates are an error. The file is written under a temporary name and
 // renamed on Commit(); an uncommitted writer removes it. Write is thread-safe
-// and encodes outside the process-wide HDF5 lock.
+// and encodes outside the process-wide HDF5 lock; Encode (WebP, LZ4; any
+// thread) and WriteEncoded (HDF5, in the caller's order) split it in two.
 std::unique_ptr<PairWriter> CreateDemonH5Writer(
     const std::string& path, const WriteOptions& options = {});
 

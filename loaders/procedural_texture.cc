@@ -90,8 +90,13 @@ inline float FastLog2(float x) {
   return exponent + (-0.34484843f * m + 2.02466578f) * m - 0.67487759f;
 }
 
+// std::lround(clamp(v) * 255) without the libm call: the product is a float in
+// [0, 255], so adding 0.5 in double is exact and truncation rounds half up,
+// which is lround's half away from zero for non-negative values.
 uint8_t ToByte(float v) {
-  return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+  const float scaled = std::clamp(v, 0.0f, 1.0f) * 255.0f;
+  return static_cast<uint8_t>(
+      static_cast<int>(static_cast<double>(scaled) + 0.5));
 }
 
 }  // namespace
@@ -145,7 +150,38 @@ Texture::Texture(const ImageF& rgb) {
   }
 }
 
-Eigen::Vector3f Texture::Bilinear(const Level& level, float s, float t) const {
+// Filtering arithmetic on RGB values: per channel the same float operations
+// as Eigen::Vector3f would do, four lanes at once with SSE2.
+#if defined(__SSE2__)
+struct Texture::Rgb {
+  __m128 v;
+  static Rgb Zero() { return {_mm_setzero_ps()}; }
+  Rgb operator+(const Rgb& o) const { return {_mm_add_ps(v, o.v)}; }
+  Rgb operator-(const Rgb& o) const { return {_mm_sub_ps(v, o.v)}; }
+  friend Rgb operator*(float a, const Rgb& x) {
+    return {_mm_mul_ps(_mm_set1_ps(a), x.v)};
+  }
+  Rgb operator/(float a) const { return {_mm_div_ps(v, _mm_set1_ps(a))}; }
+  Eigen::Vector3f ToVector() const {
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, v);
+    return Eigen::Vector3f(lanes[0], lanes[1], lanes[2]);
+  }
+};
+#else
+struct Texture::Rgb {
+  Eigen::Vector3f v;
+  static Rgb Zero() { return {Eigen::Vector3f::Zero()}; }
+  Rgb operator+(const Rgb& o) const { return {v + o.v}; }
+  Rgb operator-(const Rgb& o) const { return {v - o.v}; }
+  friend Rgb operator*(float a, const Rgb& x) { return {a * x.v}; }
+  Rgb operator/(float a) const { return {v / a}; }
+  Eigen::Vector3f ToVector() const { return v; }
+};
+#endif
+
+inline Texture::Rgb Texture::Bilinear(const Level& level, float s,
+                                      float t) const {
   const float x = s - 0.5f;
   const float y = t - 0.5f;
   const int ix = FloorToInt(x);
@@ -185,9 +221,7 @@ Eigen::Vector3f Texture::Bilinear(const Level& level, float s, float t) const {
   sum = _mm_add_ps(sum, _mm_mul_ps(t10, _mm_set1_ps(w10 * (1.0f / 255.0f))));
   sum = _mm_add_ps(sum, _mm_mul_ps(t01, _mm_set1_ps(w01 * (1.0f / 255.0f))));
   sum = _mm_add_ps(sum, _mm_mul_ps(t11, _mm_set1_ps(w11 * (1.0f / 255.0f))));
-  alignas(16) float lanes[4];
-  _mm_store_ps(lanes, sum);
-  return Eigen::Vector3f(lanes[0], lanes[1], lanes[2]);
+  return {sum};
 #else
   const uint32_t t00 = row0[x0], t10 = row0[x1], t01 = row1[x0], t11 = row1[x1];
   Eigen::Vector3f out;
@@ -196,11 +230,11 @@ Eigen::Vector3f Texture::Bilinear(const Level& level, float s, float t) const {
     out[c] = w00 * ((t00 >> shift) & 255) + w10 * ((t10 >> shift) & 255) +
              w01 * ((t01 >> shift) & 255) + w11 * ((t11 >> shift) & 255);
   }
-  return out * (1.0f / 255.0f);
+  return {out * (1.0f / 255.0f)};
 #endif
 }
 
-Eigen::Vector3f Texture::Lookup(float s, float t, float lod) const {
+inline Texture::Rgb Texture::LookupRgb(float s, float t, float lod) const {
   const int last = num_levels() - 1;
   if (!(lod > 0.0f)) return Bilinear(levels_[0], s, t);  // also NaN
   if (lod >= static_cast<float>(last)) {
@@ -215,11 +249,15 @@ Eigen::Vector3f Texture::Lookup(float s, float t, float lod) const {
       std::clamp(2.0f * (lod - static_cast<float>(l0)) - 0.5f, 0.0f, 1.0f);
   if (a >= 1.0f) ++l0;
   const float scale0 = 1.0f / static_cast<float>(1 << l0);
-  const Eigen::Vector3f c0 = Bilinear(levels_[l0], s * scale0, t * scale0);
+  const Rgb c0 = Bilinear(levels_[l0], s * scale0, t * scale0);
   if (a <= 0.0f || a >= 1.0f) return c0;
-  const Eigen::Vector3f c1 =
+  const Rgb c1 =
       Bilinear(levels_[l0 + 1], s * scale0 * 0.5f, t * scale0 * 0.5f);
   return c0 + a * (c1 - c0);
+}
+
+Eigen::Vector3f Texture::Lookup(float s, float t, float lod) const {
+  return LookupRgb(s, t, lod).ToVector();
 }
 
 Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
@@ -244,14 +282,14 @@ Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
     minor = major;  // isotropic: the larger axis decides the level
   }
   const float lod = minor > 1.0f ? FastLog2(minor) : 0.0f;
-  if (taps == 1) return Lookup(s, t, lod);
-  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  if (taps == 1) return LookupRgb(s, t, lod).ToVector();
+  Rgb sum = Rgb::Zero();
   for (int k = 0; k < taps; ++k) {
     const float a =
         (static_cast<float>(k) + 0.5f) / static_cast<float>(taps) - 0.5f;
-    sum += Lookup(s + a * major_s, t + a * major_t, lod);
+    sum = sum + LookupRgb(s + a * major_s, t + a * major_t, lod);
   }
-  return sum / static_cast<float>(taps);
+  return (sum / static_cast<float>(taps)).ToVector();
 }
 
 ImageF Texture::LevelImage(int level) const {
@@ -286,29 +324,33 @@ inline float Hash01(uint32_t x, uint32_t y, uint32_t seed) {
 
 inline float Fade(float t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 
+// i mod period in [0, period). Noise periods are powers of two (the base period
+// and its doublings), so a mask gives the same result as % without a division.
 inline int Wrap(int i, int period) {
+  if ((period & (period - 1)) == 0) return i & (period - 1);
   const int m = i % period;
   return m < 0 ? m + period : m;
 }
 
 // Value noise of period `period` lattice cells over u, v in [0, period): in [0,
-// 1].
-float ValueNoise(float u, float v, int period, uint32_t seed) {
+// 1]. `lattice[j * period + i]` = Hash01(i, j, seed) of the octave's seed.
+float ValueNoise(float u, float v, int period, const float* lattice) {
   const float fu = static_cast<float>(FloorToInt(u));
   const float fv = static_cast<float>(FloorToInt(v));
   const int i0 = Wrap(static_cast<int>(fu), period),
             j0 = Wrap(static_cast<int>(fv), period);
   const int i1 = Wrap(i0 + 1, period), j1 = Wrap(j0 + 1, period);
   const float a = Fade(u - fu), b = Fade(v - fv);
-  const float n00 = Hash01(i0, j0, seed), n10 = Hash01(i1, j0, seed);
-  const float n01 = Hash01(i0, j1, seed), n11 = Hash01(i1, j1, seed);
+  const float n00 = lattice[j0 * period + i0], n10 = lattice[j0 * period + i1];
+  const float n01 = lattice[j1 * period + i0], n11 = lattice[j1 * period + i1];
   const float top = n00 + a * (n10 - n00);
   const float bottom = n01 + a * (n11 - n01);
   return top + b * (bottom - top);
 }
 
-// Gradient noise of period `period`: roughly in [-0.7, 0.7].
-float GradientNoise(float u, float v, int period, uint32_t seed) {
+// Gradient noise of period `period`: roughly in [-0.7, 0.7]. `lattice` holds
+// (cos, sin) of each lattice point's gradient angle, 2 floats per point.
+float GradientNoise(float u, float v, int period, const float* lattice) {
   const float fu = static_cast<float>(FloorToInt(u));
   const float fv = static_cast<float>(FloorToInt(v));
   const float du = u - fu, dv = v - fv;
@@ -316,8 +358,8 @@ float GradientNoise(float u, float v, int period, uint32_t seed) {
             j0 = Wrap(static_cast<int>(fv), period);
   const int i1 = Wrap(i0 + 1, period), j1 = Wrap(j0 + 1, period);
   auto grad = [&](int i, int j, float x, float y) {
-    const float angle = Hash01(i, j, seed) * 6.2831853f;
-    return std::cos(angle) * x + std::sin(angle) * y;
+    const float* g = lattice + 2 * (j * period + i);
+    return g[0] * x + g[1] * y;
   };
   const float a = Fade(du), b = Fade(dv);
   const float n00 = grad(i0, j0, du, dv), n10 = grad(i1, j0, du - 1, dv);
@@ -333,6 +375,11 @@ struct Fractal {
   int octaves = 4;
   float persistence = 0.5f;
   uint32_t seed = 0;
+  // Per-octave lattice tables of ValueNoise / GradientNoise, made on first
+  // use: the hashes and gradient angles of a lattice point are computed once
+  // per texture rather than for every texel that touches it.
+  mutable int table_kind = -1;  // 0 value, 1 gradient
+  mutable std::vector<std::vector<float>> tables;
 };
 
 Fractal RandomFractal(SynthRandom& rng, int size, int min_log2, int max_log2) {
@@ -346,20 +393,46 @@ Fractal RandomFractal(SynthRandom& rng, int size, int min_log2, int max_log2) {
   return f;
 }
 
-// x, y in [0, 1) tile coordinates. kind 0 = value, 1 = gradient, 2 =
-// turbulence.
-float FractalAt(const Fractal& f, float x, float y, int kind) {
-  float sum = 0.0f, norm = 0.0f, amplitude = 1.0f;
+void BuildLatticeTables(const Fractal& f, int table_kind) {
+  f.tables.assign(f.octaves, {});
   int period = f.base_period;
   for (int o = 0; o < f.octaves; ++o) {
     const uint32_t s = f.seed + 7919u * static_cast<uint32_t>(o);
+    std::vector<float>& table = f.tables[o];
+    table.resize(static_cast<size_t>(period) * period * (table_kind + 1));
+    for (int j = 0; j < period; ++j) {
+      for (int i = 0; i < period; ++i) {
+        const size_t k = static_cast<size_t>(j) * period + i;
+        if (table_kind == 0) {
+          table[k] = Hash01(i, j, s);
+        } else {
+          const float angle = Hash01(i, j, s) * 6.2831853f;
+          table[2 * k] = std::cos(angle);
+          table[2 * k + 1] = std::sin(angle);
+        }
+      }
+    }
+    period *= 2;
+  }
+  f.table_kind = table_kind;
+}
+
+// x, y in [0, 1) tile coordinates. kind 0 = value, 1 = gradient, 2 =
+// turbulence.
+float FractalAt(const Fractal& f, float x, float y, int kind) {
+  const int table_kind = kind == 0 ? 0 : 1;
+  if (f.table_kind != table_kind) BuildLatticeTables(f, table_kind);
+  float sum = 0.0f, norm = 0.0f, amplitude = 1.0f;
+  int period = f.base_period;
+  for (int o = 0; o < f.octaves; ++o) {
+    const float* lattice = f.tables[o].data();
     float n;
     if (kind == 0) {
-      n = ValueNoise(x * period, y * period, period, s);
+      n = ValueNoise(x * period, y * period, period, lattice);
     } else if (kind == 1) {
-      n = GradientNoise(x * period, y * period, period, s);
+      n = GradientNoise(x * period, y * period, period, lattice);
     } else {
-      n = std::fabs(GradientNoise(x * period, y * period, period, s));
+      n = std::fabs(GradientNoise(x * period, y * period, period, lattice));
     }
     sum += amplitude * n;
     norm += amplitude;

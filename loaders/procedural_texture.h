@@ -76,7 +76,10 @@ class Texture {
     // RGBA8 texels (A unused) so that one texel is one aligned 32-bit load.
     std::vector<uint32_t> texels;
   };
-  Eigen::Vector3f Bilinear(const Level& level, float s, float t) const;
+  // An RGB texel value while filtering (SIMD lanes where available).
+  struct Rgb;
+  Rgb Bilinear(const Level& level, float s, float t) const;
+  Rgb LookupRgb(float s, float t, float lod) const;
 
   std::vector<Level> levels_;
 };

@@ -58,13 +58,18 @@ inline uint64_t HashPixel(uint64_t seed, uint64_t index) {
 }
 
 // Approximately standard normal from 64 random bits: the sum of four 16-bit
-// uniforms (Irwin-Hall), rescaled to unit variance.
+// uniforms (Irwin-Hall), rescaled to unit variance. The sum is at most
+// 4 * 65535 < 2^24, so adding in integers and converting once gives the same
+// float as adding the four converted values.
 inline float GaussianFromBits(uint64_t bits) {
-  float sum = 0.0f;
-  for (int k = 0; k < 4; ++k)
-    sum += static_cast<float>((bits >> (16 * k)) & 0xFFFF);
-  return (sum * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+  const uint32_t sum = static_cast<uint32_t>(bits & 0xFFFF) +
+                       static_cast<uint32_t>((bits >> 16) & 0xFFFF) +
+                       static_cast<uint32_t>((bits >> 32) & 0xFFFF) +
+                       static_cast<uint32_t>(bits >> 48);
+  return (static_cast<float>(sum) * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
 }
+
+inline float Clamp01(float v) { return std::clamp(v, 0.0f, 1.0f); }
 
 }  // namespace
 
@@ -75,6 +80,7 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
   const int w = radiance.width(), h = radiance.height();
   ImageRgb8 out(w, h, 3);
   const bool identity_response = params.gamma == 1.0f;
+  const bool noise = params.noise_sigma > 0.0f;
   // The response curve through a table (pow per pixel is the slowest part).
   constexpr int kLut = 4096;
   std::vector<float> lut;
@@ -88,32 +94,37 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
   const float half_w = 0.5f * w, half_h = 0.5f * h;
   const float inv_r2 =
       1.0f / std::max(half_w * half_w + half_h * half_h, 1e-6f);
+  std::vector<float> dx2(w);
+  for (int x = 0; x < w; ++x) {
+    const float dx = x + 0.5f - half_w;
+    dx2[x] = dx * dx;
+  }
+  const float* in = radiance.data();
+  uint8_t* dst = out.data();
   for (int y = 0; y < h; ++y) {
     const float dy = y + 0.5f - half_h;
+    const float dy2 = dy * dy;
+    const size_t row = static_cast<size_t>(y) * w;
     for (int x = 0; x < w; ++x) {
-      const float dx = x + 0.5f - half_w;
-      const float falloff =
-          1.0f - params.vignetting * (dx * dx + dy * dy) * inv_r2;
-      const size_t index = static_cast<size_t>(y) * w + x;
-      const uint64_t bits =
-          params.noise_sigma > 0.0f ? HashPixel(params.noise_seed, index) : 0;
+      const float falloff = 1.0f - params.vignetting * (dx2[x] + dy2) * inv_r2;
+      const size_t index = row + x;
+      // Each channel gets its own bits: the pixel's hash, then rehashed.
+      uint64_t bits[3] = {0, 0, 0};
+      if (noise) {
+        bits[0] = HashPixel(params.noise_seed, index);
+        bits[1] = HashPixel(bits[0], 1);
+        bits[2] = HashPixel(bits[0], 2);
+      }
       for (int c = 0; c < 3; ++c) {
-        float v =
-            (params.gain[c] * radiance.data()[3 * index + c] + params.bias[c]) *
-            falloff;
-        v = std::clamp(v, 0.0f, 1.0f);
+        float v = Clamp01(
+            (params.gain[c] * in[3 * index + c] + params.bias[c]) * falloff);
         if (!identity_response) {
           const float f = v * kLut;
           const int i = static_cast<int>(f);
           v = lut[i] + (f - i) * (lut[i + 1] - lut[i]);
         }
-        if (params.noise_sigma > 0.0f) {
-          // Each channel gets its own bits: rotate the pixel's hash.
-          const uint64_t b = c == 0 ? bits : HashPixel(bits, c);
-          v += params.noise_sigma * GaussianFromBits(b);
-        }
-        out.data()[3 * index + c] =
-            static_cast<uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
+        if (noise) v += params.noise_sigma * GaussianFromBits(bits[c]);
+        dst[3 * index + c] = static_cast<uint8_t>(Clamp01(v) * 255.0f + 0.5f);
       }
     }
   }
@@ -133,6 +144,17 @@ struct SynthRenderer::View {
   PinholeCamera camera;
   int width = 0;
   int height = 0;
+  // How one planar face (room / box face, rectangle) is shaded in this view:
+  // its normal is +-axis k of the local frame, its surface coordinates (a, b)
+  // are local axes k1, k2.
+  struct Face {
+    int k = 2, k1 = 0, k2 = 1;
+    double normal_sign = 1.0;
+    int material = 0;
+    // ambient + diffuse * Lambert term (the light is directional, so one value
+    // per face and view).
+    float shading = 1.0f;
+  };
   // Per primitive: rotation from the camera frame to the primitive's local
   // frame, the camera centre in local coordinates, the light direction in local
   // coordinates.
@@ -143,6 +165,13 @@ struct SynthRenderer::View {
     // The ray direction differentials of one pixel step, in local coordinates.
     Eigen::Vector3d ddx = Eigen::Vector3d::Zero();
     Eigen::Vector3d ddy = Eigen::Vector3d::Zero();
+    // Room / box slabs: -half_size - origin and half_size - origin.
+    double slab_lo[3] = {0, 0, 0};
+    double slab_hi[3] = {0, 0, 0};
+    // Sphere: |origin|^2 - radius^2 (< 0: the camera is inside).
+    double sphere_c = 0.0;
+    // Room / box: 6 faces; plane: face 0; sphere: none.
+    Face faces[6];
   };
   std::vector<Local> locals;
   // Objects (primitive indices >= 1) whose projection may touch each tile.
@@ -154,12 +183,17 @@ struct SynthRenderer::View {
   Eigen::Vector3d ddx_cam;
   Eigen::Vector3d ddy_cam;
 
-  // Camera-frame direction of the ray through continuous pixel (u, v), with z =
-  // 1 so that the ray parameter of a hit is its camera-z depth.
-  Eigen::Vector3d Ray(double u, double v) const {
-    const double b = (v - camera.cy) / camera.fy;
-    const double a = (u - camera.cx - camera.skew * b) / camera.fx;
-    return Eigen::Vector3d(a, b, 1.0);
+  // Camera-frame direction (a, b, 1) of the ray through continuous pixel
+  // (u, v), with z = 1 so that the ray parameter of a hit is its camera-z
+  // depth.
+  double RayB(double v) const { return (v - camera.cy) / camera.fy; }
+  double RayA(double u, double b) const {
+    return (u - camera.cx - camera.skew * b) / camera.fx;
+  }
+  // a of the centre of pixel column x in a row with ray b (`table`: RayA of
+  // the column centres for b = 0).
+  double PixelRayA(const std::vector<double>& table, int x, double b) const {
+    return camera.skew == 0.0 ? table[x] : RayA(x + 0.5, b);
   }
   const std::vector<int>& TileOf(int x, int y, int tile_size) const {
     return tile_objects[static_cast<size_t>(y / tile_size) * tiles_x +
@@ -223,6 +257,38 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
     local.local_from_cam = local_from_world * world_from_cam;
     local.origin = local_from_world * (center - p.center);
     local.light = local_from_world * scene_.light_direction;
+    for (int k = 0; k < 3; ++k) {
+      local.slab_lo[k] = -p.half_size[k] - local.origin[k];
+      local.slab_hi[k] = p.half_size[k] - local.origin[k];
+    }
+    local.sphere_c = local.origin.squaredNorm() - p.radius * p.radius;
+    // Per-face shading constants. The normal is a signed unit axis, so the
+    // products below are the ones a general dot product would give.
+    const bool boxy =
+        p.shape == SynthShape::kRoom || p.shape == SynthShape::kBox;
+    for (int face = 0; face < (boxy ? 6 : 1); ++face) {
+      View::Face& f = local.faces[face];
+      Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+      double lambert = 0.0;
+      if (boxy) {
+        f.k = face / 2;
+        const double sign = (face & 1) ? 1.0 : -1.0;
+        f.k1 = (f.k + 1) % 3;
+        f.k2 = (f.k + 2) % 3;
+        normal = Eigen::Vector3d::Zero();
+        // Rooms are lit from inside (inward normal), boxes from outside.
+        normal[f.k] = p.shape == SynthShape::kRoom ? -sign : sign;
+        f.normal_sign = normal[f.k];
+        lambert = std::max(0.0, normal.dot(local.light));
+        f.material = p.material + face;
+      } else if (p.shape == SynthShape::kPlane) {
+        // Two-sided and lit alike from both sides, so shading stays
+        // view-independent.
+        lambert = std::abs(normal.dot(local.light));
+        f.material = p.material;
+      }
+      f.shading = static_cast<float>(scene_.ambient + scene_.diffuse * lambert);
+    }
     view.locals.push_back(local);
   }
   view.ddx_cam = Eigen::Vector3d(1.0 / camera.fx, 0.0, 0.0);
@@ -296,25 +362,41 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
   return view;
 }
 
+namespace {
+
+// local_from_cam * (a, b, 1), summed in the order Eigen's fixed-size product
+// uses (rows 0 and 1: (m0 a + m1 b) + m2; row 2: m0 a + (m1 b + m2)), so the
+// scalar code reproduces the Eigen-based renderer bit for bit.
+inline void LocalDirection(const Eigen::Matrix3d& m, double a, double b,
+                           double d[3]) {
+  d[0] = (m(0, 0) * a + m(0, 1) * b) + m(0, 2);
+  d[1] = (m(1, 0) * a + m(1, 1) * b) + m(1, 2);
+  d[2] = m(2, 0) * a + (m(2, 1) * b + m(2, 2));
+}
+
+}  // namespace
+
 bool SynthRenderer::Trace(const View& view, const int* candidates,
-                          int num_candidates, const Eigen::Vector3d& direction,
+                          int num_candidates, double ray_a, double ray_b,
                           Hit* hit) const {
   constexpr double kEps = 1e-9;
-  hit->t = std::numeric_limits<double>::infinity();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  hit->t = kInf;
   hit->primitive = -1;
+  double best_d[3] = {0, 0, 0};
   // The room (primitive 0), seen from inside: the exit of the slab test.
   {
     const View::Local& l = view.locals[0];
-    const Eigen::Vector3d d = l.local_from_cam * direction;
-    const Eigen::Vector3d& h = scene_.primitives[0].half_size;
-    double t_far = std::numeric_limits<double>::infinity();
+    double d[3];
+    LocalDirection(l.local_from_cam, ray_a, ray_b, d);
+    double t_far = kInf;
     double t_near = -t_far;
     int face = -1;
     for (int k = 0; k < 3; ++k) {
       if (d[k] == 0.0) continue;
       const double inv = 1.0 / d[k];
-      const double t_lo = (-h[k] - l.origin[k]) * inv;
-      const double t_hi = (h[k] - l.origin[k]) * inv;
+      const double t_lo = l.slab_lo[k] * inv;
+      const double t_hi = l.slab_hi[k] * inv;
       const double enter = std::min(t_lo, t_hi), leave = std::max(t_lo, t_hi);
       t_near = std::max(t_near, enter);
       if (leave < t_far) {
@@ -326,65 +408,80 @@ bool SynthRenderer::Trace(const View& view, const int* candidates,
       hit->t = t_far;
       hit->primitive = 0;
       hit->face = face;
-      hit->direction = d;
+      best_d[0] = d[0];
+      best_d[1] = d[1];
+      best_d[2] = d[2];
     }
   }
   for (int c = 0; c < num_candidates; ++c) {
     const int i = candidates[c];
     const SynthPrimitive& p = scene_.primitives[i];
     const View::Local& l = view.locals[i];
-    const Eigen::Vector3d d = l.local_from_cam * direction;
-    const Eigen::Vector3d& o = l.origin;
+    double d[3];
+    LocalDirection(l.local_from_cam, ray_a, ray_b, d);
+    const double* o = l.origin.data();
     switch (p.shape) {
       case SynthShape::kBox: {
-        double t_near = -std::numeric_limits<double>::infinity();
-        double t_far = std::numeric_limits<double>::infinity();
+        // Slab test. t_near only grows and t_far only shrinks, so the loop may
+        // stop as soon as the hit is impossible (same result, fewer divisions).
+        double t_near = -kInf;
+        double t_far = kInf;
         int face = -1;
         bool miss = false;
-        for (int k = 0; k < 3 && !miss; ++k) {
+        for (int k = 0; k < 3; ++k) {
           if (d[k] == 0.0) {
-            miss = std::abs(o[k]) > p.half_size[k];
+            if (std::abs(o[k]) > p.half_size[k]) {
+              miss = true;
+              break;
+            }
             continue;
           }
           const double inv = 1.0 / d[k];
-          const double t_lo = (-p.half_size[k] - o[k]) * inv;
-          const double t_hi = (p.half_size[k] - o[k]) * inv;
+          const double t_lo = l.slab_lo[k] * inv;
+          const double t_hi = l.slab_hi[k] * inv;
           const double enter = std::min(t_lo, t_hi),
                        leave = std::max(t_lo, t_hi);
           if (enter > t_near) {
             t_near = enter;
-            face =
-                2 * k +
-                (d[k] > 0 ? 0 : 1);  // entering through the face facing the ray
+            // Entering through the face facing the ray.
+            face = 2 * k + (d[k] > 0 ? 0 : 1);
           }
           t_far = std::min(t_far, leave);
+          if (t_near > t_far || t_far <= kEps || t_near >= hit->t) {
+            miss = true;
+            break;
+          }
         }
         if (!miss && face >= 0 && t_near <= t_far && t_near > kEps &&
             t_near < hit->t) {
           hit->t = t_near;
           hit->primitive = i;
           hit->face = face;
-          hit->direction = d;
+          best_d[0] = d[0];
+          best_d[1] = d[1];
+          best_d[2] = d[2];
         }
         break;
       }
       case SynthShape::kPlane: {
-        if (d.z() == 0.0) break;
-        const double t = -o.z() / d.z();
+        if (d[2] == 0.0) break;
+        const double t = -o[2] / d[2];
         if (!(t > kEps && t < hit->t)) break;
-        const double x = o.x() + t * d.x(), y = o.y() + t * d.y();
+        const double x = o[0] + t * d[0], y = o[1] + t * d[1];
         if (std::abs(x) <= p.half_size.x() && std::abs(y) <= p.half_size.y()) {
           hit->t = t;
           hit->primitive = i;
           hit->face = 0;
-          hit->direction = d;
+          best_d[0] = d[0];
+          best_d[1] = d[1];
+          best_d[2] = d[2];
         }
         break;
       }
       case SynthShape::kSphere: {
-        const double a = d.squaredNorm();
-        const double b = o.dot(d);
-        const double cc = o.squaredNorm() - p.radius * p.radius;
+        const double a = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
+        const double b = (o[0] * d[0] + o[1] * d[1]) + o[2] * d[2];
+        const double cc = l.sphere_c;
         const double disc = b * b - a * cc;
         if (disc < 0.0 || cc < 0.0) break;  // miss, or the camera is inside
         const double t = (-b - std::sqrt(disc)) / a;
@@ -392,7 +489,9 @@ bool SynthRenderer::Trace(const View& view, const int* candidates,
           hit->t = t;
           hit->primitive = i;
           hit->face = 0;
-          hit->direction = d;
+          best_d[0] = d[0];
+          best_d[1] = d[1];
+          best_d[2] = d[2];
         }
         break;
       }
@@ -400,66 +499,36 @@ bool SynthRenderer::Trace(const View& view, const int* candidates,
         break;  // only primitive 0 is a room
     }
   }
+  hit->direction = Eigen::Vector3d(best_d[0], best_d[1], best_d[2]);
   return hit->primitive >= 0;
 }
 
 Eigen::Vector3f SynthRenderer::Shade(const View& view, const Hit& hit) const {
+  if (scene_.primitives[hit.primitive].shape != SynthShape::kSphere) {
+    return ShadeFace(view, hit);
+  }
   const SynthPrimitive& p = scene_.primitives[hit.primitive];
   const View::Local& l = view.locals[hit.primitive];
   const Eigen::Vector3d& d = hit.direction;
   const Eigen::Vector3d x = l.origin + hit.t * d;
 
-  // Surface coordinates (a, b) in scene units, their gradients on the surface,
-  // and the normal, all in the primitive's local frame.
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d grad_a = Eigen::Vector3d::UnitX();
-  Eigen::Vector3d grad_b = Eigen::Vector3d::UnitY();
-  double a = 0.0, b = 0.0;
-  double lambert = 0.0;
-  int material = p.material;
-  switch (p.shape) {
-    case SynthShape::kRoom:
-    case SynthShape::kBox: {
-      const int k = hit.face / 2;
-      const double sign = (hit.face & 1) ? 1.0 : -1.0;
-      const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-      normal = Eigen::Vector3d::Zero();
-      // Rooms are lit from inside (inward normal), boxes from outside.
-      normal[k] = p.shape == SynthShape::kRoom ? -sign : sign;
-      a = x[k1];
-      b = x[k2];
-      grad_a = Eigen::Vector3d::Unit(k1);
-      grad_b = Eigen::Vector3d::Unit(k2);
-      lambert = std::max(0.0, normal.dot(l.light));
-      material += hit.face;
-      break;
-    }
-    case SynthShape::kPlane:
-      normal = Eigen::Vector3d::UnitZ();
-      a = x.x();
-      b = x.y();
-      grad_a = Eigen::Vector3d::UnitX();
-      grad_b = Eigen::Vector3d::UnitY();
-      // Two-sided and lit alike from both sides, so shading stays
-      // view-independent.
-      lambert = std::abs(normal.dot(l.light));
-      break;
-    case SynthShape::kSphere: {
-      normal = x / p.radius;
-      const double rho = std::max(std::hypot(x.x(), x.y()), 1e-9 * p.radius);
-      const double phi = std::atan2(x.y(), x.x());
-      const double theta = std::acos(std::clamp(x.z() / p.radius, -1.0, 1.0));
-      a = p.radius * phi;
-      b = p.radius * theta;
-      const double sin_theta = rho / p.radius;
-      grad_a = Eigen::Vector3d(-x.y() / rho, x.x() / rho, 0.0) / sin_theta;
-      grad_b =
-          Eigen::Vector3d(x.z() * x.x() / (p.radius * rho),
-                          x.z() * x.y() / (p.radius * rho), -rho / p.radius);
-      lambert = std::max(0.0, normal.dot(l.light));
-      break;
-    }
-  }
+  // Surface coordinates (a, b) in scene units (longitude / latitude arc
+  // lengths), their gradients on the surface, and the normal, all in the
+  // primitive's local frame.
+  const Eigen::Vector3d normal = x / p.radius;
+  const double rho = std::max(std::hypot(x.x(), x.y()), 1e-9 * p.radius);
+  const double phi = std::atan2(x.y(), x.x());
+  const double theta = std::acos(std::clamp(x.z() / p.radius, -1.0, 1.0));
+  const double a = p.radius * phi;
+  const double b = p.radius * theta;
+  const double sin_theta = rho / p.radius;
+  const Eigen::Vector3d grad_a =
+      Eigen::Vector3d(-x.y() / rho, x.x() / rho, 0.0) / sin_theta;
+  const Eigen::Vector3d grad_b =
+      Eigen::Vector3d(x.z() * x.x() / (p.radius * rho),
+                      x.z() * x.y() / (p.radius * rho), -rho / p.radius);
+  const double lambert = std::max(0.0, normal.dot(l.light));
+  const int material = p.material;
   const SynthMaterial& m = scene_.materials[material];
   const MaterialCache& mc = materials_[material];
   const double cs = mc.cos_scale, sn = mc.sin_scale;
@@ -492,17 +561,78 @@ Eigen::Vector3f SynthRenderer::Shade(const View& view, const Hit& hit) const {
   return ((m.color_matrix * texel + m.color_offset) * shading).cwiseMax(0.0f);
 }
 
+Eigen::Vector3f SynthRenderer::ShadeFace(const View& view,
+                                         const Hit& hit) const {
+  // The general formulas of Shade() with the normal a signed unit axis and the
+  // surface gradients unit axes: every product with a zero component drops
+  // out exactly, so this is the same arithmetic with fewer operations.
+  const View::Local& l = view.locals[hit.primitive];
+  const View::Face& f = l.faces[hit.face];
+  const double* d = hit.direction.data();
+  const double* o = l.origin.data();
+  const double t_hit = hit.t;
+  const int k = f.k, k1 = f.k1, k2 = f.k2;
+  // Surface coordinates in scene units: the hit point's in-face axes.
+  const double a = o[k1] + t_hit * d[k1];
+  const double b = o[k2] + t_hit * d[k2];
+  const SynthMaterial& m = scene_.materials[f.material];
+  const MaterialCache& mc = materials_[f.material];
+  const double cs = mc.cos_scale, sn = mc.sin_scale;
+  const double s = cs * a - sn * b + m.offset.x();
+  const double t = sn * a + cs * b + m.offset.y();
+
+  // Ray differentials: the hit point moves in the tangent plane by
+  // dX = t (dd - (n . dd) / (n . d) d) for a direction change dd.
+  const double nd = f.normal_sign * d[k];
+  const double inv_nd =
+      1.0 / (std::abs(nd) > 1e-6 ? nd : (nd < 0 ? -1e-6 : 1e-6));
+  const double sx = f.normal_sign * l.ddx[k] * inv_nd;
+  const double sy = f.normal_sign * l.ddy[k] * inv_nd;
+  const double dxdp1 = t_hit * (l.ddx[k1] - sx * d[k1]);
+  const double dxdp2 = t_hit * (l.ddx[k2] - sx * d[k2]);
+  const double dydp1 = t_hit * (l.ddy[k1] - sy * d[k1]);
+  const double dydp2 = t_hit * (l.ddy[k2] - sy * d[k2]);
+
+  const Texture& texture = *mc.texture;
+  // Wrap s, t into one period first so float texture coordinates stay exact.
+  const float sf =
+      static_cast<float>(s - FloorFast(s * mc.inv_width) * mc.width);
+  const float tf =
+      static_cast<float>(t - FloorFast(t * mc.inv_height) * mc.height);
+  const Eigen::Vector3f texel =
+      texture.Sample(sf, tf, static_cast<float>(cs * dxdp1 - sn * dxdp2),
+                     static_cast<float>(sn * dxdp1 + cs * dxdp2),
+                     static_cast<float>(cs * dydp1 - sn * dydp2),
+                     static_cast<float>(sn * dydp1 + cs * dydp2),
+                     options_.max_anisotropic_taps);
+  return ((m.color_matrix * texel + m.color_offset) * f.shading).cwiseMax(0.0f);
+}
+
+void SynthRenderer::RayTable(const View& view, std::vector<double>* ray_a,
+                             std::vector<double>* ray_b) const {
+  // Pixel-centre rays (x + 0.5, y + 0.5): b depends on the row only and, for
+  // a camera without skew, a on the column only (skew * b is then +-0, which
+  // leaves the difference unchanged), so each is computed once. With skew,
+  // PixelRayA computes a per pixel.
+  ray_b->resize(view.height);
+  ray_a->resize(view.width);
+  for (int y = 0; y < view.height; ++y) (*ray_b)[y] = view.RayB(y + 0.5);
+  for (int x = 0; x < view.width; ++x) (*ray_a)[x] = view.RayA(x + 0.5, 0.0);
+}
+
 ImageF SynthRenderer::RenderDepth(const PinholeCamera& camera,
                                   const Rigid3d& cam_from_world, int width,
                                   int height) const {
   const View view = MakeView(camera, cam_from_world, width, height);
+  std::vector<double> ray_a, ray_b;
+  RayTable(view, &ray_a, &ray_b);
   ImageF depth(width, height, 1, 0.0f);
   Hit hit;
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const auto& candidates = view.TileOf(x, y, options_.tile_size);
       if (Trace(view, candidates.data(), static_cast<int>(candidates.size()),
-                view.Ray(x + 0.5, y + 0.5), &hit)) {
+                view.PixelRayA(ray_a, x, ray_b[y]), ray_b[y], &hit)) {
         depth.at(x, y) = static_cast<float>(hit.t);
       }
     }
@@ -519,6 +649,8 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
   ImageF depth(width, height, 1, 0.0f);
   Image<uint16_t> ids(width, height, 1, 0xFFFF);
   const int ts = options_.tile_size;
+  std::vector<double> ray_a, ray_b;
+  RayTable(view, &ray_a, &ray_b);
   Hit hit;
   for (int ty = 0; ty < view.tiles_y; ++ty) {
     for (int tx = 0; tx < view.tiles_x; ++tx) {
@@ -527,8 +659,9 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
       const int n = static_cast<int>(candidates.size());
       for (int y = ty * ts; y < std::min(height, (ty + 1) * ts); ++y) {
         for (int x = tx * ts; x < std::min(width, (tx + 1) * ts); ++x) {
-          const Eigen::Vector3d ray = view.Ray(x + 0.5, y + 0.5);
-          if (!Trace(view, candidates.data(), n, ray, &hit)) continue;
+          if (!Trace(view, candidates.data(), n,
+                     view.PixelRayA(ray_a, x, ray_b[y]), ray_b[y], &hit))
+            continue;
           depth.at(x, y) = static_cast<float>(hit.t);
           ids.at(x, y) = static_cast<uint16_t>(8 * hit.primitive + hit.face);
           const Eigen::Vector3f c = Shade(view, hit);
@@ -563,10 +696,10 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
         const auto& candidates = view.TileOf(x, y, ts);
         Eigen::Vector3f sum = Eigen::Vector3f::Zero();
         for (const auto& offset : kOffsets) {
-          const Eigen::Vector3d ray =
-              view.Ray(x + 0.5 + offset[0], y + 0.5 + offset[1]);
+          const double b = view.RayB(y + 0.5 + offset[1]);
+          const double a = view.RayA(x + 0.5 + offset[0], b);
           if (Trace(view, candidates.data(),
-                    static_cast<int>(candidates.size()), ray, &hit)) {
+                    static_cast<int>(candidates.size()), a, b, &hit)) {
             sum += Shade(view, hit);
           }
         }

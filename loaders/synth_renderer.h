@@ -101,9 +101,15 @@ class SynthRenderer {
   struct Hit;
   View MakeView(const PinholeCamera& camera, const Rigid3d& cam_from_world,
                 int width, int height) const;
+  // Per-column and per-row ray components of the pixel centres.
+  void RayTable(const View& view, std::vector<double>* ray_a,
+                std::vector<double>* ray_b) const;
+  // Nearest hit of the camera ray (a, b, 1) among the room and `candidates`.
   bool Trace(const View& view, const int* candidates, int num_candidates,
-             const Eigen::Vector3d& direction, Hit* hit) const;
+             double ray_a, double ray_b, Hit* hit) const;
   Eigen::Vector3f Shade(const View& view, const Hit& hit) const;
+  // Shade() for planar faces (rooms, boxes, rectangles).
+  Eigen::Vector3f ShadeFace(const View& view, const Hit& hit) const;
 
   // Per material, what every shaded pixel needs (texture built, angle
   // resolved).

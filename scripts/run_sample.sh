@@ -7,8 +7,10 @@
 #   register_*.json         one registration per method from a `paper` distorted start
 #   eval/                   the convergence study of every method on the same trials
 #                           (report.json, summary.json, summary.md, CSV, PNG charts)
-#   figure.png, cloud.png   the qualitative figure and point clouds of one pair
-#   landscape/              an energy-landscape slice (rx, tz) of that pair
+#   figure.png, cloud.png   the qualitative figure (conventional) and point clouds of one pair
+#   figure_regnet.png       the same pair registered by regnet
+#   landscape/              the photometric energy-landscape slice (rx, tz) of that pair
+#   landscape_model/        the model's feature-metric slice, learned vs numerical Jacobian
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
@@ -63,6 +65,12 @@ fi
 
 $regnet render "$sample" --pair "$pair" --result "$out/register_conventional.json" \
   --out "$out/figure.png" --cloud "$out/cloud.png" --ply "$out/cloud.ply"
+[ -f "$model" ] && $regnet render "$sample" --pair "$pair" \
+  --result "$out/register_regnet.json" --out "$out/figure_regnet.png"
 $regnet landscape "$sample" --pair "$pair" --axes rx,tz --range 10deg,0.2 --grid 15 \
   --iterations 3 --out "$out/landscape"
+# The model's feature-metric landscape at level 0, learned vs numerical Jacobian.
+[ -f "$model" ] && $regnet landscape "$sample" --pair "$pair" --axes rx,tz \
+  --range 10deg,0.2 --grid 15 --iterations 3 --model "$model" \
+  --jacobian learned,numerical --level 0 --threads 2 --out "$out/landscape_model"
 echo "run_sample: outputs in $out (summary: $out/eval/summary.md)"

@@ -35,6 +35,12 @@ regnet_add_test(NAME core_engine_test
   SOURCES core/torch_geometry_test.cc core/jacobian_source_test.cc
           core/lm_solver_test.cc
   LIBS regnet_core)
+# Issue 3 item 8: the fused host photometric solver (conventional's inference
+# path) against the torch reference, and the shared pyramid.
+regnet_add_test(NAME core_photometric_host_test
+  SOURCES core/photometric_host_solver_test.cc
+          core/photometric_pyramid_test.cc
+  LIBS regnet_core)
 
 # H4: metrics, distortions, classical baselines, regnet register.
 regnet_add_test(NAME core_metrics_test
@@ -85,6 +91,10 @@ regnet_add_test(NAME tools_eval_command_test
 regnet_add_test(NAME core_learning_test
   SOURCES core/feature_network_test.cc core/trainer_test.cc
   LIBS regnet_core regnet_loaders)
+# Issue 7 item 3: per-pose feature-metric cost and LM step of a model.
+regnet_add_test(NAME core_model_problem_test
+  SOURCES core/model_problem_test.cc
+  LIBS regnet_core)
 
 # H1: DeMoN HDF5 codec, reader, writer (synthetic and the ../shared dev pairs).
 regnet_add_test(NAME loaders_demon_test
@@ -115,4 +125,8 @@ regnet_add_test(NAME tools_convert_test
 
 regnet_add_test(NAME tools_render_command_test
   SOURCES tools/render_command_test.cc
+  LIBS regnet_tools regnet_viz)
+# Issue 7 item 3: regnet landscape --model (feature-metric cost, learned Jacobian).
+regnet_add_test(NAME tools_landscape_command_test
+  SOURCES tools/landscape_command_test.cc
   LIBS regnet_tools regnet_viz)

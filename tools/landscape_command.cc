@@ -13,6 +13,8 @@
 #include "core/check.h"
 #include "core/lm_solver.h"
 #include "core/metrics.h"
+#include "core/model_problem.h"
+#include "core/regnet_model.h"
 #include "loaders/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
@@ -153,24 +155,22 @@ struct JacobianRun {
 int RunLandscape(int argc, char** argv) {
   CLI::App app{
       "Slice the registration energy around the ground-truth pose of one pair "
-      "over "
-      "one or two of the six pose axes (tx ty tz rx ry rz of the left "
-      "perturbation "
-      "exp(delta) * T_gt): the cost as a heat map and a 3-D surface, the LM "
-      "step "
-      "field of each Jacobian kind as arrows over the cost, and the "
-      "convergence "
-      "basin (K LM iterations from every cell, coloured by the final "
-      "reprojection "
-      "error, all kinds on one colour scale). Writes PNGs and landscape.csv to "
-      "DIR. "
-      "Needs an X display for the PNGs.",
+      "over one or two of the six pose axes (tx ty tz rx ry rz of the left "
+      "perturbation exp(delta) * T_gt): the cost (photometric, or with --model "
+      "the model's feature-metric cost at one of its levels) as a heat map and "
+      "a 3-D surface, the LM step field of each Jacobian kind (numerical; "
+      "learned = the model's JPN at level 0) as arrows over the cost, and the "
+      "convergence basin (K LM iterations from every cell, coloured by the "
+      "final reprojection error, all kinds on one colour scale). Writes PNGs "
+      "and landscape.csv to DIR. Needs an X display for the PNGs.",
       "regnet landscape"};
   std::string data, pair_name, axes_text = "rx,tz", range_text = "10deg,0.2",
                                jacobians_text = "numerical", model, out, size;
-  int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2;
+  int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2,
+      batch = 256;
   double lambda = 1e-3, basin_max = 10.0;
-  bool no_basin = false, fixed_lambda = false;
+  bool no_basin = false, fixed_lambda = false, adaptive_lambda = false;
+  std::string device = "cpu";
   app.add_option("DATA", data,
                  "DeMoN .h5 file, TUM directory or pair directory")
       ->required();
@@ -189,27 +189,42 @@ int RunLandscape(int argc, char** argv) {
                  "comma list of numerical, learned")
       ->capture_default_str();
   app.add_option("--model", model,
-                 "RegNet model: feature-metric cost and the learned Jacobian");
+                 "RegNet model file: the cost is the model's feature-metric "
+                 "cost at --level (its 4 levels, 0 = coarsest = the JPN's "
+                 "level); enables --jacobian learned");
+  app.add_option("--device", device,
+                 "with --model: LibTorch device (cpu, cuda, cuda:N)")
+      ->capture_default_str();
   app.add_option("--level", level, "pyramid level to slice (0 = coarsest)")
       ->capture_default_str();
-  app.add_option("--levels", num_levels, "pyramid levels built")
+  app.add_option("--levels", num_levels,
+                 "photometric pyramid levels built (not with --model)")
       ->capture_default_str();
-  app.add_option("--size", size, "working resolution WxH (default: stored)");
+  app.add_option("--size", size,
+                 "working resolution WxH (default: stored; not with --model)");
   app.add_option("--lambda", lambda,
-                 "LM damping of the step field and first step")
+                 "LM damping of the step field and first step (default with "
+                 "--model: the model's lm_lambda)")
       ->capture_default_str();
   app.add_option("--iterations", iterations,
                  "basin: LM iterations from each cell")
       ->capture_default_str();
   app.add_flag(
       "--fixed-lambda", fixed_lambda,
-      "basin: take every step with constant damping (no acceptance test)");
+      "basin: take every step with constant damping (no acceptance test; the "
+      "default with --model at level 0, as the learned methods solve)");
+  app.add_flag("--adaptive-lambda", adaptive_lambda,
+               "basin: accept a step only when it lowers the cost and adapt "
+               "the damping (the default without --model)");
   app.add_option(
          "--basin-max", basin_max,
          "basin colour scale: reprojection error (% of width) at the top")
       ->capture_default_str();
   app.add_flag("--no-basin", no_basin, "skip the convergence basin");
   app.add_option("--threads", threads, "CPU threads")->capture_default_str();
+  app.add_option("--batch", batch,
+                 "basin: poses per batched evaluation (bounds memory)")
+      ->capture_default_str();
   app.add_option("--out", out, "output directory")->required();
   return RunCommand(app, argc, argv, [&]() {
     RequireDisplay("regnet landscape");
@@ -227,57 +242,123 @@ int RunLandscape(int argc, char** argv) {
     spec.grid = grid;
     spec.Check();
     REGNET_CHECK(basin_max > 0.0) << "--basin-max must be > 0";
+    REGNET_CHECK(batch >= 1) << "--batch must be >= 1, got " << batch;
     const std::vector<std::string> kinds = SplitList(jacobians_text);
     REGNET_CHECK(!kinds.empty()) << "--jacobian needs at least one kind";
+    bool want_learned = false;
     for (const std::string& k : kinds) {
       REGNET_CHECK(k == "numerical" || k == "learned")
           << "--jacobian: unknown kind '" << k
           << "' (expected numerical, learned)";
-      // The learned Jacobian (and the feature-metric cost of a model) needs a
-      // per-pose cost-and-step evaluation of a model in core's torch-free API,
-      // which does not exist yet; PhotometricProblem covers the numerical case.
-      REGNET_CHECK(k != "learned")
-          << "--jacobian learned is not available in this build: core has no "
-             "torch-free per-pose evaluation of a model's feature-metric cost "
-             "and "
-             "learned-Jacobian step yet; use --jacobian numerical (photometric "
-             "cost)";
+      want_learned = want_learned || k == "learned";
     }
-    REGNET_CHECK(model.empty())
-        << "--model: feature-metric landscapes are not available in this build "
-           "(no torch-free per-pose model evaluation in core yet); omit "
-           "--model for "
-           "the photometric cost";
+    const bool with_model = !model.empty();
+    REGNET_CHECK(with_model || !want_learned)
+        << "--jacobian learned needs --model (a RegNet model with a Jacobian "
+           "Prediction Network): the learned Jacobian belongs to the model's "
+           "feature-metric cost; without --model the landscape is the "
+           "photometric cost with the numerical Jacobian";
+    REGNET_CHECK(!with_model || app.count("--levels") == 0)
+        << "--levels does not apply with --model (the model has its own 4 "
+           "feature levels; pick one with --level)";
+    REGNET_CHECK(!with_model || size.empty())
+        << "--size does not apply with --model (pairs are resized to the "
+           "model's input size)";
+    REGNET_CHECK(with_model || device == "cpu")
+        << "--device applies to --model only";
+    REGNET_CHECK(!(fixed_lambda && adaptive_lambda))
+        << "--fixed-lambda and --adaptive-lambda exclude each other";
 
     auto dataset = OpenDataset(data);
     const ImagePair pair = dataset->ReadPair(dataset->IndexOf(pair_name));
     REGNET_CHECK(!pair.v0.depth.empty())
         << "pair '" << pair.name << "': the landscape needs v0's depth";
-    RegistrationOptions ro;
-    ro.num_levels = num_levels;
-    ro.initial_lambda = lambda;
-    ro.num_threads = threads;
-    if (!size.empty()) ParseSize(size, &ro.width, &ro.height);
-    const PhotometricProblem problem(pair, ro);
-    REGNET_CHECK(level >= 0 && level < problem.NumLevels())
-        << "--level " << level << " out of range: the pyramid has "
-        << problem.NumLevels() << " levels";
     const Rigid3d gt = pair.cam1_from_cam0();
-    std::printf("%s: level %d of %d (%dx%d), %d cells\n", pair.name.c_str(),
-                level, problem.NumLevels(), problem.LevelWidth(level),
-                problem.LevelHeight(level), spec.NumCells());
+
+    // The problem: the model's feature-metric one (both Jacobian kinds from
+    // the same features) or the conventional photometric one.
+    std::unique_ptr<ModelProblem> model_problem;
+    std::unique_ptr<PhotometricProblem> photometric;
+    DampingType damping = RegistrationOptions().damping;
+    bool adaptive = !fixed_lambda;
+    std::string cost_name = "photometric cost";
+    if (with_model) {
+      ModelProblemOptions mo;
+      mo.device = device;
+      mo.num_threads = threads;
+      mo.batch_size = batch;
+      model_problem = std::make_unique<ModelProblem>(model, pair, mo);
+      const ModelProblem& mp = *model_problem;
+      std::printf("landscape: %s\n", mp.info().Brief().c_str());
+      REGNET_CHECK(level >= 0 && level < mp.NumLevels())
+          << "--level " << level << " out of range: the model has "
+          << mp.NumLevels() << " feature levels (0 = coarsest, the JPN's "
+          << "level, to " << mp.NumLevels() - 1 << " = finest)";
+      REGNET_CHECK(!want_learned || mp.HasLearnedJacobian())
+          << "--jacobian learned: " << mp.info().path
+          << " has no Jacobian Prediction Network (jacobian "
+          << JacobianModeName(mp.info().config.jacobian_mode)
+          << "); use --jacobian numerical";
+      REGNET_CHECK(!want_learned || level == ModelProblem::kLearnedLevel)
+          << "--jacobian learned: the JPN predicts the Jacobian at level "
+          << ModelProblem::kLearnedLevel << " only, not at --level " << level;
+      damping = mp.options().damping;
+      // The damping the learned methods solve with: the model's fixed lambda,
+      // fixed at level 0, adaptive at finer levels when the model says so.
+      if (app.count("--lambda") == 0) lambda = mp.FixedLambda();
+      if (!fixed_lambda && !adaptive_lambda)
+        adaptive = level > 0 && mp.AdaptiveFineLevels();
+      cost_name = "feature-metric cost";
+      std::printf(
+          "%s: feature-metric cost of model level %d of %d (%dx%d, "
+          "%d channels), %d cells, lambda %g (%s)\n",
+          pair.name.c_str(), level, mp.NumLevels(), mp.LevelWidth(level),
+          mp.LevelHeight(level), mp.info().config.feature_channels[level],
+          spec.NumCells(), lambda, adaptive ? "adaptive" : "fixed");
+    } else {
+      RegistrationOptions ro;
+      ro.num_levels = num_levels;
+      ro.initial_lambda = lambda;
+      ro.num_threads = threads;
+      if (!size.empty()) ParseSize(size, &ro.width, &ro.height);
+      photometric = std::make_unique<PhotometricProblem>(pair, ro);
+      damping = ro.damping;
+      REGNET_CHECK(level >= 0 && level < photometric->NumLevels())
+          << "--level " << level << " out of range: the pyramid has "
+          << photometric->NumLevels() << " levels";
+      std::printf(
+          "%s: photometric cost of level %d of %d (%dx%d), %d cells, "
+          "lambda %g (%s)\n",
+          pair.name.c_str(), level, photometric->NumLevels(),
+          photometric->LevelWidth(level), photometric->LevelHeight(level),
+          spec.NumCells(), lambda, adaptive ? "adaptive" : "fixed");
+    }
+    std::fflush(stdout);
+    auto make_evaluator = [&](const std::string& kind) -> CostStepEvaluator {
+      if (!model_problem) return PhotometricEvaluator(photometric.get(), level);
+      const ModelProblem* mp = model_problem.get();
+      const ModelJacobianKind k = kind == "learned"
+                                      ? ModelJacobianKind::kLearned
+                                      : ModelJacobianKind::kNumerical;
+      const int l = level;
+      return [mp, l, k](const std::vector<Rigid3d>& poses, double lam) {
+        return mp->Evaluate(poses, l, lam, k);
+      };
+    };
 
     std::vector<JacobianRun> runs;
     for (const std::string& kind : kinds) {
       JacobianRun run;
       run.name = kind;
-      const CostStepEvaluator evaluator = PhotometricEvaluator(&problem, level);
+      const CostStepEvaluator evaluator = make_evaluator(kind);
       run.slice = ComputeLandscapeSlice(spec, gt, evaluator, lambda);
       if (!no_basin) {
         BasinOptions bo;
         bo.iterations = iterations;
         bo.initial_lambda = lambda;
-        bo.adaptive = !fixed_lambda;
+        bo.adaptive = adaptive;
+        bo.damping = damping;
+        bo.batch_size = batch;
         run.basin =
             ComputeBasin(spec, gt, evaluator, bo, [&](const Rigid3d& pose) {
               return ReprojectionErrorPercent(pair, pose);
@@ -300,8 +381,8 @@ int RunLandscape(int argc, char** argv) {
     const LandscapeSlice& cost = runs.front().slice;
     const int min_cell = cost.MinCostCell();
     const int gt_cell = spec.GroundTruthCell();
-    std::printf("cost minimum at cell %d (ground truth cell %d)\n", min_cell,
-                gt_cell);
+    std::printf("%s minimum at cell %d (ground truth cell %d)\n",
+                cost_name.c_str(), min_cell, gt_cell);
 
     fs::create_directories(out);
     std::vector<std::pair<std::string, const LandscapeSlice*>> steps;
@@ -311,10 +392,12 @@ int RunLandscape(int argc, char** argv) {
       if (!no_basin) basins.push_back({r.name, &r.basin});
     }
     WriteLandscapeCsv((fs::path(out) / "landscape.csv").string(), cost, steps,
-                      basins);
+                      basins,
+                      with_model ? "feature_metric_cost" : "photometric_cost");
 
-    const std::string where =
-        pair.name + ", photometric cost, level " + std::to_string(level);
+    const std::string where = pair.name + ", " + cost_name + ", level " +
+                              std::to_string(level) +
+                              (with_model ? " of the model" : "");
     double cmin = INFINITY, cmax = -INFINITY;
     for (double c : cost.cost) {
       if (std::isnan(c)) continue;
@@ -331,7 +414,7 @@ int RunLandscape(int argc, char** argv) {
       Figure heat;
       heat.title = where;
       ImagePanel cp =
-          ImagePanel::Scalar("cost", GridImage(spec, cost.cost),
+          ImagePanel::Scalar(cost_name, GridImage(spec, cost.cost),
                              ColorMap::kViridis, cmin, cmax, "cost");
       SetAxes(spec, &cp);
       AddGroundTruthMarker(spec, &cp);
@@ -358,14 +441,15 @@ int RunLandscape(int argc, char** argv) {
       surface.y_max = Shown(spec.axes[1], spec.half_ranges[1]);
       surface.x_label = AxisLabel(spec.axes[0]);
       surface.y_label = AxisLabel(spec.axes[1]);
-      surface.value_label = "cost";
+      surface.value_label = cost_name;
       surface.title = where;
       WritePng(RenderSurface(surface).image,
                (fs::path(out) / "cost_surface.png").string());
 
       if (!no_basin) {
         Figure bf;
-        bf.title = pair.name + ": final reprojection error after " +
+        bf.title = pair.name + ", " + cost_name +
+                   ": final reprojection error after " +
                    std::to_string(iterations) + " LM iterations (% of width)";
         for (const auto& r : runs) {
           ImagePanel bp = ImagePanel::Scalar(
@@ -400,8 +484,8 @@ int RunLandscape(int argc, char** argv) {
       LineChartSpec cc;
       cc.title = where;
       cc.x_label = AxisLabel(axis);
-      cc.y_label = "cost";
-      cc.series.push_back(valid_series("cost", cost.cost));
+      cc.y_label = cost_name;
+      cc.series.push_back(valid_series(cost_name, cost.cost));
       RenderLineChart(cc, (fs::path(out) / "cost.png").string());
       LineChartSpec sc;
       sc.title = pair.name + ": LM step along " + PoseAxisName(axis);

@@ -1,11 +1,13 @@
 // `regnet synth`: renders synthetic DeMoN-format pairs
 // (loaders/synth_generator.h) and writes them with the project's pair writer.
-// Pairs are rendered in parallel and written strictly in index order, so a seed
-// gives the same file at any --jobs.
+// Pairs are rendered and compressed (PairWriter::Encode) in parallel and
+// inserted strictly in index order, so a seed gives the same file at any
+// --jobs.
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -36,6 +38,10 @@ int RunSynth(int argc, char** argv) {
   int jobs =
       static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool no_photometric = false, lossless = false, quiet = false;
+  // At 256x192, method 0 encodes about 2.5x faster than libwebp's default 4 at
+  // the same PSNR (within 0.1 dB) and about 7 % more bytes (README, "Synthetic
+  // pairs").
+  int webp_method = 0;
   app.add_option("--out", out,
                  "output file (.h5: DeMoN HDF5; else a directory)")
       ->required();
@@ -58,6 +64,11 @@ int RunSynth(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
   app.add_flag("--lossless", lossless, "lossless WebP images (larger, slower)");
+  app.add_option("--webp-method", webp_method,
+                 "libwebp effort for the lossy images, 0 (fastest) .. 6 "
+                 "(smallest); quality stays 90")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 6));
   app.add_flag("--quiet", quiet, "no progress bar");
 
   return RunCommand(app, argc, argv, [&]() {
@@ -73,14 +84,17 @@ int RunSynth(int argc, char** argv) {
 
     WriteOptions write_options;
     write_options.lossless = lossless;
+    write_options.webp_method = webp_method;
     std::unique_ptr<PairWriter> writer = CreatePairWriter(out, write_options);
 
-    // Rendered pairs wait in `ready` until every earlier pair is written;
-    // whoever completes the next pair in order drains the queue. Workers stay
-    // at most `window` pairs ahead of the writer so memory stays bounded.
+    // Rendered pairs are compressed by the worker that made them and wait in
+    // `ready` until every earlier pair is written; whoever completes the next
+    // pair in order drains the queue (only the HDF5 insertion is serial).
+    // Workers stay at most `window` pairs ahead of the writer so memory stays
+    // bounded.
     std::mutex mutex;
     std::condition_variable cv;
-    std::map<int, ImagePair> ready;
+    std::map<int, std::unique_ptr<PairWriter::Encoded>> ready;
     int next = 0;
     bool writing = false;
     bool failed = false;
@@ -98,17 +112,18 @@ int RunSynth(int argc, char** argv) {
       }
       try {
         SynthPairInfo info;
-        ImagePair pair = generator.Generate(i, &info);
+        std::unique_ptr<PairWriter::Encoded> encoded =
+            writer->Encode(generator.Generate(i, &info));
         std::unique_lock<std::mutex> lock(mutex);
         covisible_sum += info.covisible;
         rejected += info.rejected_poses;
-        ready.emplace(i, std::move(pair));
+        ready.emplace(i, std::move(encoded));
         if (writing) return;  // the thread that is writing will take it
         writing = true;
         while (!failed && !ready.empty() && ready.begin()->first == next) {
           auto node = ready.extract(ready.begin());
           lock.unlock();
-          writer->Write(node.mapped());
+          writer->WriteEncoded(std::move(node.mapped()));
           progress.Increment();
           lock.lock();
           ++next;

@@ -237,7 +237,8 @@ std::vector<std::array<double, 2>> ProjectedSteps(const LandscapeSlice& slice) {
 void WriteLandscapeCsv(
     const std::string& path, const LandscapeSlice& slice,
     const std::vector<std::pair<std::string, const LandscapeSlice*>>& steps,
-    const std::vector<std::pair<std::string, const Basin*>>& basins) {
+    const std::vector<std::pair<std::string, const Basin*>>& basins,
+    const std::string& cost_column) {
   const LandscapeGridSpec& s = slice.spec;
   std::ostringstream csv;
   csv.precision(9);
@@ -245,7 +246,7 @@ void WriteLandscapeCsv(
     csv << PoseAxisName(s.axes[k]) << (IsRotationAxis(s.axes[k]) ? "_deg" : "")
         << ",";
   }
-  csv << "cost,num_valid";
+  csv << cost_column << ",num_valid";
   for (const auto& [name, st] : steps) {
     REGNET_CHECK(st->step.size() == slice.cost.size())
         << path << ": step slice '" << name << "' has a different grid";

@@ -125,13 +125,15 @@ Basin ComputeBasin(
 // arrows over a heat map): {du, dv} per cell, dv = 0 for 1-D slices.
 std::vector<std::array<double, 2>> ProjectedSteps(const LandscapeSlice& slice);
 
-// CSV: one row per cell with the axis values, the cost and num_valid of
-// `slice`, then for each (name, slice) in `steps` the step components on the
-// sliced axes, then for each (name, basin) the final reprojection error (and
-// the initial one once). Written atomically.
+// CSV: one row per cell with the axis values, the cost (column `cost_column`,
+// e.g. "photometric_cost" or "feature_metric_cost") and num_valid of `slice`,
+// then for each (name, slice) in `steps` the step components on the sliced
+// axes, then for each (name, basin) the final reprojection error (and the
+// initial one once). Written atomically.
 void WriteLandscapeCsv(
     const std::string& path, const LandscapeSlice& slice,
     const std::vector<std::pair<std::string, const LandscapeSlice*>>& steps,
-    const std::vector<std::pair<std::string, const Basin*>>& basins);
+    const std::vector<std::pair<std::string, const Basin*>>& basins,
+    const std::string& cost_column = "cost");
 
 }  // namespace regnet

@@ -294,7 +294,9 @@ TEST(RunPipeline, AdaptiveFineLevelsTakeOnlyCostLoweringSteps) {
       EXPECT_EQ(last_level, 3);
       EXPECT_EQ(s.num_iterations, static_cast<int>(s.iterations.size()));
     }
-    if (adaptive) EXPECT_GT(fine_records, 0);
+    if (adaptive) {
+      EXPECT_GT(fine_records, 0);
+    }
   }
 }
 

@@ -5,6 +5,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
+#include "core/file_util.h"
+#include "loaders/dataset.h"
+#include "loaders/demon_codec.h"
 #include "loaders/procedural_texture.h"
 #include "loaders/synth_generator.h"
 #include "loaders/synth_renderer.h"
@@ -376,6 +379,119 @@ TEST(SynthGenerator, PairsDependOnlyOnSeedAndIndex) {
   EXPECT_EQ(a2.v1.image, b2.v1.image);
   EXPECT_EQ(a2.v1.depth, b2.v1.depth);
   EXPECT_NE(a2.v0.image, c.Generate(2).v0.image);
+}
+
+TEST(SynthRenderer, TileCullingAndEarlyExitsDoNotChangeTheView) {
+  // Per-tile object lists and the slab test's early exits are pure speed-ups:
+  // a render whose single tile lists every object on screen must be
+  // identical, bit for bit.
+  const TextureBank bank(4, SmallBank());
+  SynthSceneOptions scene_options;
+  scene_options.min_objects = 8;
+  scene_options.max_objects = 10;
+  SynthRenderOptions one_tile;
+  one_tile.tile_size = 1 << 20;
+  PinholeCamera camera;
+  camera.fx = camera.fy = 0.89115971 * 96;
+  camera.cx = 48.0;
+  camera.cy = 36.0;
+  int compared = 0, object_pixels = 0;
+  for (uint64_t seed = 0; seed < 6; ++seed) {
+    SynthRandom rng(seed);
+    const SynthScene scene = SampleSynthScene(scene_options, bank, rng);
+    const SynthRenderer tiled(scene, bank);
+    const SynthRenderer untiled(scene, bank, one_tile);
+    Rigid3d pose;
+    if (!SampleFirstCamera(scene, SynthMotionPreset::Demon(), rng, &pose))
+      continue;
+    const PhotometricParams photometric =
+        PhotometricParams::Sample(PhotometricOptions(), rng);
+    Image<uint16_t> ids_a, ids_b;
+    const Frame a = tiled.Render(camera, pose, 96, 72, photometric, &ids_a);
+    const Frame b = untiled.Render(camera, pose, 96, 72, photometric, &ids_b);
+    EXPECT_EQ(a.image, b.image) << "scene " << seed;
+    EXPECT_EQ(a.depth, b.depth) << "scene " << seed;
+    EXPECT_EQ(ids_a, ids_b) << "scene " << seed;
+    EXPECT_EQ(tiled.RenderDepth(camera, pose, 24, 18),
+              untiled.RenderDepth(camera, pose, 24, 18));
+    for (size_t k = 0; k < ids_a.size(); ++k) {
+      object_pixels += ids_a.data()[k] != 0xFFFF && ids_a.data()[k] >= 8;
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 4);
+  EXPECT_GT(object_pixels, 1000);  // the objects were actually in view
+}
+
+double Psnr(const ImageRgb8& a, const ImageRgb8& b) {
+  double se = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const double e = static_cast<double>(a.data()[k]) - b.data()[k];
+    se += e * e;
+  }
+  return 10.0 * std::log10(255.0 * 255.0 * a.size() / std::max(se, 1e-9));
+}
+
+TEST(SynthWriting, FastWebpMethodKeepsTheQuality) {
+  // `regnet synth` writes with libwebp's fastest effort (method 0) at the
+  // same quality 90: the decoded images must be as close to the rendered ones
+  // as with the default effort (README, "Synthetic pairs").
+  SynthOptions options = TestOptions("demon", true);
+  options.width = 256;
+  options.height = 192;
+  const SynthGenerator generator(5, options);
+  double psnr_fast = 0.0, psnr_default = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const ImageRgb8& image = generator.Generate(i).v0.image;
+    const std::vector<uint8_t> fast = EncodeWebp(image, 90, false, 0);
+    const std::vector<uint8_t> slow = EncodeWebp(image, 90, false, 4);
+    EXPECT_NE(fast, slow);  // the option reaches libwebp
+    psnr_fast += Psnr(image, DecodeWebp(fast.data(), fast.size(), "fast"));
+    psnr_default += Psnr(image, DecodeWebp(slow.data(), slow.size(), "slow"));
+  }
+  psnr_fast /= 3;
+  psnr_default /= 3;
+  EXPECT_GT(psnr_fast, 30.0);
+  EXPECT_NEAR(psnr_fast, psnr_default, 0.5);
+  EXPECT_THROW(EncodeWebp(generator.Generate(0).v0.image, 90, false, 7), Error);
+}
+
+TEST(SynthWriting, EncodedPairsInsertedInOrderGiveTheBytesOfWrite) {
+  // `regnet synth` compresses pairs on the worker threads (Encode, in any
+  // order) and inserts them in index order (WriteEncoded): the file must be
+  // byte-identical to plain Write calls in index order.
+  const std::string dir = test::MakeTempDir("synth_writer");
+  SynthOptions options = TestOptions("small", true);
+  options.width = 64;
+  options.height = 48;
+  const SynthGenerator generator(6, options);
+  std::vector<ImagePair> pairs;
+  for (int i = 0; i < 4; ++i) pairs.push_back(generator.Generate(i));
+  WriteOptions write_options;
+  write_options.webp_method = 0;
+  {
+    auto writer = CreatePairWriter(dir + "/plain.h5", write_options);
+    for (const ImagePair& pair : pairs) writer->Write(pair);
+    writer->Commit();
+  }
+  for (const char* name : {"/two_phase.h5", "/two_phase_dir"}) {
+    auto writer = CreatePairWriter(dir + name, write_options);
+    std::vector<std::unique_ptr<PairWriter::Encoded>> encoded(pairs.size());
+    for (int i = static_cast<int>(pairs.size()) - 1; i >= 0; --i) {
+      encoded[i] = writer->Encode(pairs[i]);
+    }
+    for (auto& e : encoded) writer->WriteEncoded(std::move(e));
+    writer->Commit();
+  }
+  EXPECT_TRUE(ReadFile(dir + "/plain.h5") == ReadFile(dir + "/two_phase.h5"));
+  const auto read = OpenDataset(dir + "/two_phase_dir");
+  ASSERT_EQ(read->NumPairs(), pairs.size());
+  EXPECT_EQ(read->ReadPair(3).v1.image, pairs[3].v1.image);  // PNG: lossless
+  // An encoded pair belongs to the writer that made it.
+  auto a = CreatePairWriter(dir + "/a.h5", write_options);
+  auto b = CreatePairWriter(dir + "/b_dir", write_options);
+  EXPECT_THROW(a->WriteEncoded(b->Encode(pairs[0])), Error);
+  EXPECT_THROW(b->WriteEncoded(a->Encode(pairs[0])), Error);
 }
 
 }  // namespace

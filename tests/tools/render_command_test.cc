@@ -181,7 +181,7 @@ TEST(LandscapeCommand, OneAxisAndClearRefusals) {
                      "--jacobian", "learned,numerical", "--out", dir + "2"},
                     &out),
             1);
-  EXPECT_NE(out.find("--jacobian learned is not available"), std::string::npos)
+  EXPECT_NE(out.find("--jacobian learned needs --model"), std::string::npos)
       << out;
   EXPECT_EQ(RunTool(RunLandscape,
                     {"landscape", SyntheticData(), "--pair", FirstPair(),

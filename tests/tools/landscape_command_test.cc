@@ -1,0 +1,217 @@
+// regnet landscape with --model (feature-metric cost, learned and numerical
+// Jacobians of one model) end to end on a synthetic pair and a fresh tiny
+// model. The photometric landscape tests are in render_command_test.cc.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/model_problem.h"
+#include "core/regnet_model_torch.h"
+#include "loaders/dataset.h"
+#include "loaders/synth_generator.h"
+#include "tests/test_util.h"
+#include "tests/viz/viz_test_util.h"
+#include "tools/commands.h"
+#include "viz/landscape.h"
+
+namespace regnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunTool(std::vector<std::string> args, std::string* out) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const int code = RunLandscape(static_cast<int>(argv.size()), argv.data());
+  *out = testing::internal::GetCapturedStdout() +
+         testing::internal::GetCapturedStderr();
+  return code;
+}
+
+const std::string& Dir() {
+  static const std::string dir = test::MakeTempDir("landscape_model");
+  return dir;
+}
+
+// One synthetic RGB-D pair at 256x192 (the test model's input size).
+const std::string& SyntheticData() {
+  static const std::string path = [] {
+    const std::string p = Dir() + "/s.h5";
+    SynthOptions options;
+    options.width = 256;
+    options.height = 192;
+    options.motion = SynthMotionPreset::Small();
+    options.photometric.enabled = false;
+    const SynthGenerator generator(3, options);
+    WriteOptions write;
+    write.lossless = true;
+    auto writer = CreatePairWriter(p, write);
+    writer->Write(generator.Generate(0));
+    writer->Commit();
+    return p;
+  }();
+  return path;
+}
+
+std::string FirstPair() { return OpenDataset(SyntheticData())->PairNames()[0]; }
+
+// A fresh tiny-network model at a 256x192 input (level 0 is 8 x 6) with
+// (mode kLearnedPose) or without (kNumerical) a JPN, saved once.
+std::string TinyModel(JacobianMode mode) {
+  const std::string path =
+      Dir() + "/" + JacobianModeName(mode) + std::string(".pt");
+  if (fs::exists(path)) return path;
+  NetworkConfig c = NetworkConfig::Preset("tiny");
+  c.name = "custom";
+  c.input_width = 256;
+  c.input_height = 192;
+  c.jacobian_mode = mode;
+  torch::manual_seed(9);
+  RegNetModel model(c);
+  // He initialisation of the FLN: LibTorch's default leaves a fresh level 0
+  // constant (feature-metric cost ~1e-14, see model_problem_test.cc).
+  torch::NoGradGuard no_grad;
+  for (auto& p : model->fln()->named_parameters(true)) {
+    if (p.value().dim() == 4) {
+      torch::nn::init::kaiming_normal_(p.value(), 0.1, torch::kFanIn,
+                                       torch::kLeakyReLU);
+    }
+  }
+  SaveModel(model, path, "lm_lambda=0.02\n");
+  return path;
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream s(line);
+  for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
+TEST(LandscapeCommandModel, LearnedAndNumericalOfOneModel) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string model = TinyModel(JacobianMode::kLearnedPose);
+  const std::string dir = Dir() + "/two_kinds";
+  std::string out;
+  ASSERT_EQ(RunTool({"landscape",    SyntheticData(),
+                     "--pair",       FirstPair(),
+                     "--axes",       "rx,tz",
+                     "--range",      "3deg,0.04",
+                     "--grid",       "7",
+                     "--iterations", "2",
+                     "--model",      model,
+                     "--jacobian",   "learned,numerical",
+                     "--threads",    "1",
+                     "--out",        dir},
+                    &out),
+            0)
+      << out;
+  // The model's hash is printed, the basin of both kinds reported.
+  const ModelInfo info = ReadModelInfo(model);
+  EXPECT_NE(out.find(info.hash), std::string::npos) << out;
+  EXPECT_NE(out.find("feature-metric cost of model level 0 of 4 (8x6"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("lambda 0.02 (fixed)"), std::string::npos) << out;
+  EXPECT_NE(out.find("basin learned"), std::string::npos) << out;
+  EXPECT_NE(out.find("basin numerical"), std::string::npos) << out;
+  for (const char* f :
+       {"landscape.csv", "cost_heatmap.png", "cost_surface.png", "basin.png"}) {
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  }
+
+  std::ifstream csv(dir + "/landscape.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "rx_deg,tz,feature_metric_cost,num_valid,step_rx_learned,"
+            "step_tz_learned,step_rx_numerical,step_tz_numerical,"
+            "initial_reproj_pct,final_reproj_pct_learned,"
+            "final_reproj_pct_numerical");
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(csv, line);)
+    rows.push_back(SplitCsv(line));
+  ASSERT_EQ(rows.size(), 49u);
+  // The ground-truth cell (3, 3) = row 24: its cost is the model's
+  // feature-metric cost at the ground truth, and its steps are finite.
+  const std::vector<std::string>& gt_row = rows[24];
+  ASSERT_EQ(gt_row.size(), 11u);
+  EXPECT_NEAR(std::stod(gt_row[0]), 0.0, 1e-12);
+  EXPECT_NEAR(std::stod(gt_row[1]), 0.0, 1e-12);
+  const ImagePair pair = OpenDataset(SyntheticData())->ReadPair(0);
+  const ModelProblem problem(model, pair);
+  const CostAndStep at_gt = problem.Evaluate(pair.cam1_from_cam0(), 0, 0.02,
+                                             ModelJacobianKind::kNumerical);
+  ASSERT_TRUE(at_gt.valid);
+  EXPECT_GT(at_gt.cost, 1e-6);  // informative features
+  EXPECT_NEAR(std::stod(gt_row[2]), at_gt.cost, 1e-5 * at_gt.cost);
+  EXPECT_EQ(std::stoi(gt_row[3]), at_gt.num_valid);
+  EXPECT_NEAR(std::stod(gt_row[7]), at_gt.step[kTz], 1e-4 * at_gt.step.norm());
+  for (int k = 4; k < 11; ++k) EXPECT_TRUE(std::isfinite(std::stod(gt_row[k])));
+}
+
+TEST(LandscapeCommandModel, OneAxisAtAFinerLevel) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = Dir() + "/one_axis";
+  std::string out;
+  ASSERT_EQ(RunTool({"landscape", SyntheticData(), "--pair", FirstPair(),
+                     "--axes", "tz", "--range", "0.04", "--grid", "9",
+                     "--iterations", "1", "--level", "2", "--model",
+                     TinyModel(JacobianMode::kNumerical), "--out", dir},
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("level 2 of 4 (32x24"), std::string::npos) << out;
+  for (const char* f : {"cost.png", "step.png", "basin.png", "landscape.csv"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+}
+
+TEST(LandscapeCommandModel, ClearRefusals) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string jpn = TinyModel(JacobianMode::kLearnedPose);
+  const std::string no_jpn = TinyModel(JacobianMode::kNumerical);
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--jacobian", "learned"}, "--jacobian learned needs --model"},
+      {{"--model", no_jpn, "--jacobian", "numerical,learned"},
+       "has no Jacobian Prediction Network"},
+      {{"--model", jpn, "--level", "4"},
+       "--level 4 out of range: the model has 4 feature levels"},
+      {{"--model", jpn, "--level", "1", "--jacobian", "learned"},
+       "at level 0 only, not at --level 1"},
+      {{"--model", jpn, "--levels", "3"}, "--levels does not apply"},
+      {{"--model", jpn, "--size", "64x48"}, "--size does not apply"},
+      {{"--model", Dir() + "/absent.pt"}, "absent.pt"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"landscape",
+                                     SyntheticData(),
+                                     "--pair",
+                                     FirstPair(),
+                                     "--grid",
+                                     "3",
+                                     "--no-basin",
+                                     "--out",
+                                     Dir() + "/refused" + std::to_string(k++)};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    std::string out;
+    EXPECT_EQ(RunTool(args, &out), 1) << c.message;
+    EXPECT_NE(out.find(c.message), std::string::npos)
+        << "expected '" << c.message << "' in: " << out;
+  }
+}
+
+}  // namespace
+}  // namespace regnet
