@@ -16,6 +16,7 @@
 #include "loaders/dataset.h"
 #include "loaders/synth_generator.h"
 #include "tests/test_util.h"
+#include "tests/tools/synthetic_file.h"
 #include "tests/viz/viz_test_util.h"
 #include "tools/commands.h"
 #include "viz/landscape.h"
@@ -43,21 +44,8 @@ const std::string& Dir() {
 
 // One synthetic RGB-D pair at 256x192 (the test model's input size).
 const std::string& SyntheticData() {
-  static const std::string path = [] {
-    const std::string p = Dir() + "/s.h5";
-    SynthOptions options;
-    options.width = 256;
-    options.height = 192;
-    options.motion = SynthMotionPreset::Small();
-    options.photometric.enabled = false;
-    const SynthGenerator generator(3, options);
-    WriteOptions write;
-    write.lossless = true;
-    auto writer = CreatePairWriter(p, write);
-    writer->Write(generator.Generate(0));
-    writer->Commit();
-    return p;
-  }();
+  static const std::string path =
+      test::WriteSyntheticFile(Dir() + "/s.h5", 256, 192, 3, 1);
   return path;
 }
 

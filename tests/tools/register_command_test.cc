@@ -9,6 +9,7 @@
 #include "loaders/dataset.h"
 #include "loaders/synth_generator.h"
 #include "tests/test_util.h"
+#include "tests/tools/synthetic_file.h"
 #include "tools/commands.h"
 
 namespace regnet {
@@ -27,21 +28,8 @@ int Register(std::vector<std::string> args, std::string* out = nullptr) {
 
 // Three small synthetic pairs with ground-truth depth, written once.
 const std::string& SyntheticData() {
-  static const std::string path = [] {
-    const std::string p = test::MakeTempDir("register_command") + "/s.h5";
-    SynthOptions options;
-    options.width = 128;
-    options.height = 96;
-    options.motion = SynthMotionPreset::Small();
-    options.photometric.enabled = false;
-    const SynthGenerator generator(3, options);
-    WriteOptions write;
-    write.lossless = true;
-    auto writer = CreatePairWriter(p, write);
-    for (int i = 0; i < 3; ++i) writer->Write(generator.Generate(i));
-    writer->Commit();
-    return p;
-  }();
+  static const std::string path = test::WriteSyntheticFile(
+      test::MakeTempDir("register_command") + "/s.h5", 128, 96, 3, 3);
   return path;
 }
 

@@ -9,6 +9,7 @@
 #include "loaders/dataset.h"
 #include "loaders/synth_generator.h"
 #include "tests/test_util.h"
+#include "tests/tools/synthetic_file.h"
 #include "tests/viz/viz_test_util.h"
 #include "tools/commands.h"
 #include "viz/png.h"
@@ -34,21 +35,8 @@ int RunTool(int (*command)(int, char**), std::vector<std::string> args,
 
 // One small synthetic pair with ground-truth depth, written once.
 const std::string& SyntheticData() {
-  static const std::string path = [] {
-    const std::string p = test::MakeTempDir("render_command") + "/s.h5";
-    SynthOptions options;
-    options.width = 96;
-    options.height = 72;
-    options.motion = SynthMotionPreset::Small();
-    options.photometric.enabled = false;
-    const SynthGenerator generator(1, options);
-    WriteOptions write;
-    write.lossless = true;
-    auto writer = CreatePairWriter(p, write);
-    writer->Write(generator.Generate(0));
-    writer->Commit();
-    return p;
-  }();
+  static const std::string path = test::WriteSyntheticFile(
+      test::MakeTempDir("render_command") + "/s.h5", 96, 72, 1, 1);
   return path;
 }
 
