@@ -534,6 +534,27 @@ int PhotometricProblem::LevelHeight(int level) const {
                      : static_cast<int>(impl_->levels[level].f1.size(2));
 }
 
+std::vector<CostAndStep> ToCostAndSteps(const LmStep& step,
+                                        int min_valid_pixels) {
+  const std::vector<double> cost = ToHost(step.cost),
+                            n = ToHost(step.num_valid), st = ToHost(step.step),
+                            h = ToHost(step.hessian), g = ToHost(step.gradient);
+  std::vector<CostAndStep> out(cost.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    CostAndStep& c = out[i];
+    c.num_valid = static_cast<int>(n[i]);
+    c.valid = c.num_valid >= min_valid_pixels;
+    if (!c.valid) continue;
+    c.cost = cost[i];
+    for (int r = 0; r < 6; ++r) {
+      c.step(r) = st[i * 6 + r];
+      c.gradient(r) = g[i * 6 + r];
+      for (int k = 0; k < 6; ++k) c.hessian(r, k) = h[i * 36 + r * 6 + k];
+    }
+  }
+  return out;
+}
+
 std::vector<CostAndStep> PhotometricProblem::Evaluate(
     const std::vector<Rigid3d>& poses, int level_index, double lambda) const {
   REGNET_CHECK(level_index >= 0 && level_index < NumLevels())
@@ -559,23 +580,7 @@ std::vector<CostAndStep> PhotometricProblem::Evaluate(
   level.K1 = base.K1.expand({b, -1, -1});
   const at::Tensor pose = tg::PosesToTensor(poses, base.f1.options());
   const LmStep step = EvaluateLmStep(level, pose, lambda, impl_->options);
-  const std::vector<double> cost = ToHost(step.cost),
-                            n = ToHost(step.num_valid), st = ToHost(step.step),
-                            h = ToHost(step.hessian), g = ToHost(step.gradient);
-  std::vector<CostAndStep> out(b);
-  for (int64_t i = 0; i < b; ++i) {
-    CostAndStep& c = out[i];
-    c.num_valid = static_cast<int>(n[i]);
-    c.valid = c.num_valid >= impl_->options.min_valid_pixels;
-    if (!c.valid) continue;
-    c.cost = cost[i];
-    for (int r = 0; r < 6; ++r) {
-      c.step(r) = st[i * 6 + r];
-      c.gradient(r) = g[i * 6 + r];
-      for (int k = 0; k < 6; ++k) c.hessian(r, k) = h[i * 36 + r * 6 + k];
-    }
-  }
-  return out;
+  return ToCostAndSteps(step, impl_->options.min_valid_pixels);
 }
 
 CostAndStep PhotometricProblem::Evaluate(const Rigid3d& pose, int level,

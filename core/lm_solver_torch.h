@@ -92,6 +92,11 @@ LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
                       bool with_depth_weights = false,
                       const at::Tensor& weights = at::Tensor());
 
+// The host view of a batched step, one entry per pose: valid when at least
+// min_valid_pixels pixels are valid (invalid entries keep cost 0, step 0).
+std::vector<CostAndStep> ToCostAndSteps(const LmStep& step,
+                                        int min_valid_pixels);
+
 // Cost only (no Jacobian): mean ||r_i||^2 [B] and valid counts [B].
 void EvaluateCost(const LmLevel& level, const at::Tensor& pose,
                   const RegistrationOptions& options, at::Tensor* cost,

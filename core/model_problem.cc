@@ -192,29 +192,9 @@ std::vector<CostAndStep> ModelProblem::Evaluate(
                                      poses.begin() + start + b);
     const torch::Tensor pose = tg::PosesToTensor(chunk, base.f1.options());
     const LmStep step = EvaluateLmStep(level, pose, lambda, m.solver);
-    auto host = [](const torch::Tensor& t) {
-      return t.detach().to(torch::kCPU, torch::kDouble).contiguous();
-    };
-    const torch::Tensor cost = host(step.cost), n = host(step.num_valid),
-                        st = host(step.step), h = host(step.hessian),
-                        g = host(step.gradient);
-    const double* pc = cost.data_ptr<double>();
-    const double* pn = n.data_ptr<double>();
-    const double* ps = st.data_ptr<double>();
-    const double* ph = h.data_ptr<double>();
-    const double* pg = g.data_ptr<double>();
-    for (int64_t i = 0; i < b; ++i) {
-      CostAndStep& c = out[start + i];
-      c.num_valid = static_cast<int>(pn[i]);
-      c.valid = c.num_valid >= m.solver.min_valid_pixels;
-      if (!c.valid) continue;
-      c.cost = pc[i];
-      for (int r = 0; r < 6; ++r) {
-        c.step(r) = ps[i * 6 + r];
-        c.gradient(r) = pg[i * 6 + r];
-        for (int k = 0; k < 6; ++k) c.hessian(r, k) = ph[i * 36 + r * 6 + k];
-      }
-    }
+    const std::vector<CostAndStep> part =
+        ToCostAndSteps(step, m.solver.min_valid_pixels);
+    std::copy(part.begin(), part.end(), out.begin() + start);
   }
   return out;
 }
