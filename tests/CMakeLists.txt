@@ -55,6 +55,9 @@ regnet_add_test(NAME core_real_data_registration_test
 regnet_add_test(NAME tools_register_command_test
   SOURCES tools/register_command_test.cc
   LIBS regnet_tools nlohmann_json::nlohmann_json)
+regnet_add_test(NAME tools_train_command_test
+  SOURCES tools/train_command_test.cc
+  LIBS regnet_tools)
 
 regnet_add_test(NAME viz_test
   SOURCES viz/color_map_test.cc viz/figure_test.cc viz/chart_test.cc

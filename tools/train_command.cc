@@ -1,6 +1,7 @@
 // `regnet train`: trains RegNet's networks (core/trainer.h) on DeMoN-format
 // files and / or synthetic pairs made in memory by the synth generator.
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -188,14 +189,14 @@ int RunTrain(int argc, char** argv) {
       so.motion = SynthMotionPreset::ByName(synth_motion);
       std::vector<uint64_t> seeds;
       for (const std::string& t : SplitComma(synth_seed)) {
-        try {
-          size_t used = 0;
-          seeds.push_back(std::stoull(t, &used));
-          REGNET_CHECK(used == t.size()) << "trailing characters";
-        } catch (const std::exception&) {
-          REGNET_THROW() << "--synth-seed: '" << t
-                         << "' is not a non-negative integer";
-        }
+        // Digits only: std::stoull would wrap "-1" around to 2^64 - 1.
+        const bool digits =
+            t.size() <= 19 && std::all_of(t.begin(), t.end(), [](char ch) {
+              return ch >= '0' && ch <= '9';
+            });
+        REGNET_CHECK(digits)
+            << "--synth-seed: '" << t << "' is not a non-negative integer";
+        seeds.push_back(std::stoull(t));
       }
       REGNET_CHECK(!seeds.empty()) << "--synth-seed needs at least one seed";
       sources.push_back(std::make_unique<SynthPairSource>(synth, seeds, so));
