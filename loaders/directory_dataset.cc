@@ -126,6 +126,9 @@ void WriteDepthExr(const std::string& path, const ImageF& depth) {
   // "Y" (luminance) is what OIIO and OpenCV expect of a one-channel EXR.
   spec.channelnames = {"Y"};
   spec.attribute("compression", "zip");
+  // No capture date (OpenEXR's capDate would be the current time): the same
+  // depth gives the same file.
+  spec.attribute("DateTime", "");
   REGNET_CHECK(out->open(path, spec))
       << path << ": cannot open: " << out->geterror();
   REGNET_CHECK(out->write_image(OIIO::TypeDesc::FLOAT, depth.data()))

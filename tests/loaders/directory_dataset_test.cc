@@ -5,10 +5,12 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -270,6 +272,28 @@ TEST(DirectoryWriter, NothingHalfWritten) {
   w2->Write(RandomPair(&rng, "x"));
   w2->Commit();
   EXPECT_EQ(OpenDirectoryDataset(empty)->NumPairs(), 1u);
+}
+
+// Writing the same pair twice gives the same bytes in every file (no
+// timestamps), so converted datasets can be compared and cached by content.
+TEST(DirectoryWriter, SamePairGivesIdenticalFiles) {
+  std::mt19937 rng(3);
+  const ImagePair pair = RandomPair(&rng, "sun3d/2");
+  const std::string a = WritePairs({pair});
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  const std::string b = WritePairs({pair});
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  int files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), a);
+    EXPECT_EQ(bytes(e.path()), bytes(fs::path(b) / rel)) << rel;
+    ++files;
+  }
+  EXPECT_GE(files, 5);  // images, depth EXR and PNG per view, cameras.json
 }
 
 TEST(DirectoryWriter, WriteIsThreadSafe) {
