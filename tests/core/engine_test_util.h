@@ -3,6 +3,7 @@
 // A synthetic textured plane seen by two pinhole cameras, for the engine tests.
 
 #include <cmath>
+#include <random>
 
 #include "core/image_pair.h"
 #include "core/se3.h"
@@ -69,6 +70,25 @@ inline ImagePair PlanePair(int width, int height) {
   p.v0 = RenderPlane(Rigid3d(), width, height);
   p.v1 = RenderPlane(PlaneMotion(), width, height);
   return p;
+}
+
+// The angle between two poses' rotations in degrees, through the SO(3) log:
+// exact for the tiny angles the solver-agreement tests compare (PROTOCOL's
+// acos((trace - 1) / 2), core/metrics.h, loses ~0.01 deg there).
+inline double RotationErrorDeg(const Rigid3d& a, const Rigid3d& b) {
+  return RotationAngle(a.rotation.transpose() * b.rotation) * 180.0 / M_PI;
+}
+
+// A left perturbation delta = (rho, phi): translation of norm `trans` in a
+// random direction, each rotation component uniform in +-rot_deg.
+inline Vector6d RandomPerturbation(std::mt19937* rng, double rot_deg,
+                                   double trans) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Vector6d d;
+  const Eigen::Vector3d t(u(*rng), u(*rng), u(*rng));
+  d.head<3>() = trans * t.normalized();
+  for (int i = 3; i < 6; ++i) d(i) = rot_deg * M_PI / 180.0 * u(*rng);
+  return d;
 }
 
 }  // namespace test

@@ -17,18 +17,8 @@ namespace {
 
 const at::TensorOptions kDouble = at::TensorOptions().dtype(at::kDouble);
 
-double RotationErrorDeg(const Rigid3d& a, const Rigid3d& b) {
-  return RotationAngle(a.rotation.transpose() * b.rotation) * 180.0 / M_PI;
-}
-
-Vector6d RandomPerturbation(std::mt19937* rng, double rot_deg, double trans) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Vector6d d;
-  Eigen::Vector3d t(u(*rng), u(*rng), u(*rng));
-  d.head<3>() = trans * t.normalized();
-  for (int i = 3; i < 6; ++i) d(i) = rot_deg * M_PI / 180.0 * u(*rng);
-  return d;
-}
+using test::RandomPerturbation;
+using test::RotationErrorDeg;
 
 TEST(RegistrationOptions, CheckRejectsBadValues) {
   RegistrationOptions o;
