@@ -14,3 +14,9 @@ if(NOT REGNET_SHARED_DIR)
 endif()
 target_compile_definitions(registration_bench PRIVATE
   REGNET_SHARED_DIR="${REGNET_SHARED_DIR}")
+
+# H4: the conventional method's point budget against accuracy (README).
+add_executable(point_budget_bench point_budget_bench.cc)
+target_link_libraries(point_budget_bench PRIVATE regnet_core regnet_loaders)
+target_compile_definitions(point_budget_bench PRIVATE
+  REGNET_SHARED_DIR="${REGNET_SHARED_DIR}")

@@ -15,10 +15,14 @@ RegistrationOptions ConventionalRegistrationOptions(
   r.num_threads = options.num_threads;
   r.adaptive_lambda = true;
   r.differentiable = false;
-  // Inference only: the fused host solver (core/photometric_host_solver.h),
-  // every pixel with depth (min_gradient = 0, see the README for why).
+  // Inference only: the fused host solver (core/photometric_host_solver.h).
+  // No gradient threshold (it drops whole flat regions and cost accuracy),
+  // but at most about 20000 points per level, the best of each b x b block:
+  // on 400 DeMoN registrations as accurate as every pixel (README, issue 3)
+  // at a quarter to a sixteenth of the points of the finest level.
   r.backend = PhotometricBackend::kHost;
   r.min_gradient = 0.0;
+  r.max_points_per_level = 20000;
   return r;
 }
 

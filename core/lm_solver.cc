@@ -42,6 +42,8 @@ void RegistrationOptions::Check() const {
   REGNET_CHECK(num_threads >= 0) << "num_threads must be >= 0";
   REGNET_CHECK(min_gradient >= 0.0 && std::isfinite(min_gradient))
       << "min_gradient must be finite and >= 0, got " << min_gradient;
+  REGNET_CHECK(max_points_per_level >= 0)
+      << "max_points_per_level must be >= 0, got " << max_points_per_level;
 }
 
 // ---------------------------------------------------------------------------

@@ -96,6 +96,13 @@ struct RegistrationOptions {
   // no photometric information about the pose at the solution; skipping it
   // saves time. 0 = every pixel with depth (what the torch backend does).
   double min_gradient = 0.0;
+  // Host backend only: a level with more candidate pixels (depth > 0 and
+  // passing min_gradient) than this keeps only the pixel of largest grey-level
+  // gradient in each b x b block, with the smallest b that brings the count to
+  // about this budget: an even spread of the informative pixels (as DSO picks
+  // its points) at a fraction of the work. 0 = every candidate pixel (what the
+  // torch backend does).
+  int max_points_per_level = 0;
 
   void Check() const;
 };

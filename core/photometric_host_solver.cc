@@ -325,11 +325,72 @@ void CentralDifferencesRow(const ImageF& im, int y, float* du, float* dv) {
   const float* up = im.data() + static_cast<size_t>(std::max(y - 1, 0)) * w;
   const float* down =
       im.data() + static_cast<size_t>(std::min(y + 1, h - 1)) * w;
-  for (int x = 0; x < w; ++x) {
-    const int xm = std::max(x - 1, 0), xp = std::min(x + 1, w - 1);
-    du[x] = 0.5f * (row[xp] - row[xm]);
-    dv[x] = 0.5f * (down[x] - up[x]);
+  // Interior columns without clamping (vectorised), then the two borders.
+  for (int x = 1; x + 1 < w; ++x) du[x] = 0.5f * (row[x + 1] - row[x - 1]);
+  du[0] = 0.5f * (row[std::min(1, w - 1)] - row[0]);
+  if (w > 1) du[w - 1] = 0.5f * (row[w - 1] - row[w - 2]);
+  for (int x = 0; x < w; ++x) dv[x] = 0.5f * (down[x] - up[x]);
+}
+
+// The v0 pixels of a level that enter the cost (keep[i] = 1, row-major) and
+// their count: depth > 0 and a squared central-difference gradient of at
+// least min_gradient^2 make a candidate; with a point budget, only the
+// candidate of largest gradient in each b x b block stays (the first in
+// row-major order on ties), with the smallest b that brings the count to
+// about the budget.
+int SelectPixels(const ImageF& f1, const ImageF& d0,
+                 const RegistrationOptions& options,
+                 std::vector<uint8_t>* keep) {
+  const int w = f1.width(), h = f1.height();
+  const float min_gradient2 =
+      static_cast<float>(options.min_gradient * options.min_gradient);
+  const int budget = options.max_points_per_level;
+  const bool need_gradient = min_gradient2 > 0.0f || budget > 0;
+  // Per pixel: the squared gradient of a candidate, -1 otherwise.
+  std::vector<float> score(static_cast<size_t>(w) * h);
+  std::vector<float> du(w), dv(w);
+  int candidates = 0;
+  for (int y = 0; y < h; ++y) {
+    if (need_gradient) CentralDifferencesRow(f1, y, du.data(), dv.data());
+    const float* drow = d0.data() + static_cast<size_t>(y) * w;
+    float* srow = score.data() + static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const float g2 = need_gradient ? du[x] * du[x] + dv[x] * dv[x] : 0.0f;
+      const bool ok = drow[x] > 0.0f && g2 >= min_gradient2;
+      srow[x] = ok ? g2 : -1.0f;
+      candidates += ok;
+    }
   }
+  keep->assign(score.size(), 0);
+  int block = 1;
+  while (budget > 0 && static_cast<int64_t>(candidates) >
+                           static_cast<int64_t>(budget) * block * block)
+    ++block;
+  if (block == 1) {
+    for (size_t i = 0; i < score.size(); ++i) (*keep)[i] = score[i] >= 0.0f;
+    return candidates;
+  }
+  int count = 0;
+  for (int by = 0; by < h; by += block) {
+    const int y_end = std::min(h, by + block);
+    for (int bx = 0; bx < w; bx += block) {
+      const int x_end = std::min(w, bx + block);
+      float best = -1.0f;
+      int best_pixel = -1;
+      for (int y = by; y < y_end; ++y) {
+        const float* srow = score.data() + static_cast<size_t>(y) * w;
+        for (int x = bx; x < x_end; ++x) {
+          const bool better = srow[x] > best;  // branch-free running maximum
+          best = better ? srow[x] : best;
+          best_pixel = better ? y * w + x : best_pixel;
+        }
+      }
+      if (best_pixel < 0) continue;
+      (*keep)[best_pixel] = 1;
+      ++count;
+    }
+  }
+  return count;
 }
 
 std::unique_ptr<HostLevel> PrepareLevel(const PhotometricLevel& level,
@@ -381,26 +442,10 @@ std::unique_ptr<HostLevel> PrepareLevel(const PhotometricLevel& level,
   // Back-projection: the ray K0^-1 (x + 0.5, y + 0.5, 1) is affine in x along
   // a row.
   const Eigen::Matrix3d k0_inv = level.camera0.KInverse();
-  const float min_gradient2 =
-      static_cast<float>(options.min_gradient * options.min_gradient);
   const int w0 = f1.width(), h0 = f1.height();
   l->width0 = w0;
-  // Two passes: select (count), then fill arrays of the exact padded size.
-  std::vector<uint8_t> keep(static_cast<size_t>(w0) * h0);
-  int count = 0;
-  for (int y = 0; y < h0; ++y) {
-    if (min_gradient2 > 0.0f)
-      CentralDifferencesRow(f1, y, du.data(), dv.data());
-    const float* drow = d0.data() + static_cast<size_t>(y) * w0;
-    uint8_t* krow = keep.data() + static_cast<size_t>(y) * w0;
-    for (int x = 0; x < w0; ++x) {
-      bool k = drow[x] > 0.0f;
-      if (min_gradient2 > 0.0f)
-        k = k && du[x] * du[x] + dv[x] * dv[x] >= min_gradient2;
-      krow[x] = k;
-      count += k;
-    }
-  }
+  std::vector<uint8_t> keep;
+  const int count = SelectPixels(f1, d0, options, &keep);
   l->num_points = count;
   const size_t padded =
       (static_cast<size_t>(count) + kChunk - 1) / kChunk * kChunk;

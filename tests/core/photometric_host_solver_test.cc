@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "core/conventional_method.h"
 #include "core/lm_solver.h"
@@ -254,9 +256,14 @@ TEST(PhotometricHostSolver, JacobianRowsMatchFiniteDifferences) {
 TEST(PhotometricHostSolver, ConvergesFromSmallPerturbations) {
   const ImagePair pair = test::PlanePair(96, 72);
   const Rigid3d gt = pair.cam1_from_cam0();
-  for (const double min_gradient : {0.0, 0.002}) {
+  // Every pixel, a gradient threshold, a point budget (96 x 72 at the finest
+  // level: 3 x 3 blocks).
+  const std::pair<double, int> selections[] = {
+      {0.0, 0}, {0.002, 0}, {0.0, 1000}};
+  for (const auto& [min_gradient, budget] : selections) {
     RegistrationOptions o;
     o.min_gradient = min_gradient;
+    o.max_points_per_level = budget;
     const PhotometricProblem problem(pair, o);
     std::mt19937 rng(17);
     int converged = 0;
@@ -277,8 +284,74 @@ TEST(PhotometricHostSolver, ConvergesFromSmallPerturbations) {
       EXPECT_LT(rot, RotationErrorDeg(init, gt));
       if (rot < 0.1 && t < 0.005) ++converged;
     }
-    EXPECT_GE(converged, 5) << "min_gradient " << min_gradient;
+    EXPECT_GE(converged, 5)
+        << "min_gradient " << min_gradient << ", budget " << budget;
   }
+}
+
+// The point budget keeps, per b x b block (b the smallest with candidates /
+// b^2 <= budget), the pixel with depth of largest squared central-difference
+// gradient of v0's grey image; a block without depth keeps nothing.
+TEST(PhotometricHostSolver, PointBudgetKeepsTheStrongestPixelOfEachBlock) {
+  constexpr int kW = 64, kH = 48;
+  ImagePair pair = test::PlanePair(kW, kH);
+  // Block (1, 1) of the 3 x 3 grid has no depth; in block (4, 2) only its
+  // flattest-looking corner pixel has depth.
+  for (int y = 3; y < 6; ++y)
+    for (int x = 3; x < 6; ++x) pair.v0.depth.at(x, y) = 0.0f;
+  for (int y = 6; y < 9; ++y)
+    for (int x = 12; x < 15; ++x)
+      if (x != 14 || y != 8) pair.v0.depth.at(x, y) = 0.0f;
+  const std::vector<PhotometricLevel> levels =
+      BuildPhotometricPyramid(pair, 1, 0, 0);
+  const ImageF& grey = levels[0].image0;
+  auto gradient2 = [&](int x, int y) {
+    const float du = 0.5f * (grey.at(std::min(x + 1, kW - 1), y) -
+                             grey.at(std::max(x - 1, 0), y));
+    const float dv = 0.5f * (grey.at(x, std::min(y + 1, kH - 1)) -
+                             grey.at(x, std::max(y - 1, 0)));
+    return du * du + dv * dv;
+  };
+  const int candidates = kW * kH - 9 - 8;
+  RegistrationOptions o;
+  o.num_levels = 1;
+  // 3^2 * 350 >= candidates > 2^2 * 350: 3 x 3 blocks.
+  o.max_points_per_level = 350;
+  ASSERT_GT(candidates, 4 * o.max_points_per_level);
+  ASSERT_LE(candidates, 9 * o.max_points_per_level);
+  const PhotometricHostSolver solver(levels, o);
+  const int blocks = ((kW + 2) / 3) * (kH / 3);
+  EXPECT_EQ(solver.NumSelectedPixels(0), blocks - 1);
+  std::vector<int> kept_per_block(blocks, 0);
+  for (const PhotometricTerm& t : solver.Terms(pair.cam1_from_cam0(), 0)) {
+    const int bx = t.x / 3, by = t.y / 3;
+    ++kept_per_block[by * ((kW + 2) / 3) + bx];
+    ASSERT_GT(pair.v0.depth.at(t.x, t.y), 0.0f);
+    for (int y = 3 * by; y < std::min(kH, 3 * by + 3); ++y) {
+      for (int x = 3 * bx; x < std::min(kW, 3 * bx + 3); ++x) {
+        if (pair.v0.depth.at(x, y) > 0.0f) {
+          EXPECT_LE(gradient2(x, y), gradient2(t.x, t.y))
+              << "pixel " << x << "," << y << " beats the kept " << t.x << ","
+              << t.y;
+        }
+      }
+    }
+  }
+  for (int b = 0; b < blocks; ++b)
+    EXPECT_EQ(kept_per_block[b], b == 1 * ((kW + 2) / 3) + 1 ? 0 : 1)
+        << "block " << b;
+  const auto kept = solver.Terms(pair.cam1_from_cam0(), 0);
+  EXPECT_TRUE(std::any_of(kept.begin(), kept.end(), [](const auto& t) {
+    return t.x == 14 && t.y == 8;
+  })) << "the only pixel with depth in its block must stay";
+
+  // A budget at least the number of candidates keeps them all.
+  o.max_points_per_level = candidates;
+  EXPECT_EQ(PhotometricHostSolver(levels, o).NumSelectedPixels(0), candidates);
+  o.max_points_per_level = 0;
+  EXPECT_EQ(PhotometricHostSolver(levels, o).NumSelectedPixels(0), candidates);
+  o.max_points_per_level = -1;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 // Pixel selection drops flat v0 pixels only.
@@ -405,6 +478,7 @@ TEST(PhotometricHostSolver, ConventionalMethodUsesTheHostBackend) {
   const RegistrationOptions o = ConventionalRegistrationOptions(mo);
   EXPECT_EQ(o.backend, PhotometricBackend::kHost);
   EXPECT_FALSE(o.differentiable);
+  EXPECT_GT(o.max_points_per_level, 0) << "conventional uses a point budget";
 }
 
 }  // namespace
