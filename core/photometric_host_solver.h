@@ -49,9 +49,9 @@ class PhotometricHostSolver {
  public:
   // `levels` coarsest first (BuildPhotometricPyramid). Uses the LM settings of
   // `options` (num_levels, width and height are the caller's business: the
-  // levels are given) and its min_gradient pixel selection; `differentiable`
-  // and `refine_depth_weights` do not apply (there is nothing to
-  // differentiate and no depth basis).
+  // levels are given) and its pixel selection (min_gradient,
+  // max_points_per_level); `differentiable` and `refine_depth_weights` do not
+  // apply (there is nothing to differentiate and no depth basis).
   PhotometricHostSolver(std::vector<PhotometricLevel> levels,
                         const RegistrationOptions& options);
   ~PhotometricHostSolver();
@@ -61,7 +61,8 @@ class PhotometricHostSolver {
   int NumLevels() const;
   const PhotometricLevel& Level(int level) const;
   // v0 pixels that enter the cost at a level (depth > 0 and, with
-  // options.min_gradient > 0, a large enough image gradient).
+  // options.min_gradient > 0, a large enough image gradient; with
+  // options.max_points_per_level, the best of each block).
   int NumSelectedPixels(int level) const;
 
   // Cost, valid count and LM step with damping lambda at a pose, as
