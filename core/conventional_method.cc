@@ -17,12 +17,12 @@ RegistrationOptions ConventionalRegistrationOptions(
   r.differentiable = false;
   // Inference only: the fused host solver (core/photometric_host_solver.h).
   // No gradient threshold (it drops whole flat regions and cost accuracy),
-  // but at most about 20000 points per level, the best of each b x b block:
-  // on 400 DeMoN registrations as accurate as every pixel (README, issue 3)
-  // at a quarter to a sixteenth of the points of the finest level.
+  // but a point budget per level, the best of each b x b block: at the
+  // default 20000 as accurate as every pixel on the DeMoN dev pairs (README,
+  // issue 3) with a quarter to a sixteenth of the finest level's points.
   r.backend = PhotometricBackend::kHost;
   r.min_gradient = 0.0;
-  r.max_points_per_level = 20000;
+  r.max_points_per_level = options.conventional_max_points;
   return r;
 }
 

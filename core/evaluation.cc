@@ -126,6 +126,7 @@ json ConfigJson(const EvaluationOptions& o, const std::string& model_hash) {
   j["max_rotation_deg"] = d.max_rotation_deg;
   j["max_translation_ratio"] = d.max_translation_ratio;
   j["iterations_per_level"] = o.iterations_per_level;
+  j["conventional_max_points"] = o.conventional_max_points;
   j["seed"] = o.seed;
   j["success_threshold_pct"] = o.success_threshold_pct;
   j["size"] = {o.width, o.height};
@@ -286,6 +287,9 @@ void EvaluationOptions::Check() const {
   REGNET_CHECK(iterations_per_level >= 0)
       << "evaluation: iterations per level must be >= 0, got "
       << iterations_per_level;
+  REGNET_CHECK(conventional_max_points >= 0)
+      << "evaluation: conventional's point budget must be >= 0, got "
+      << conventional_max_points;
   REGNET_CHECK(std::isfinite(success_threshold_pct) &&
                success_threshold_pct > 0)
       << "evaluation: success threshold must be > 0, got "
@@ -312,6 +316,7 @@ MethodOptions EvaluationOptions::MethodOptionsForRun() const {
   MethodOptions m;
   m.mode = mode;
   m.iterations_per_level = iterations_per_level;
+  m.conventional_max_points = conventional_max_points;
   m.width = width;
   m.height = height;
   m.model_path = model_path;
@@ -904,6 +909,14 @@ std::string SummaryMarkdown(const EvaluationReport& report) {
        << " deg, translation norm uniform in [0, "
        << config["max_translation_ratio"].dump() << " mean(D0)] |\n";
     md << "| mode | " << config["mode"].get<std::string>() << " |\n";
+    if (config.contains("conventional_max_points")) {
+      const int points = config["conventional_max_points"].get<int>();
+      md << "| conventional points | "
+         << (points == 0 ? std::string("every pixel with depth")
+                         : "at most about " + std::to_string(points) +
+                               " per pyramid level")
+         << " |\n";
+    }
     const auto size = config["size"];
     md << "| working size | "
        << (size[0].get<int>() == 0 ? std::string("stored")

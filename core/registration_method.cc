@@ -16,6 +16,9 @@ void MethodOptions::Check() const {
       << "working size must be both 0 or both positive, got " << width << "x"
       << height;
   REGNET_CHECK(num_threads >= 1) << "num_threads must be >= 1";
+  REGNET_CHECK(conventional_max_points >= 0)
+      << "conventional_max_points must be >= 0, got "
+      << conventional_max_points;
 }
 
 std::vector<std::string> RegistrationMethodNames() {
@@ -27,7 +30,8 @@ std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
     const std::string& name, const MethodOptions& options) {
   options.Check();
   // Each method adds its line here as it lands.
-  if (name == "conventional") return std::make_unique<ConventionalMethod>(options);
+  if (name == "conventional")
+    return std::make_unique<ConventionalMethod>(options);
   if (name == "opencv-rgbd") return CreateOpenCvRgbdMethod(options);
   if (name == "open3d") return CreateOpen3dMethod(options);
   if (name == "sift") return CreateSiftMethod(options);

@@ -14,24 +14,29 @@ namespace regnet {
 // Input modes of PROTOCOL.md section 4.
 enum class DepthMode {
   kRgbd,  // v0's depth D0 is given to the method
-  kMono,  // no depth is given; learned methods predict it, RGB-D methods cannot run
+  kMono,  // no depth given: learned methods predict it, RGB-D ones cannot run
 };
 
-// What every registration method is configured with. Fields that a method does not
-// use are ignored by it.
+// What every registration method is configured with. Fields that a method does
+// not use are ignored by it.
 struct MethodOptions {
   // Input mode; see DepthMode.
   DepthMode mode = DepthMode::kRgbd;
   // LM iterations per pyramid level (PROTOCOL.md: 5 by default).
   int iterations_per_level = 5;
-  // Working resolution; pairs are resized to it before registration. 0 = keep the
-  // stored resolution (learned methods always use their model's input size).
+  // Working resolution; pairs are resized to it before registration. 0 = keep
+  // the stored resolution (learned methods always use their model's input
+  // size).
   int width = 0;
   int height = 0;
   // Model file for the learned methods (regnet, regnet-nj, learned-feature).
   std::string model_path;
   // Number of CPU threads a method may use (LibTorch intra-op, OpenCV).
   int num_threads = 1;
+  // conventional: at most about this many points per pyramid level, the pixel
+  // of largest gradient of each block (RegistrationOptions::
+  // max_points_per_level; README, issue 3); 0 = every pixel with depth.
+  int conventional_max_points = 20000;
 
   void Check() const;
 };
@@ -53,10 +58,12 @@ class RegistrationMethod {
   virtual ~RegistrationMethod() = default;
 
   virtual std::string Name() const = 0;
-  // True when the method cannot run without v0's depth (the classical RGB-D ones).
+  // True when the method cannot run without v0's depth (the classical RGB-D
+  // ones).
   virtual bool RequiresDepth() const = 0;
-  // Registers v0 to v1 starting from cam1_from_cam0_init. Never throws for a pair
-  // it cannot register: the summary says kFailure and the pose is the initial one.
+  // Registers v0 to v1 starting from cam1_from_cam0_init. Never throws for a
+  // pair it cannot register: the summary says kFailure and the pose is the
+  // initial one.
   virtual RegistrationResult Register(const ImagePair& pair,
                                       const Rigid3d& cam1_from_cam0_init) = 0;
 };
@@ -64,9 +71,9 @@ class RegistrationMethod {
 // The names CreateRegistrationMethod accepts, in PROTOCOL.md order.
 std::vector<std::string> RegistrationMethodNames();
 
-// Creates the named method; throws regnet::Error for an unknown name or options it
-// cannot satisfy (a learned method without a model file, an RGB-D method in mono
-// mode).
+// Creates the named method; throws regnet::Error for an unknown name or options
+// it cannot satisfy (a learned method without a model file, an RGB-D method in
+// mono mode).
 std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
     const std::string& name, const MethodOptions& options);
 

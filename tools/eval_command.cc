@@ -199,6 +199,11 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
   app.add_option("--iters", options.iterations_per_level,
                  "LM iterations per pyramid level")
       ->capture_default_str();
+  app.add_option("--max-points", options.conventional_max_points,
+                 "conventional: at most about N points per pyramid level (the "
+                 "pixel of largest gradient of each block); 0 = every pixel "
+                 "with depth")
+      ->capture_default_str();
   app.add_option("--seed", options.seed, "seed of the distortions")
       ->capture_default_str();
   app.add_option("--out", out, "output directory (created; resumed if present)")

@@ -214,6 +214,12 @@ int RunRegister(int argc, char** argv) {
                  "iterations per pyramid level")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
+  app.add_option("--max-points", options.conventional_max_points,
+                 "conventional: at most about N points per pyramid level (the "
+                 "pixel of largest gradient of each block); 0 = every pixel "
+                 "with depth")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", options.num_threads,
                  "CPU threads the method may use")
       ->capture_default_str()
@@ -284,6 +290,7 @@ int RunRegister(int argc, char** argv) {
           {"method", method->Name()},
           {"init", init_text},
           {"iterations_per_level", options.iterations_per_level},
+          {"conventional_max_points", options.conventional_max_points},
           {"width", options.width},
           {"height", options.height},
           {"mode", mode_text},

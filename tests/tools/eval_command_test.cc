@@ -127,6 +127,8 @@ TEST_F(EvalCommandTest, WritesTheReportAndItsSummaryShape) {
   const auto summary = nlohmann::json::parse(ReadFile(out + "/summary.json"));
   EXPECT_EQ(summary["config"]["seed"], 3);
   EXPECT_EQ(summary["config"]["trials"], 6);
+  EXPECT_EQ(summary["config"]["conventional_max_points"],
+            EvaluationOptions().conventional_max_points);
   EXPECT_EQ(summary["data"].size(), 2u);
   const auto& e = summary["results"]["half"]["synthetic_a"];
   for (const char* key : {"rotation_error_deg", "translation_error_deg"}) {
@@ -196,6 +198,7 @@ TEST_F(EvalCommandTest, BadArgumentsFailWithACode) {
   EXPECT_EQ(with({"--mode", "stereo"}), 1);
   EXPECT_EQ(with({"--preset", "huge"}), 1);
   EXPECT_EQ(with({"--size", "320"}), 1);
+  EXPECT_EQ(with({"--max-points", "-1"}), 1);
   EXPECT_NE(RunFakeEval({"eval", "--methods", "keep", "--out", dir_ + "/x"}),
             0);
   auto unknown = Args(dir_ + "/bad");

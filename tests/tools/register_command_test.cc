@@ -105,6 +105,34 @@ TEST(RegisterCommand, TableAndIdentityStart) {
   EXPECT_NE(out.find("success (< 5 %)"), std::string::npos) << out;
 }
 
+// --max-points reaches conventional (a tiny budget changes the result) and
+// the JSON records it.
+TEST(RegisterCommand, MaxPointsIsConventionalsPointBudget) {
+  std::string dense, sparse;
+  const std::vector<std::string> common = {SyntheticData(),     "--method",
+                                           "conventional",      "--init",
+                                           "distorted:paper,2", "--json"};
+  auto with = [&](const std::string& points, std::string* out) {
+    std::vector<std::string> args = common;
+    args.insert(args.end(), {"--max-points", points});
+    return Register(args, out);
+  };
+  ASSERT_EQ(with("0", &dense), 0);
+  ASSERT_EQ(with("40", &sparse), 0);
+  const auto jd = nlohmann::json::parse(dense);
+  const auto js = nlohmann::json::parse(sparse);
+  EXPECT_EQ(jd["conventional_max_points"], 0);
+  EXPECT_EQ(js["conventional_max_points"], 40);
+  bool differs = false;
+  for (size_t i = 0; i < jd["pairs"].size(); ++i) {
+    EXPECT_EQ(jd["pairs"][i]["reprojection_error_initial"],
+              js["pairs"][i]["reprojection_error_initial"]);
+    differs = differs || jd["pairs"][i]["t"] != js["pairs"][i]["t"];
+  }
+  EXPECT_TRUE(differs) << "40 points per level gave the same poses as all";
+  EXPECT_NE(with("-5", nullptr), 0);
+}
+
 TEST(RegisterCommand, BadArgumentsFailWithACode) {
   EXPECT_NE(Register({SyntheticData(), "--method", "no-such-method"}), 0);
   EXPECT_NE(Register({SyntheticData(), "--method", "sift", "--size", "64"}), 0);
