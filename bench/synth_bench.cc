@@ -3,12 +3,16 @@
 // changes on. Run: build/bench/synth_bench --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
+#include "loaders/demon_codec.h"
 #include "loaders/synth_generator.h"
 
 namespace regnet {
@@ -63,6 +67,49 @@ BENCHMARK_CAPTURE(BM_SynthGenerate, demon, "demon")
     ->Threads(2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+
+// What the writer adds per view: WebP encoding of rendered 256x192 views at
+// quality 90 with libwebp's effort `method` (state.range(0); `regnet synth`
+// uses 0, libwebp's default is 4) and LZ4 float16 depth. Reports the mean
+// PSNR of the decoded images and the bytes per image.
+void BM_EncodeView(benchmark::State& state) {
+  static const std::vector<Frame> views = [] {
+    std::vector<Frame> out;
+    const SynthGenerator& g = Generator(256, 192, "demon");
+    for (int i = 0; i < 20; ++i) {
+      ImagePair p = g.Generate(100000 + i);
+      out.push_back(std::move(p.v0));
+      out.push_back(std::move(p.v1));
+    }
+    return out;
+  }();
+  const int method = static_cast<int>(state.range(0));
+  double psnr = 0.0, bytes = 0.0;
+  int64_t count = 0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const Frame& view = views[k++ % views.size()];
+    const std::vector<uint8_t> webp = EncodeWebp(view.image, 90, false, method);
+    benchmark::DoNotOptimize(EncodeLz4HalfDepth(view.depth).data());
+    state.PauseTiming();
+    const ImageRgb8 decoded = DecodeWebp(webp.data(), webp.size(), "bench");
+    double se = 0.0;
+    for (size_t i = 0; i < decoded.size(); ++i) {
+      const double e = static_cast<double>(decoded.data()[i]) -
+                       static_cast<double>(view.image.data()[i]);
+      se += e * e;
+    }
+    psnr += 10.0 * std::log10(255.0 * 255.0 / (se / decoded.size()));
+    bytes += static_cast<double>(webp.size());
+    ++count;
+    state.ResumeTiming();
+  }
+  state.counters["psnr"] =
+      psnr / static_cast<double>(std::max<int64_t>(count, 1));
+  state.counters["bytes"] =
+      bytes / static_cast<double>(std::max<int64_t>(count, 1));
+}
+BENCHMARK(BM_EncodeView)->Arg(4)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace regnet

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
@@ -421,6 +422,135 @@ TEST(SynthRenderer, TileCullingAndEarlyExitsDoNotChangeTheView) {
   }
   EXPECT_GE(compared, 4);
   EXPECT_GT(object_pixels, 1000);  // the objects were actually in view
+}
+
+TEST(SynthRenderer, DepthIsTheNearestOfAllPrimitives) {
+  // Whatever culling and early exits the ray caster uses, the depth of a full
+  // scene must equal, bit for bit, the minimum over scenes holding the room
+  // and one object each (no interaction between objects there).
+  const TextureBank bank(4, SmallBank());
+  SynthSceneOptions scene_options;
+  scene_options.min_objects = 8;
+  scene_options.max_objects = 14;
+  PinholeCamera camera;
+  camera.fx = camera.fy = 0.89115971 * 96;
+  camera.cx = 48.0;
+  camera.cy = 36.0;
+  int compared = 0, occluded = 0;
+  for (uint64_t seed = 10; seed < 50; ++seed) {
+    SynthRandom rng(seed);
+    const SynthScene scene = SampleSynthScene(scene_options, bank, rng);
+    Rigid3d pose;
+    if (!SampleFirstCamera(scene, SynthMotionPreset::Demon(), rng, &pose))
+      continue;
+    const ImageF depth =
+        SynthRenderer(scene, bank).RenderDepth(camera, pose, 96, 72);
+    ImageF expected(96, 72, 1, std::numeric_limits<float>::infinity());
+    std::vector<int> hits(depth.size(), 0);
+    for (size_t i = 1; i < scene.primitives.size(); ++i) {
+      SynthScene single = scene;
+      single.primitives = {scene.primitives[0], scene.primitives[i]};
+      const ImageF d =
+          SynthRenderer(single, bank).RenderDepth(camera, pose, 96, 72);
+      for (size_t k = 0; k < d.size(); ++k) {
+        if (d.data()[k] > 0.0f) {
+          expected.data()[k] = std::min(expected.data()[k], d.data()[k]);
+          ++hits[k];
+        }
+      }
+    }
+    for (size_t k = 0; k < depth.size(); ++k) {
+      ASSERT_EQ(depth.data()[k], expected.data()[k])
+          << "scene " << seed << " pixel " << k;
+      // Pixels where objects overlap on screen (one hides another).
+      occluded += hits[k] >= 2;
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 30);
+  EXPECT_GT(occluded, 2000);
+}
+
+TEST(SynthRenderer, ObjectCrossingAWallIsCutByTheWall) {
+  // An object reaching through a wall: beyond the wall the ray must stop at
+  // the wall, not at the object's outer part.
+  const TextureBank bank(1, SmallBank());
+  SynthScene scene = RoomScene(bank);  // walls at x = +-3, y = +-1.5, z = +-4
+  SynthPrimitive box;
+  box.shape = SynthShape::kBox;
+  // Crosses the wall z = 4 beside the optical axis: the camera sees its inner
+  // side face (x = 1), which runs on behind the wall.
+  box.center = Eigen::Vector3d(1.5, 0.0, 4.2);
+  box.half_size = Eigen::Vector3d(0.5, 0.5, 0.5);
+  box.material = 0;
+  scene.primitives.push_back(box);
+  const SynthRenderer renderer(scene, bank);
+  PinholeCamera camera;
+  camera.fx = camera.fy = 60.0;
+  camera.cx = 32.0;
+  camera.cy = 24.0;
+  const Rigid3d pose = LookAt(Eigen::Vector3d(0.0, 0.0, 0.0),
+                              Eigen::Vector3d(0.0, 0.0, 4.0), 0.0);
+  Image<uint16_t> ids;
+  const Frame frame = renderer.Render(camera, pose, 64, 48,
+                                      PhotometricParams::Identity(), &ids);
+  int box_pixels = 0, wall_pixels = 0;
+  for (int y = 0; y < 48; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      const double wall =
+          AnalyticPlaneDepth(camera, pose, x, y, Eigen::Vector3d::UnitZ(), 4.0);
+      if (ids.at(x, y) / 8 == 1) {
+        ++box_pixels;
+        EXPECT_LT(frame.depth.at(x, y), wall) << x << "," << y;
+      } else if (ids.at(x, y) == 5) {  // the room's +z face
+        ++wall_pixels;
+        EXPECT_NEAR(frame.depth.at(x, y), wall, 1e-5 * wall);
+      }
+      EXPECT_LE(frame.depth.at(x, y), wall * (1 + 1e-6)) << x << "," << y;
+    }
+  }
+  EXPECT_GT(box_pixels, 100);
+  EXPECT_GT(wall_pixels, 1000);
+}
+
+TEST(SynthRenderer, SensorNoiseIsGaussianAndIndependentPerChannel) {
+  // The per-pixel, per-channel sensor noise: zero mean, the drawn sigma, no
+  // correlation between channels or neighbours.
+  ImageF flat(256, 192, 3, 0.5f);
+  PhotometricParams params;
+  params.noise_sigma = 0.012f;
+  params.noise_seed = 77;
+  const ImageRgb8 image = ApplyPhotometric(flat, params);
+  const int n = 256 * 192;
+  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0}, cov01 = 0, cov12 = 0,
+         cov_x = 0;
+  const double centre = 0.5 * 255.0;
+  for (int k = 0; k < n; ++k) {
+    double e[3];
+    for (int c = 0; c < 3; ++c) e[c] = image.data()[3 * k + c] - centre;
+    for (int c = 0; c < 3; ++c) {
+      mean[c] += e[c] / n;
+      var[c] += e[c] * e[c] / n;
+    }
+    cov01 += e[0] * e[1] / n;
+    cov12 += e[1] * e[2] / n;
+    if (k + 1 < n) cov_x += e[0] * (image.data()[3 * (k + 1)] - centre) / n;
+  }
+  // 0.5 * 255 = 127.5 rounds up, so the quantised mean sits near +0.5.
+  const double sigma = 0.012 * 255.0;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(mean[c], 0.0, 0.6) << c;
+    // Quantisation adds about 1/12 of a level squared.
+    EXPECT_NEAR(std::sqrt(var[c]), std::sqrt(sigma * sigma + 1.0 / 12), 0.1)
+        << c;
+  }
+  EXPECT_LT(std::abs(cov01) / (sigma * sigma), 0.05);
+  EXPECT_LT(std::abs(cov12) / (sigma * sigma), 0.05);
+  EXPECT_LT(std::abs(cov_x) / (sigma * sigma), 0.05);
+  // Deterministic in the seed, different for another seed.
+  EXPECT_EQ(ApplyPhotometric(flat, params), image);
+  params.noise_seed = 78;
+  EXPECT_NE(ApplyPhotometric(flat, params), image);
 }
 
 double Psnr(const ImageRgb8& a, const ImageRgb8& b) {
