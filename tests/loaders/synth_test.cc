@@ -25,6 +25,15 @@ TextureBankOptions SmallBank() {
   return options;
 }
 
+// The default synthetic camera (SynthOptions::focal_fraction) at 96x72.
+PinholeCamera Camera96x72() {
+  PinholeCamera camera;
+  camera.fx = camera.fy = 0.89115971 * 96;
+  camera.cx = 48.0;
+  camera.cy = 36.0;
+  return camera;
+}
+
 // A bare room: the camera sees only its six faces.
 SynthScene RoomScene(const TextureBank& bank) {
   SynthScene scene;
@@ -392,10 +401,7 @@ TEST(SynthRenderer, TileCullingAndEarlyExitsDoNotChangeTheView) {
   scene_options.max_objects = 10;
   SynthRenderOptions one_tile;
   one_tile.tile_size = 1 << 20;
-  PinholeCamera camera;
-  camera.fx = camera.fy = 0.89115971 * 96;
-  camera.cx = 48.0;
-  camera.cy = 36.0;
+  const PinholeCamera camera = Camera96x72();
   int compared = 0, object_pixels = 0;
   for (uint64_t seed = 0; seed < 6; ++seed) {
     SynthRandom rng(seed);
@@ -432,10 +438,7 @@ TEST(SynthRenderer, DepthIsTheNearestOfAllPrimitives) {
   SynthSceneOptions scene_options;
   scene_options.min_objects = 8;
   scene_options.max_objects = 14;
-  PinholeCamera camera;
-  camera.fx = camera.fy = 0.89115971 * 96;
-  camera.cx = 48.0;
-  camera.cy = 36.0;
+  const PinholeCamera camera = Camera96x72();
   int compared = 0, occluded = 0;
   for (uint64_t seed = 10; seed < 50; ++seed) {
     SynthRandom rng(seed);
