@@ -23,6 +23,7 @@ RegistrationOptions ConventionalRegistrationOptions(
   r.backend = PhotometricBackend::kHost;
   r.min_gradient = 0.0;
   r.max_points_per_level = options.conventional_max_points;
+  r.Check();  // e.g. a budget below min_valid_pixels: refused up front
   return r;
 }
 

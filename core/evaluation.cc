@@ -126,7 +126,11 @@ json ConfigJson(const EvaluationOptions& o, const std::string& model_hash) {
   j["max_rotation_deg"] = d.max_rotation_deg;
   j["max_translation_ratio"] = d.max_translation_ratio;
   j["iterations_per_level"] = o.iterations_per_level;
-  j["conventional_max_points"] = o.conventional_max_points;
+  // Only where it changes results, so runs without conventional still merge
+  // with those made before the budget existed.
+  if (std::find(o.methods.begin(), o.methods.end(), "conventional") !=
+      o.methods.end())
+    j["conventional_max_points"] = o.conventional_max_points;
   j["seed"] = o.seed;
   j["success_threshold_pct"] = o.success_threshold_pct;
   j["size"] = {o.width, o.height};

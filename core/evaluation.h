@@ -55,7 +55,7 @@ struct EvaluationOptions {
   int iterations_per_level = 5;
   // conventional's point budget per pyramid level
   // (MethodOptions::conventional_max_points); 0 = every pixel with depth.
-  int conventional_max_points = 20000;
+  int conventional_max_points = MethodOptions().conventional_max_points;
   // Seed of the distortions; start k of pair P depends on (seed, P's name, k)
   // only.
   uint64_t seed = 0;

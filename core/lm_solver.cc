@@ -42,8 +42,11 @@ void RegistrationOptions::Check() const {
   REGNET_CHECK(num_threads >= 0) << "num_threads must be >= 0";
   REGNET_CHECK(min_gradient >= 0.0 && std::isfinite(min_gradient))
       << "min_gradient must be finite and >= 0, got " << min_gradient;
-  REGNET_CHECK(max_points_per_level >= 0)
-      << "max_points_per_level must be >= 0, got " << max_points_per_level;
+  REGNET_CHECK(max_points_per_level == 0 ||
+               max_points_per_level >= min_valid_pixels)
+      << "max_points_per_level must be 0 (every pixel) or at least "
+         "min_valid_pixels ("
+      << min_valid_pixels << "), got " << max_points_per_level;
 }
 
 // ---------------------------------------------------------------------------

@@ -98,10 +98,10 @@ struct RegistrationOptions {
   double min_gradient = 0.0;
   // Host backend only: a level with more candidate pixels (depth > 0 and
   // passing min_gradient) than this keeps only the pixel of largest grey-level
-  // gradient in each b x b block, with the smallest b that brings the count to
-  // about this budget: an even spread of the informative pixels (as DSO picks
-  // its points) at a fraction of the work. 0 = every candidate pixel (what the
-  // torch backend does).
+  // gradient in each b x b block, with the smallest b that keeps at most this
+  // many: an even spread of the informative pixels (as DSO picks its points)
+  // at a fraction of the work. 0 = every candidate pixel (what the torch
+  // backend does); otherwise at least min_valid_pixels.
   int max_points_per_level = 0;
 
   void Check() const;

@@ -332,44 +332,11 @@ void CentralDifferencesRow(const ImageF& im, int y, float* du, float* dv) {
   for (int x = 0; x < w; ++x) dv[x] = 0.5f * (down[x] - up[x]);
 }
 
-// The v0 pixels of a level that enter the cost (keep[i] = 1, row-major) and
-// their count: depth > 0 and a squared central-difference gradient of at
-// least min_gradient^2 make a candidate; with a point budget, only the
-// candidate of largest gradient in each b x b block stays (the first in
-// row-major order on ties), with the smallest b that brings the count to
-// about the budget.
-int SelectPixels(const ImageF& f1, const ImageF& d0,
-                 const RegistrationOptions& options,
-                 std::vector<uint8_t>* keep) {
-  const int w = f1.width(), h = f1.height();
-  const float min_gradient2 =
-      static_cast<float>(options.min_gradient * options.min_gradient);
-  const int budget = options.max_points_per_level;
-  const bool need_gradient = min_gradient2 > 0.0f || budget > 0;
-  // Per pixel: the squared gradient of a candidate, -1 otherwise.
-  std::vector<float> score(static_cast<size_t>(w) * h);
-  std::vector<float> du(w), dv(w);
-  int candidates = 0;
-  for (int y = 0; y < h; ++y) {
-    if (need_gradient) CentralDifferencesRow(f1, y, du.data(), dv.data());
-    const float* drow = d0.data() + static_cast<size_t>(y) * w;
-    float* srow = score.data() + static_cast<size_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const float g2 = need_gradient ? du[x] * du[x] + dv[x] * dv[x] : 0.0f;
-      const bool ok = drow[x] > 0.0f && g2 >= min_gradient2;
-      srow[x] = ok ? g2 : -1.0f;
-      candidates += ok;
-    }
-  }
-  keep->assign(score.size(), 0);
-  int block = 1;
-  while (budget > 0 && static_cast<int64_t>(candidates) >
-                           static_cast<int64_t>(budget) * block * block)
-    ++block;
-  if (block == 1) {
-    for (size_t i = 0; i < score.size(); ++i) (*keep)[i] = score[i] >= 0.0f;
-    return candidates;
-  }
+// Keeps (keep[i] = 1) the pixel of largest score in each b x b block that
+// has a candidate (score >= 0; the first in row-major order on ties) and
+// returns how many it kept. `keep` must be all 0.
+int KeepBestOfBlocks(const std::vector<float>& score, int w, int h, int block,
+                     std::vector<uint8_t>* keep) {
   int count = 0;
   for (int by = 0; by < h; by += block) {
     const int y_end = std::min(h, by + block);
@@ -393,6 +360,55 @@ int SelectPixels(const ImageF& f1, const ImageF& d0,
   return count;
 }
 
+// The v0 pixels of a level that enter the cost (keep[i] = 1, row-major) and
+// their count: depth > 0 and a squared central-difference gradient of at
+// least min_gradient^2 make a candidate; with a point budget smaller than the
+// number of candidates, only the candidate of largest gradient in each b x b
+// block stays, with the smallest b that keeps at most the budget.
+int SelectPixels(const ImageF& f1, const ImageF& d0,
+                 const RegistrationOptions& options,
+                 std::vector<uint8_t>* keep) {
+  const int w = f1.width(), h = f1.height();
+  const float min_gradient2 =
+      static_cast<float>(options.min_gradient * options.min_gradient);
+  const int budget = options.max_points_per_level;
+  const bool need_gradient = min_gradient2 > 0.0f || budget > 0;
+  // Per pixel: the squared gradient of a candidate, -1 otherwise.
+  std::vector<float> score(static_cast<size_t>(w) * h);
+  std::vector<float> du(w), dv(w);
+  int candidates = 0;
+  for (int y = 0; y < h; ++y) {
+    if (need_gradient) CentralDifferencesRow(f1, y, du.data(), dv.data());
+    const float* drow = d0.data() + static_cast<size_t>(y) * w;
+    float* srow = score.data() + static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      float g2 = need_gradient ? du[x] * du[x] + dv[x] * dv[x] : 0.0f;
+      // Without a threshold a NaN gradient neither excludes nor wins (the
+      // same pixels enter with or without a budget).
+      if (min_gradient2 == 0.0f && std::isnan(g2)) g2 = 0.0f;
+      const bool ok = drow[x] > 0.0f && g2 >= min_gradient2;
+      srow[x] = ok ? g2 : -1.0f;
+      candidates += ok;
+    }
+  }
+  keep->assign(score.size(), 0);
+  if (budget == 0 || candidates <= budget) {
+    for (size_t i = 0; i < score.size(); ++i) (*keep)[i] = score[i] >= 0.0f;
+    return candidates;
+  }
+  // candidates / b^2 <= budget is necessary; with scattered candidates more
+  // blocks are non-empty than that, so b grows until the count fits.
+  int block = 2;
+  while (static_cast<int64_t>(candidates) >
+         static_cast<int64_t>(budget) * block * block)
+    ++block;
+  for (;; ++block) {
+    const int count = KeepBestOfBlocks(score, w, h, block, keep);
+    if (count <= budget) return count;
+    std::fill(keep->begin(), keep->end(), 0);
+  }
+}
+
 std::unique_ptr<HostLevel> PrepareLevel(const PhotometricLevel& level,
                                         const RegistrationOptions& options) {
   const ImageF& f1 = level.image0;
@@ -414,7 +430,7 @@ std::unique_ptr<HostLevel> PrepareLevel(const PhotometricLevel& level,
   // The gather reads each pixel's 4 floats as one aligned packet.
   REGNET_CHECK(reinterpret_cast<uintptr_t>(l->f2.get()) % 16 == 0)
       << "the interleaved f2 buffer is not 16-byte aligned";
-  std::vector<float> du(std::max(w1, f1.width())), dv(du.size());
+  std::vector<float> du(w1), dv(w1);
   for (int y = 0; y < h1; ++y) {
     CentralDifferencesRow(f2, y, du.data(), dv.data());
     const float* src = f2.data() + static_cast<size_t>(y) * w1;

@@ -202,7 +202,7 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
   app.add_option("--max-points", options.conventional_max_points,
                  "conventional: at most about N points per pyramid level (the "
                  "pixel of largest gradient of each block); 0 = every pixel "
-                 "with depth")
+                 "with depth, else at least 32")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "seed of the distortions")
       ->capture_default_str();

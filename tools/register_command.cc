@@ -217,7 +217,7 @@ int RunRegister(int argc, char** argv) {
   app.add_option("--max-points", options.conventional_max_points,
                  "conventional: at most about N points per pyramid level (the "
                  "pixel of largest gradient of each block); 0 = every pixel "
-                 "with depth")
+                 "with depth, else at least 32")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", options.num_threads,
@@ -290,11 +290,12 @@ int RunRegister(int argc, char** argv) {
           {"method", method->Name()},
           {"init", init_text},
           {"iterations_per_level", options.iterations_per_level},
-          {"conventional_max_points", options.conventional_max_points},
           {"width", options.width},
           {"height", options.height},
           {"mode", mode_text},
           {"pairs", pairs}};
+      if (method->Name() == "conventional")
+        doc["conventional_max_points"] = options.conventional_max_points;
       std::printf("%s\n", doc.dump(2).c_str());
     } else {
       PrintTable(outcomes, method->Name(), dataset->path(), init_text);

@@ -289,11 +289,12 @@ TEST(PhotometricHostSolver, ConvergesFromSmallPerturbations) {
   }
 }
 
-// The point budget keeps, per b x b block (b the smallest with candidates /
-// b^2 <= budget), the pixel with depth of largest squared central-difference
-// gradient of v0's grey image; a block without depth keeps nothing.
+// The point budget keeps, per b x b block (b the smallest that keeps at most
+// the budget), the pixel with depth of largest squared central-difference
+// gradient of v0's grey image; a block without depth keeps nothing. 50 rows:
+// the last block row is partial.
 TEST(PhotometricHostSolver, PointBudgetKeepsTheStrongestPixelOfEachBlock) {
-  constexpr int kW = 64, kH = 48;
+  constexpr int kW = 64, kH = 50;
   ImagePair pair = test::PlanePair(kW, kH);
   // Block (1, 1) of the 3 x 3 grid has no depth; in block (4, 2) only its
   // flattest-looking corner pixel has depth.
@@ -315,12 +316,12 @@ TEST(PhotometricHostSolver, PointBudgetKeepsTheStrongestPixelOfEachBlock) {
   const int candidates = kW * kH - 9 - 8;
   RegistrationOptions o;
   o.num_levels = 1;
-  // 3^2 * 350 >= candidates > 2^2 * 350: 3 x 3 blocks.
-  o.max_points_per_level = 350;
+  // 3^2 * 400 >= candidates > 2^2 * 400, and 22 x 17 blocks fit: 3 x 3.
+  o.max_points_per_level = 400;
   ASSERT_GT(candidates, 4 * o.max_points_per_level);
   ASSERT_LE(candidates, 9 * o.max_points_per_level);
   const PhotometricHostSolver solver(levels, o);
-  const int blocks = ((kW + 2) / 3) * (kH / 3);
+  const int blocks = ((kW + 2) / 3) * ((kH + 2) / 3);
   EXPECT_EQ(solver.NumSelectedPixels(0), blocks - 1);
   std::vector<int> kept_per_block(blocks, 0);
   for (const PhotometricTerm& t : solver.Terms(pair.cam1_from_cam0(), 0)) {
@@ -352,6 +353,44 @@ TEST(PhotometricHostSolver, PointBudgetKeepsTheStrongestPixelOfEachBlock) {
   EXPECT_EQ(PhotometricHostSolver(levels, o).NumSelectedPixels(0), candidates);
   o.max_points_per_level = -1;
   EXPECT_THROW(o.Check(), Error);
+  o.max_points_per_level = o.min_valid_pixels - 1;  // could never register
+  EXPECT_THROW(o.Check(), Error);
+  o.max_points_per_level = o.min_valid_pixels;
+  EXPECT_NO_THROW(o.Check());
+}
+
+// Scattered candidates: more blocks hold one than candidates / b^2, and the
+// block grows until the budget holds. On ties (a flat image) the first pixel
+// of each block in row-major order stays.
+TEST(PhotometricHostSolver, PointBudgetIsACapAndTiesKeepTheFirstPixel) {
+  constexpr int kW = 64, kH = 50;
+  ImagePair pair = test::PlanePair(kW, kH);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (x % 2 || y % 2) pair.v0.depth.at(x, y) = 0.0f;
+  const int candidates = (kW / 2) * (kH / 2);  // 800
+  RegistrationOptions o;
+  o.num_levels = 1;
+  // 2 x 2 blocks would do by count (800 <= 4 * 300) but each holds one
+  // candidate (800 > 300); 3 x 3: 22 x 17 = 374 > 300; 4 x 4: 16 x 13 = 208.
+  o.max_points_per_level = 300;
+  const std::vector<PhotometricLevel> levels =
+      BuildPhotometricPyramid(pair, 1, 0, 0);
+  ASSERT_LE(candidates, 4 * o.max_points_per_level);
+  EXPECT_EQ(PhotometricHostSolver(levels, o).NumSelectedPixels(0), 16 * 13);
+
+  // A flat v0: every gradient is 0, so each block keeps its top-left pixel.
+  ImagePair flat = test::PlanePair(kW, kH);
+  for (size_t k = 0; k < flat.v0.image.size(); ++k)
+    flat.v0.image.data()[k] = 90;
+  o.max_points_per_level = 400;  // 3 x 3 blocks, as above
+  const PhotometricHostSolver solver(BuildPhotometricPyramid(flat, 1, 0, 0), o);
+  const auto terms = solver.Terms(flat.cam1_from_cam0(), 0);
+  ASSERT_EQ(terms.size(), 22u * 17u);
+  for (const PhotometricTerm& t : terms) {
+    EXPECT_EQ(t.x % 3, 0) << t.x << "," << t.y;
+    EXPECT_EQ(t.y % 3, 0) << t.x << "," << t.y;
+  }
 }
 
 // Pixel selection drops flat v0 pixels only.

@@ -448,7 +448,12 @@ TEST(SynthRenderer, DepthIsTheNearestOfAllPrimitives) {
       continue;
     const ImageF depth =
         SynthRenderer(scene, bank).RenderDepth(camera, pose, 96, 72);
+    SynthScene room_only = scene;
+    room_only.primitives = {scene.primitives[0]};
+    const ImageF room =
+        SynthRenderer(room_only, bank).RenderDepth(camera, pose, 96, 72);
     ImageF expected(96, 72, 1, std::numeric_limits<float>::infinity());
+    // Per pixel: objects in front of the room.
     std::vector<int> hits(depth.size(), 0);
     for (size_t i = 1; i < scene.primitives.size(); ++i) {
       SynthScene single = scene;
@@ -456,10 +461,9 @@ TEST(SynthRenderer, DepthIsTheNearestOfAllPrimitives) {
       const ImageF d =
           SynthRenderer(single, bank).RenderDepth(camera, pose, 96, 72);
       for (size_t k = 0; k < d.size(); ++k) {
-        if (d.data()[k] > 0.0f) {
+        if (d.data()[k] > 0.0f)
           expected.data()[k] = std::min(expected.data()[k], d.data()[k]);
-          ++hits[k];
-        }
+        hits[k] += d.data()[k] < room.data()[k];
       }
     }
     for (size_t k = 0; k < depth.size(); ++k) {
@@ -525,8 +529,8 @@ TEST(SynthRenderer, SensorNoiseIsGaussianAndIndependentPerChannel) {
   params.noise_seed = 77;
   const ImageRgb8 image = ApplyPhotometric(flat, params);
   const int n = 256 * 192;
-  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0}, cov01 = 0, cov12 = 0,
-         cov_x = 0;
+  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0}, m4[3] = {0, 0, 0},
+         cov01 = 0, cov12 = 0, cov_x = 0;
   const double centre = 0.5 * 255.0;
   for (int k = 0; k < n; ++k) {
     double e[3];
@@ -534,6 +538,7 @@ TEST(SynthRenderer, SensorNoiseIsGaussianAndIndependentPerChannel) {
     for (int c = 0; c < 3; ++c) {
       mean[c] += e[c] / n;
       var[c] += e[c] * e[c] / n;
+      m4[c] += e[c] * e[c] * e[c] * e[c] / n;
     }
     cov01 += e[0] * e[1] / n;
     cov12 += e[1] * e[2] / n;
@@ -546,6 +551,9 @@ TEST(SynthRenderer, SensorNoiseIsGaussianAndIndependentPerChannel) {
     // Quantisation adds about 1/12 of a level squared.
     EXPECT_NEAR(std::sqrt(var[c]), std::sqrt(sigma * sigma + 1.0 / 12), 0.1)
         << c;
+    // Bell-shaped: kurtosis 3 for a Gaussian, 2.7 for the sum of four
+    // uniforms drawn here, 1.8 for uniform noise of the same sigma.
+    EXPECT_NEAR(m4[c] / (var[c] * var[c]), 2.8, 0.3) << c;
   }
   EXPECT_LT(std::abs(cov01) / (sigma * sigma), 0.05);
   EXPECT_LT(std::abs(cov12) / (sigma * sigma), 0.05);

@@ -57,10 +57,16 @@ class FakeMethod : public RegistrationMethod {
 };
 
 std::atomic<int> g_calls{0};
+// MethodOptions::conventional_max_points of the last method made.
+std::atomic<int> g_max_points{-1};
 
+// "conventional" here is a stand-in that keeps the start (its name is what
+// makes eval record the point budget).
 MethodFactory Factory() {
-  return [](const std::string& name, const MethodOptions&) {
-    REGNET_CHECK(name == "keep" || name == "half") << "unknown method " << name;
+  return [](const std::string& name, const MethodOptions& options) {
+    REGNET_CHECK(name == "keep" || name == "half" || name == "conventional")
+        << "unknown method " << name;
+    g_max_points = options.conventional_max_points;
     return std::unique_ptr<RegistrationMethod>(new FakeMethod(name, &g_calls));
   };
 }
@@ -127,8 +133,9 @@ TEST_F(EvalCommandTest, WritesTheReportAndItsSummaryShape) {
   const auto summary = nlohmann::json::parse(ReadFile(out + "/summary.json"));
   EXPECT_EQ(summary["config"]["seed"], 3);
   EXPECT_EQ(summary["config"]["trials"], 6);
-  EXPECT_EQ(summary["config"]["conventional_max_points"],
-            EvaluationOptions().conventional_max_points);
+  // No conventional in the run: its point budget is not part of the
+  // configuration.
+  EXPECT_FALSE(summary["config"].contains("conventional_max_points"));
   EXPECT_EQ(summary["data"].size(), 2u);
   const auto& e = summary["results"]["half"]["synthetic_a"];
   for (const char* key : {"rotation_error_deg", "translation_error_deg"}) {
@@ -186,6 +193,23 @@ TEST_F(EvalCommandTest, ResumeAndShardsGiveTheSummaryOfOneRun) {
   auto resume_other = Args(one);
   resume_other[8] = "4";
   EXPECT_EQ(RunFakeEval(resume_other), 1);
+}
+
+// --max-points reaches the methods and, with conventional in the run, the
+// configuration (so runs with another budget neither resume nor merge).
+TEST_F(EvalCommandTest, MaxPointsReachesTheMethodsAndTheConfiguration) {
+  const std::string out = dir_ + "/budget";
+  auto args = Args(out);
+  args[4] = "conventional,keep";
+  args.insert(args.end(), {"--max-points", "123"});
+  ASSERT_EQ(RunFakeEval(args), 0);
+  EXPECT_EQ(g_max_points.load(), 123);
+  const auto summary = nlohmann::json::parse(ReadFile(out + "/summary.json"));
+  EXPECT_EQ(summary["config"]["conventional_max_points"], 123);
+  EXPECT_NE(ReadFile(out + "/summary.md").find("at most about 123"),
+            std::string::npos);
+  args.back() = "456";
+  EXPECT_EQ(RunFakeEval(args), 1) << "resumed a run of another budget";
 }
 
 TEST_F(EvalCommandTest, BadArgumentsFailWithACode) {

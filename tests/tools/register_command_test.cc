@@ -105,8 +105,8 @@ TEST(RegisterCommand, TableAndIdentityStart) {
   EXPECT_NE(out.find("success (< 5 %)"), std::string::npos) << out;
 }
 
-// --max-points reaches conventional (a tiny budget changes the result) and
-// the JSON records it.
+// --max-points reaches conventional (a small budget still registers, with
+// other poses) and the JSON records it.
 TEST(RegisterCommand, MaxPointsIsConventionalsPointBudget) {
   std::string dense, sparse;
   const std::vector<std::string> common = {SyntheticData(),     "--method",
@@ -118,19 +118,31 @@ TEST(RegisterCommand, MaxPointsIsConventionalsPointBudget) {
     return Register(args, out);
   };
   ASSERT_EQ(with("0", &dense), 0);
-  ASSERT_EQ(with("40", &sparse), 0);
+  // 128x96: 352 of the 12288 pixels at the finest level, 192 at the coarsest.
+  ASSERT_EQ(with("400", &sparse), 0);
   const auto jd = nlohmann::json::parse(dense);
   const auto js = nlohmann::json::parse(sparse);
   EXPECT_EQ(jd["conventional_max_points"], 0);
-  EXPECT_EQ(js["conventional_max_points"], 40);
+  EXPECT_EQ(js["conventional_max_points"], 400);
   bool differs = false;
   for (size_t i = 0; i < jd["pairs"].size(); ++i) {
-    EXPECT_EQ(jd["pairs"][i]["reprojection_error_initial"],
-              js["pairs"][i]["reprojection_error_initial"]);
-    differs = differs || jd["pairs"][i]["t"] != js["pairs"][i]["t"];
+    const auto& d = jd["pairs"][i];
+    const auto& s = js["pairs"][i];
+    EXPECT_EQ(d["reprojection_error_initial"], s["reprojection_error_initial"]);
+    EXPECT_NE(s["termination"], "too_few_valid_pixels") << s["message"];
+    EXPECT_LT(s["reprojection_error_final"].get<double>(),
+              s["reprojection_error_initial"].get<double>());
+    differs = differs || d["t"] != s["t"];
   }
-  EXPECT_TRUE(differs) << "40 points per level gave the same poses as all";
+  EXPECT_TRUE(differs) << "400 points per level gave the same poses as all";
+  // Other methods do not record it; a negative budget or one below the 32
+  // valid pixels a level needs is refused.
+  std::string sift;
+  ASSERT_EQ(Register({SyntheticData(), "--method", "sift", "--json"}, &sift),
+            0);
+  EXPECT_FALSE(nlohmann::json::parse(sift).contains("conventional_max_points"));
   EXPECT_NE(with("-5", nullptr), 0);
+  EXPECT_NE(with("10", nullptr), 0);
 }
 
 TEST(RegisterCommand, BadArgumentsFailWithACode) {
