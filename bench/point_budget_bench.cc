@@ -7,6 +7,7 @@
 //        [--trials 10] [--budgets 0,20000]
 // Data: the four DeMoN dev files in $REGNET_SHARED_DIR/data/demon, the first
 // --pairs pairs of each, --trials `paper` starts per pair (seed 0).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/conventional_method.h"
