@@ -25,6 +25,15 @@ TextureBankOptions SmallBank() {
   return options;
 }
 
+// A 64x48 camera with a focal length of 60 pixels.
+PinholeCamera Camera64x48() {
+  PinholeCamera camera;
+  camera.fx = camera.fy = 60.0;
+  camera.cx = 32.0;
+  camera.cy = 24.0;
+  return camera;
+}
+
 // The default synthetic camera (SynthOptions::focal_fraction) at 96x72.
 PinholeCamera Camera96x72() {
   PinholeCamera camera;
@@ -206,10 +215,7 @@ TEST(SynthRenderer, PlaneObjectDepthIsExact) {
   plane.material = 0;
   scene.primitives.push_back(plane);
   const SynthRenderer renderer(scene, bank);
-  PinholeCamera camera;
-  camera.fx = camera.fy = 60.0;
-  camera.cx = 32.0;
-  camera.cy = 24.0;
+  const PinholeCamera camera = Camera64x48();
   const Rigid3d pose = LookAt(Eigen::Vector3d(0.2, 0.1, -0.5),
                               Eigen::Vector3d(0.0, 0.0, 2.0), 0.0);
   Image<uint16_t> ids;
@@ -492,10 +498,7 @@ TEST(SynthRenderer, ObjectCrossingAWallIsCutByTheWall) {
   box.material = 0;
   scene.primitives.push_back(box);
   const SynthRenderer renderer(scene, bank);
-  PinholeCamera camera;
-  camera.fx = camera.fy = 60.0;
-  camera.cx = 32.0;
-  camera.cy = 24.0;
+  const PinholeCamera camera = Camera64x48();
   const Rigid3d pose = LookAt(Eigen::Vector3d(0.0, 0.0, 0.0),
                               Eigen::Vector3d(0.0, 0.0, 4.0), 0.0);
   Image<uint16_t> ids;
