@@ -532,8 +532,8 @@ TEST(SynthRenderer, SensorNoiseIsGaussianAndIndependentPerChannel) {
   params.noise_seed = 77;
   const ImageRgb8 image = ApplyPhotometric(flat, params);
   const int n = 256 * 192;
-  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0}, m4[3] = {0, 0, 0},
-         cov01 = 0, cov12 = 0, cov_x = 0;
+  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0}, m4[3] = {0, 0, 0}, cov01 = 0,
+         cov12 = 0, cov_x = 0;
   const double centre = 0.5 * 255.0;
   for (int k = 0; k < n; ++k) {
     double e[3];
