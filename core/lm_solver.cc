@@ -539,6 +539,16 @@ int PhotometricProblem::LevelHeight(int level) const {
                      : static_cast<int>(impl_->levels[level].f1.size(2));
 }
 
+LmLevel RepeatLevel(const LmLevel& level, int64_t batch) {
+  LmLevel out = level;
+  out.f1 = level.f1.expand({batch, -1, -1, -1});
+  out.f2 = level.f2.expand({batch, -1, -1, -1});
+  out.depth = level.depth.expand({batch, -1, -1, -1});
+  out.K0 = level.K0.expand({batch, -1, -1});
+  out.K1 = level.K1.expand({batch, -1, -1});
+  return out;
+}
+
 std::vector<CostAndStep> ToCostAndSteps(const LmStep& step,
                                         int min_valid_pixels) {
   const std::vector<double> cost = ToHost(step.cost),
@@ -576,13 +586,7 @@ std::vector<CostAndStep> PhotometricProblem::Evaluate(
     at::set_num_threads(impl_->options.num_threads);
   at::NoGradGuard no_grad;
   const LmLevel& base = impl_->levels[level_index];
-  const int64_t b = static_cast<int64_t>(poses.size());
-  LmLevel level = base;
-  level.f1 = base.f1.expand({b, -1, -1, -1});
-  level.f2 = base.f2.expand({b, -1, -1, -1});
-  level.depth = base.depth.expand({b, -1, -1, -1});
-  level.K0 = base.K0.expand({b, -1, -1});
-  level.K1 = base.K1.expand({b, -1, -1});
+  const LmLevel level = RepeatLevel(base, static_cast<int64_t>(poses.size()));
   const at::Tensor pose = tg::PosesToTensor(poses, base.f1.options());
   const LmStep step = EvaluateLmStep(level, pose, lambda, impl_->options);
   return ToCostAndSteps(step, impl_->options.min_valid_pixels);

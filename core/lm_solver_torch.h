@@ -92,6 +92,10 @@ LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
                       bool with_depth_weights = false,
                       const at::Tensor& weights = at::Tensor());
 
+// A one-pair level (batch 1) repeated along a batch of `batch` poses: f1, f2,
+// depth, K0 and K1 expanded (no copy); everything else as in `level`.
+LmLevel RepeatLevel(const LmLevel& level, int64_t batch);
+
 // The host view of a batched step, one entry per pose: valid when at least
 // min_valid_pixels pixels are valid (invalid entries keep cost 0, step 0).
 std::vector<CostAndStep> ToCostAndSteps(const LmStep& step,

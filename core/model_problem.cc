@@ -173,12 +173,7 @@ std::vector<CostAndStep> ModelProblem::Evaluate(
     const int64_t b =
         std::min<int64_t>(batch, static_cast<int64_t>(poses.size() - start));
     // The pair's level repeated along the batch (one pose per element).
-    LmLevel level = base;
-    level.f1 = base.f1.expand({b, -1, -1, -1});
-    level.f2 = base.f2.expand({b, -1, -1, -1});
-    level.depth = base.depth.expand({b, -1, -1, -1});
-    level.K0 = base.K0.expand({b, -1, -1});
-    level.K1 = base.K1.expand({b, -1, -1});
+    LmLevel level = RepeatLevel(base, b);
     // As RunPipeline: the numerical kind at a JPN model's level 0 is the
     // JPN's own base (what `regnet-nj` runs), elsewhere the fast path.
     NumericalJacobian jpn_base;
