@@ -292,6 +292,250 @@ Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
   return (sum / static_cast<float>(taps)).ToVector();
 }
 
+#if defined(__SSE2__)
+namespace {
+
+// Lane-wise equivalents of the scalar helpers above. Every function performs,
+// per lane, the float operations of its scalar counterpart in the same order,
+// so a lane's result equals the scalar result bit for bit.
+inline __m128 Select(__m128 mask, __m128 a, __m128 b) {
+  return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+}
+inline __m128i SelectInt(__m128i mask, __m128i a, __m128i b) {
+  return _mm_or_si128(_mm_and_si128(mask, a), _mm_andnot_si128(mask, b));
+}
+inline __m128i FloorToInt4(__m128 x) {
+  const __m128i i = _mm_cvttps_epi32(x);
+  // -1 (all bits) where x < i.
+  return _mm_add_epi32(i,
+                       _mm_castps_si128(_mm_cmplt_ps(x, _mm_cvtepi32_ps(i))));
+}
+inline __m128 FastLog24(__m128 x) {
+  const __m128i bits = _mm_castps_si128(x);
+  const __m128 exponent = _mm_cvtepi32_ps(
+      _mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(128)));
+  const __m128 m = _mm_castsi128_ps(
+      _mm_or_si128(_mm_and_si128(bits, _mm_set1_epi32(0x007FFFFF)),
+                   _mm_set1_epi32(0x3F800000)));
+  const __m128 p =
+      _mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(-0.34484843f), m),
+                            _mm_set1_ps(2.02466578f)),
+                 m);
+  return _mm_sub_ps(_mm_add_ps(exponent, p), _mm_set1_ps(0.67487759f));
+}
+// 2^-l as a float for 0 <= l < 127: the value of 1.0f / (1 << l).
+inline __m128 InversePowerOfTwo4(__m128i l) {
+  return _mm_castsi128_ps(
+      _mm_slli_epi32(_mm_sub_epi32(_mm_set1_epi32(127), l), 23));
+}
+// Planar RGB of four lanes.
+struct Rgb4 {
+  __m128 r, g, b;
+};
+
+}  // namespace
+#endif
+
+void Texture::SampleBatch(const Request* requests, int n, int max_taps,
+                          Eigen::Vector3f* out) {
+#if defined(__SSE2__)
+  // One level of each lane's texture.
+  struct LaneLevel {
+    const uint32_t* texels;
+    int width, height;
+  };
+  // Bilinear() for four lanes; lanes whose `active` bit is clear load nothing
+  // and return garbage-free zeros.
+  auto bilinear = [](const LaneLevel* level, __m128 s, __m128 t,
+                     int active) -> Rgb4 {
+    const __m128 x = _mm_sub_ps(s, _mm_set1_ps(0.5f));
+    const __m128 y = _mm_sub_ps(t, _mm_set1_ps(0.5f));
+    const __m128i ix = FloorToInt4(x);
+    const __m128i iy = FloorToInt4(y);
+    const __m128 ax = _mm_sub_ps(x, _mm_cvtepi32_ps(ix));
+    const __m128 ay = _mm_sub_ps(y, _mm_cvtepi32_ps(iy));
+    alignas(16) int ixs[4], iys[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(ixs), ix);
+    _mm_store_si128(reinterpret_cast<__m128i*>(iys), iy);
+    alignas(16) uint32_t t00[4] = {0, 0, 0, 0}, t10[4] = {0, 0, 0, 0},
+                         t01[4] = {0, 0, 0, 0}, t11[4] = {0, 0, 0, 0};
+    for (int j = 0; j < 4; ++j) {
+      if (!(active >> j & 1)) continue;
+      const LaneLevel& l = level[j];
+      const int wm = l.width - 1, hm = l.height - 1;
+      const int x0 = ixs[j] & wm, y0 = iys[j] & hm;
+      const int x1 = (x0 + 1) & wm, y1 = (y0 + 1) & hm;
+      const uint32_t* row0 = l.texels + static_cast<size_t>(y0) * l.width;
+      const uint32_t* row1 = l.texels + static_cast<size_t>(y1) * l.width;
+      t00[j] = row0[x0];
+      t10[j] = row0[x1];
+      t01[j] = row1[x0];
+      t11[j] = row1[x1];
+    }
+    const __m128 one = _mm_set1_ps(1.0f);
+    const __m128 inv255 = _mm_set1_ps(1.0f / 255.0f);
+    const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
+    const __m128 w00 = _mm_mul_ps(_mm_mul_ps(bx, by), inv255);
+    const __m128 w10 = _mm_mul_ps(_mm_mul_ps(ax, by), inv255);
+    const __m128 w01 = _mm_mul_ps(_mm_mul_ps(bx, ay), inv255);
+    const __m128 w11 = _mm_mul_ps(_mm_mul_ps(ax, ay), inv255);
+    const __m128i byte = _mm_set1_epi32(255);
+    auto channel = [&](int shift) {
+      auto c = [&](const uint32_t* texels) {
+        const __m128i v =
+            _mm_load_si128(reinterpret_cast<const __m128i*>(texels));
+        return _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(v, shift), byte));
+      };
+      __m128 sum = _mm_mul_ps(c(t00), w00);
+      sum = _mm_add_ps(sum, _mm_mul_ps(c(t10), w10));
+      sum = _mm_add_ps(sum, _mm_mul_ps(c(t01), w01));
+      return _mm_add_ps(sum, _mm_mul_ps(c(t11), w11));
+    };
+    return {channel(0), channel(8), channel(16)};
+  };
+
+  const __m128 zero = _mm_setzero_ps();
+  const __m128 one = _mm_set1_ps(1.0f);
+  const __m128 half = _mm_set1_ps(0.5f);
+  const __m128 sign = _mm_set1_ps(-0.0f);
+  for (int base = 0; base < n; base += 4) {
+    // A short last group repeats its last request in the spare lanes.
+    const Request* r[4];
+    for (int j = 0; j < 4; ++j) r[j] = &requests[std::min(base + j, n - 1)];
+    auto gather = [&](float Request::*field) {
+      return _mm_set_ps(r[3]->*field, r[2]->*field, r[1]->*field, r[0]->*field);
+    };
+    const __m128 s = gather(&Request::s), t = gather(&Request::t);
+    const __m128 dsdx = gather(&Request::dsdx), dtdx = gather(&Request::dtdx);
+    const __m128 dsdy = gather(&Request::dsdy), dtdy = gather(&Request::dtdy);
+
+    // Sample(): footprint axes, tap count and level of detail.
+    const __m128 lx2 =
+        _mm_add_ps(_mm_mul_ps(dsdx, dsdx), _mm_mul_ps(dtdx, dtdx));
+    const __m128 ly2 =
+        _mm_add_ps(_mm_mul_ps(dsdy, dsdy), _mm_mul_ps(dtdy, dtdy));
+    const __m128 y_major = _mm_cmpgt_ps(ly2, lx2);
+    const __m128 major_s = Select(y_major, dsdy, dsdx);
+    const __m128 major_t = Select(y_major, dtdy, dtdx);
+    const __m128 major = _mm_sqrt_ps(Select(y_major, ly2, lx2));
+    __m128 minor = _mm_sqrt_ps(Select(y_major, lx2, ly2));
+    __m128i taps = _mm_set1_epi32(1);
+    if (max_taps > 1) {
+      const __m128 aniso =
+          _mm_and_ps(_mm_cmpgt_ps(major, one),
+                     _mm_cmpgt_ps(major, _mm_mul_ps(_mm_set1_ps(1.5f), minor)));
+      // std::max(a, b) is (a < b ? b : a): _mm_max_ps(b, a).
+      const __m128 ratio = _mm_div_ps(_mm_xor_ps(major, sign),
+                                      _mm_max_ps(_mm_set1_ps(1e-6f), minor));
+      const __m128i wanted =
+          _mm_sub_epi32(_mm_setzero_si128(), FloorToInt4(ratio));
+      const __m128i limit = _mm_set1_epi32(max_taps);
+      const __m128i capped =
+          SelectInt(_mm_cmplt_epi32(wanted, limit), wanted, limit);
+      taps = SelectInt(_mm_castps_si128(aniso), capped, taps);
+      const __m128 widened =
+          _mm_max_ps(_mm_div_ps(major, _mm_cvtepi32_ps(capped)), minor);
+      minor = Select(aniso, widened, major);
+    } else {
+      minor = major;
+    }
+    const __m128 lod = _mm_and_ps(_mm_cmpgt_ps(minor, one), FastLog24(minor));
+    const __m128 taps_f = _mm_cvtepi32_ps(taps);
+    alignas(16) int lane_taps[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(lane_taps), taps);
+    const int most_taps = std::max(std::max(lane_taps[0], lane_taps[1]),
+                                   std::max(lane_taps[2], lane_taps[3]));
+
+    // LookupRgb(): the level(s) and blend weight; the same for every tap.
+    alignas(16) int last[4];
+    for (int j = 0; j < 4; ++j) last[j] = r[j]->texture->num_levels() - 1;
+    const __m128i last_i =
+        _mm_load_si128(reinterpret_cast<const __m128i*>(last));
+    const __m128 positive = _mm_cmpgt_ps(lod, zero);  // false for NaN
+    const __m128 beyond = _mm_cmpge_ps(lod, _mm_cvtepi32_ps(last_i));
+    __m128i l0 = _mm_cvttps_epi32(lod);
+    __m128 blend =
+        _mm_mul_ps(_mm_set1_ps(2.0f), _mm_sub_ps(lod, _mm_cvtepi32_ps(l0)));
+    blend = _mm_sub_ps(blend, half);
+    // std::clamp(v, 0, 1): v < 0 ? 0 : (1 < v ? 1 : v).
+    blend = Select(_mm_cmplt_ps(blend, zero), zero,
+                   Select(_mm_cmplt_ps(one, blend), one, blend));
+    l0 = _mm_sub_epi32(l0, _mm_castps_si128(_mm_cmpge_ps(blend, one)));
+    // Single-level lanes: lod <= 0 (level 0), lod >= last (last level), or a
+    // blend weight of exactly 0 or 1.
+    const __m128 middle = _mm_andnot_ps(beyond, positive);
+    l0 = SelectInt(
+        _mm_castps_si128(middle), l0,
+        SelectInt(_mm_castps_si128(beyond), last_i, _mm_setzero_si128()));
+    const __m128 two_levels = _mm_and_ps(
+        middle,
+        _mm_and_ps(_mm_cmpgt_ps(blend, zero), _mm_cmplt_ps(blend, one)));
+    const __m128 scale = InversePowerOfTwo4(l0);
+    alignas(16) int level_index[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(level_index), l0);
+    LaneLevel fine[4], coarse[4];
+    const int two_mask = _mm_movemask_ps(two_levels);
+    for (int j = 0; j < 4; ++j) {
+      const Texture& texture = *r[j]->texture;
+      const Level& a = texture.levels_[level_index[j]];
+      fine[j] = {a.texels.data(), a.width, a.height};
+      if (two_mask >> j & 1) {
+        const Level& b = texture.levels_[level_index[j] + 1];
+        coarse[j] = {b.texels.data(), b.width, b.height};
+      } else {
+        coarse[j] = fine[j];
+      }
+    }
+
+    Rgb4 sum = {zero, zero, zero};
+    for (int k = 0; k < most_taps; ++k) {
+      const __m128i k_i = _mm_set1_epi32(k);
+      const __m128 active = _mm_castsi128_ps(_mm_cmpgt_epi32(taps, k_i));
+      const int active_mask = _mm_movemask_ps(active);
+      const __m128 a = _mm_sub_ps(
+          _mm_div_ps(_mm_add_ps(_mm_cvtepi32_ps(k_i), half), taps_f), half);
+      // A single tap is Sample()'s direct lookup at (s, t).
+      const __m128 single =
+          _mm_castsi128_ps(_mm_cmpeq_epi32(taps, _mm_set1_epi32(1)));
+      const __m128 sk =
+          Select(single, s, _mm_add_ps(s, _mm_mul_ps(a, major_s)));
+      const __m128 tk =
+          Select(single, t, _mm_add_ps(t, _mm_mul_ps(a, major_t)));
+      const __m128 ss = _mm_mul_ps(sk, scale), ts = _mm_mul_ps(tk, scale);
+      Rgb4 c = bilinear(fine, ss, ts, active_mask);
+      const int blend_mask = active_mask & two_mask;
+      if (blend_mask) {
+        const Rgb4 c1 = bilinear(coarse, _mm_mul_ps(ss, half),
+                                 _mm_mul_ps(ts, half), blend_mask);
+        const __m128 m = _mm_and_ps(active, two_levels);
+        c.r = Select(
+            m, _mm_add_ps(c.r, _mm_mul_ps(blend, _mm_sub_ps(c1.r, c.r))), c.r);
+        c.g = Select(
+            m, _mm_add_ps(c.g, _mm_mul_ps(blend, _mm_sub_ps(c1.g, c.g))), c.g);
+        c.b = Select(
+            m, _mm_add_ps(c.b, _mm_mul_ps(blend, _mm_sub_ps(c1.b, c.b))), c.b);
+      }
+      sum.r = Select(active, _mm_add_ps(sum.r, c.r), sum.r);
+      sum.g = Select(active, _mm_add_ps(sum.g, c.g), sum.g);
+      sum.b = Select(active, _mm_add_ps(sum.b, c.b), sum.b);
+    }
+    alignas(16) float rr[4], gg[4], bb[4];
+    _mm_store_ps(rr, _mm_div_ps(sum.r, taps_f));
+    _mm_store_ps(gg, _mm_div_ps(sum.g, taps_f));
+    _mm_store_ps(bb, _mm_div_ps(sum.b, taps_f));
+    for (int j = 0; j < 4 && base + j < n; ++j) {
+      out[base + j] = Eigen::Vector3f(rr[j], gg[j], bb[j]);
+    }
+  }
+#else
+  for (int i = 0; i < n; ++i) {
+    const Request& r = requests[i];
+    out[i] =
+        r.texture->Sample(r.s, r.t, r.dsdx, r.dtdx, r.dsdy, r.dtdy, max_taps);
+  }
+#endif
+}
+
 ImageF Texture::LevelImage(int level) const {
   REGNET_CHECK(level >= 0 && level < num_levels())
       << "texture level " << level << " out of range [0, " << num_levels()

@@ -69,6 +69,19 @@ class Texture {
   // Level `level` as an RGB float image (for tests and figures).
   ImageF LevelImage(int level) const;
 
+  // One Sample() call: the texture and its arguments.
+  struct Request {
+    const Texture* texture = nullptr;
+    float s = 0.0f, t = 0.0f;
+    float dsdx = 0.0f, dtdx = 0.0f, dsdy = 0.0f, dtdy = 0.0f;
+  };
+  // out[i] = requests[i].texture->Sample(..., max_taps) for i < n, bit for
+  // bit. With SSE2, four requests go through the filter at once, one per SIMD
+  // lane; each lane keeps its own texture, mip level and tap count, and does
+  // exactly the float operations of Sample().
+  static void SampleBatch(const Request* requests, int n, int max_taps,
+                          Eigen::Vector3f* out);
+
  private:
   struct Level {
     int width = 0;

@@ -503,9 +503,11 @@ bool SynthRenderer::Trace(const View& view, const int* candidates,
   return hit->primitive >= 0;
 }
 
-Eigen::Vector3f SynthRenderer::Shade(const View& view, const Hit& hit) const {
+void SynthRenderer::Prepare(const View& view, const Hit& hit,
+                            Texture::Request* request, Shading* shading) const {
   if (scene_.primitives[hit.primitive].shape != SynthShape::kSphere) {
-    return ShadeFace(view, hit);
+    PrepareFace(view, hit, request, shading);
+    return;
   }
   const SynthPrimitive& p = scene_.primitives[hit.primitive];
   const View::Local& l = view.locals[hit.primitive];
@@ -545,26 +547,24 @@ Eigen::Vector3f SynthRenderer::Shade(const View& view, const Hit& hit) const {
   const Eigen::Vector3d dxdp = hit.t * (l.ddx - normal.dot(l.ddx) * inv_nd * d);
   const Eigen::Vector3d dydp = hit.t * (l.ddy - normal.dot(l.ddy) * inv_nd * d);
 
-  const Texture& texture = *mc.texture;
+  request->texture = mc.texture;
   // Wrap s, t into one period first so float texture coordinates stay exact.
-  const float sf =
-      static_cast<float>(s - FloorFast(s * mc.inv_width) * mc.width);
-  const float tf =
-      static_cast<float>(t - FloorFast(t * mc.inv_height) * mc.height);
-  const Eigen::Vector3f texel = texture.Sample(
-      sf, tf, static_cast<float>(grad_s.dot(dxdp)),
-      static_cast<float>(grad_t.dot(dxdp)),
-      static_cast<float>(grad_s.dot(dydp)),
-      static_cast<float>(grad_t.dot(dydp)), options_.max_anisotropic_taps);
-  const float shading =
+  request->s = static_cast<float>(s - FloorFast(s * mc.inv_width) * mc.width);
+  request->t = static_cast<float>(t - FloorFast(t * mc.inv_height) * mc.height);
+  request->dsdx = static_cast<float>(grad_s.dot(dxdp));
+  request->dtdx = static_cast<float>(grad_t.dot(dxdp));
+  request->dsdy = static_cast<float>(grad_s.dot(dydp));
+  request->dtdy = static_cast<float>(grad_t.dot(dydp));
+  shading->material = material;
+  shading->factor =
       static_cast<float>(scene_.ambient + scene_.diffuse * lambert);
-  return ((m.color_matrix * texel + m.color_offset) * shading).cwiseMax(0.0f);
 }
 
-Eigen::Vector3f SynthRenderer::ShadeFace(const View& view,
-                                         const Hit& hit) const {
-  // The general formulas of Shade() with the normal a signed unit axis and the
-  // surface gradients unit axes: every product with a zero component drops
+void SynthRenderer::PrepareFace(const View& view, const Hit& hit,
+                                Texture::Request* request,
+                                Shading* shading) const {
+  // The general formulas of Prepare() with the normal a signed unit axis and
+  // the surface gradients unit axes: every product with a zero component drops
   // out exactly, so this is the same arithmetic with fewer operations.
   const View::Local& l = view.locals[hit.primitive];
   const View::Face& f = l.faces[hit.face];
@@ -593,19 +593,30 @@ Eigen::Vector3f SynthRenderer::ShadeFace(const View& view,
   const double dydp1 = t_hit * (l.ddy[k1] - sy * d[k1]);
   const double dydp2 = t_hit * (l.ddy[k2] - sy * d[k2]);
 
-  const Texture& texture = *mc.texture;
+  request->texture = mc.texture;
   // Wrap s, t into one period first so float texture coordinates stay exact.
-  const float sf =
-      static_cast<float>(s - FloorFast(s * mc.inv_width) * mc.width);
-  const float tf =
-      static_cast<float>(t - FloorFast(t * mc.inv_height) * mc.height);
-  const Eigen::Vector3f texel =
-      texture.Sample(sf, tf, static_cast<float>(cs * dxdp1 - sn * dxdp2),
-                     static_cast<float>(sn * dxdp1 + cs * dxdp2),
-                     static_cast<float>(cs * dydp1 - sn * dydp2),
-                     static_cast<float>(sn * dydp1 + cs * dydp2),
-                     options_.max_anisotropic_taps);
-  return ((m.color_matrix * texel + m.color_offset) * f.shading).cwiseMax(0.0f);
+  request->s = static_cast<float>(s - FloorFast(s * mc.inv_width) * mc.width);
+  request->t = static_cast<float>(t - FloorFast(t * mc.inv_height) * mc.height);
+  request->dsdx = static_cast<float>(cs * dxdp1 - sn * dxdp2);
+  request->dtdx = static_cast<float>(sn * dxdp1 + cs * dxdp2);
+  request->dsdy = static_cast<float>(cs * dydp1 - sn * dydp2);
+  request->dtdy = static_cast<float>(sn * dydp1 + cs * dydp2);
+  shading->material = f.material;
+  shading->factor = f.shading;
+}
+
+Eigen::Vector3f SynthRenderer::Finish(const Shading& shading,
+                                      const Eigen::Vector3f& texel) const {
+  const SynthMaterial& m = scene_.materials[shading.material];
+  return ((m.color_matrix * texel + m.color_offset) * shading.factor)
+      .cwiseMax(0.0f);
+}
+
+void SynthRenderer::SampleBatch(Batch* batch) const {
+  const int n = static_cast<int>(batch->requests.size());
+  batch->texels.resize(n);
+  Texture::SampleBatch(batch->requests.data(), n, options_.max_anisotropic_taps,
+                       batch->texels.data());
 }
 
 void SynthRenderer::RayTable(const View& view, std::vector<double>* ray_a,
@@ -652,11 +663,17 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
   std::vector<double> ray_a, ray_b;
   RayTable(view, &ray_a, &ray_b);
   Hit hit;
+  // Hits are traced a tile at a time and their texture lookups made in one
+  // batch; `owners` holds the pixel index of each lookup.
+  Batch batch;
+  std::vector<int> owners;
   for (int ty = 0; ty < view.tiles_y; ++ty) {
     for (int tx = 0; tx < view.tiles_x; ++tx) {
       const auto& candidates =
           view.tile_objects[static_cast<size_t>(ty) * view.tiles_x + tx];
       const int n = static_cast<int>(candidates.size());
+      batch.Clear();
+      owners.clear();
       for (int y = ty * ts; y < std::min(height, (ty + 1) * ts); ++y) {
         for (int x = tx * ts; x < std::min(width, (tx + 1) * ts); ++x) {
           if (!Trace(view, candidates.data(), n,
@@ -664,9 +681,17 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
             continue;
           depth.at(x, y) = static_cast<float>(hit.t);
           ids.at(x, y) = static_cast<uint16_t>(8 * hit.primitive + hit.face);
-          const Eigen::Vector3f c = Shade(view, hit);
-          for (int k = 0; k < 3; ++k) radiance.at(x, y, k) = c[k];
+          batch.requests.emplace_back();
+          batch.shadings.emplace_back();
+          Prepare(view, hit, &batch.requests.back(), &batch.shadings.back());
+          owners.push_back(y * width + x);
         }
+      }
+      SampleBatch(&batch);
+      for (size_t i = 0; i < owners.size(); ++i) {
+        const Eigen::Vector3f c = Finish(batch.shadings[i], batch.texels[i]);
+        float* out = radiance.data() + 3 * static_cast<size_t>(owners[i]);
+        for (int k = 0; k < 3; ++k) out[k] = c[k];
       }
     }
   }
@@ -690,22 +715,48 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
     }
     static const double kOffsets[4][2] = {
         {-0.125, -0.375}, {0.375, -0.125}, {0.125, 0.375}, {-0.375, 0.125}};
+    // Edge pixels are gathered a chunk at a time; each owns the lookups of
+    // its sub-samples that hit, summed in offset order.
+    constexpr int kChunk = 64;
+    std::vector<int> pixels;
+    batch.Clear();
+    owners.clear();
+    const auto flush = [&]() {
+      SampleBatch(&batch);
+      size_t next = 0;
+      for (const int pixel : pixels) {
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        for (; next < owners.size() && owners[next] == pixel; ++next) {
+          sum += Finish(batch.shadings[next], batch.texels[next]);
+        }
+        float* out = radiance.data() + 3 * static_cast<size_t>(pixel);
+        for (int k = 0; k < 3; ++k) out[k] = 0.25f * sum[k];
+      }
+      batch.Clear();
+      owners.clear();
+      pixels.clear();
+    };
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
-        if (!edge[static_cast<size_t>(y) * width + x]) continue;
+        const int pixel = y * width + x;
+        if (!edge[pixel]) continue;
         const auto& candidates = view.TileOf(x, y, ts);
-        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
         for (const auto& offset : kOffsets) {
           const double b = view.RayB(y + 0.5 + offset[1]);
           const double a = view.RayA(x + 0.5 + offset[0], b);
           if (Trace(view, candidates.data(),
                     static_cast<int>(candidates.size()), a, b, &hit)) {
-            sum += Shade(view, hit);
+            batch.requests.emplace_back();
+            batch.shadings.emplace_back();
+            Prepare(view, hit, &batch.requests.back(), &batch.shadings.back());
+            owners.push_back(pixel);
           }
         }
-        for (int k = 0; k < 3; ++k) radiance.at(x, y, k) = 0.25f * sum[k];
+        pixels.push_back(pixel);
+        if (static_cast<int>(pixels.size()) == kChunk) flush();
       }
     }
+    flush();
   }
 
   Frame frame;

@@ -107,9 +107,32 @@ class SynthRenderer {
   // Nearest hit of the camera ray (a, b, 1) among the room and `candidates`.
   bool Trace(const View& view, const int* candidates, int num_candidates,
              double ray_a, double ray_b, Hit* hit) const;
-  Eigen::Vector3f Shade(const View& view, const Hit& hit) const;
-  // Shade() for planar faces (rooms, boxes, rectangles).
-  Eigen::Vector3f ShadeFace(const View& view, const Hit& hit) const;
+  // Shading of a hit is split in two so that texture lookups can be batched
+  // (Texture::SampleBatch): Prepare() fills the texture lookup and what the
+  // colour needs besides it, Finish() makes the colour from the texel.
+  struct Shading {
+    int material = 0;
+    // ambient + diffuse * Lambert term.
+    float factor = 1.0f;
+  };
+  void Prepare(const View& view, const Hit& hit, Texture::Request* request,
+               Shading* shading) const;
+  // Prepare() for planar faces (rooms, boxes, rectangles).
+  void PrepareFace(const View& view, const Hit& hit, Texture::Request* request,
+                   Shading* shading) const;
+  Eigen::Vector3f Finish(const Shading& shading,
+                         const Eigen::Vector3f& texel) const;
+  // Colours of a batch of prepared hits.
+  struct Batch {
+    std::vector<Texture::Request> requests;
+    std::vector<Shading> shadings;
+    std::vector<Eigen::Vector3f> texels;
+    void Clear() {
+      requests.clear();
+      shadings.clear();
+    }
+  };
+  void SampleBatch(Batch* batch) const;
 
   // Per material, what every shaded pixel needs (texture built, angle
   // resolved).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
@@ -111,6 +112,52 @@ TEST(Texture, MipLevelsAverageAndWrap) {
   // Anisotropic: 8 texels along x, 1 along y spreads taps along x, also grey.
   EXPECT_NEAR(texture.Sample(1.5f, 0.5f, 8.0f, 0.0f, 0.0f, 1.0f)[1], 0.5f,
               0.05f);
+}
+
+// The batched filter must reproduce Sample() bit for bit: the renderer's
+// output (and so the bundled sample and the training data of the shipped
+// models) depends on it. Lanes mix textures of different sizes, footprints from
+// far below a texel to far beyond the coarsest level (level 0, blended levels,
+// the last level, 1..16 taps), degenerate and huge derivatives, coordinates
+// outside one period, and a batch length that is not a multiple of 4.
+TEST(Texture, SampleBatchEqualsSampleBitForBit) {
+  TextureBankOptions options;
+  options.num_procedural = 6;
+  options.procedural.size = 64;
+  const TextureBank bank(5, options);
+  ImageF odd(16, 4, 3, 0.25f);  // non-square, 5 levels
+  odd.at(3, 1, 0) = 1.0f;
+  const Texture small(odd);
+  SynthRandom rng(9);
+  std::vector<Texture::Request> requests;
+  for (int i = 0; i < 20003; ++i) {
+    Texture::Request r;
+    const int k = rng.UniformInt(0, bank.size());
+    r.texture = k == bank.size() ? &small : &bank.Get(k);
+    r.s = static_cast<float>(rng.Uniform(-300, 600));
+    r.t = static_cast<float>(rng.Uniform(-300, 600));
+    const double scale = std::exp(rng.Uniform(-6, 7));
+    for (float* d : {&r.dsdx, &r.dtdx, &r.dsdy, &r.dtdy}) {
+      *d = rng.Bernoulli(0.1) ? 0.0f
+                              : static_cast<float>(rng.Uniform(-1, 1) * scale);
+    }
+    if (rng.Bernoulli(0.01)) r.dsdx = 1e30f;
+    requests.push_back(r);
+  }
+  for (const int taps : {1, 2, 4, 16}) {
+    std::vector<Eigen::Vector3f> batch(requests.size());
+    Texture::SampleBatch(requests.data(), static_cast<int>(requests.size()),
+                         taps, batch.data());
+    int mismatches = 0;
+    for (size_t i = 0; i < requests.size(); ++i) {
+      const Texture::Request& r = requests[i];
+      const Eigen::Vector3f one =
+          r.texture->Sample(r.s, r.t, r.dsdx, r.dtdx, r.dsdy, r.dtdy, taps);
+      if (std::memcmp(one.data(), batch[i].data(), sizeof(float) * 3) != 0)
+        ++mismatches;
+    }
+    EXPECT_EQ(mismatches, 0) << "max taps " << taps;
+  }
 }
 
 TEST(ProceduralTexture, EveryPatternIsDeterministicAndTextured) {
@@ -636,6 +683,59 @@ TEST(SynthWriting, EncodedPairsInsertedInOrderGiveTheBytesOfWrite) {
   auto b = CreatePairWriter(dir + "/b_dir", write_options);
   EXPECT_THROW(a->WriteEncoded(b->Encode(pairs[0])), Error);
   EXPECT_THROW(b->WriteEncoded(a->Encode(pairs[0])), Error);
+}
+
+
+// The bundled sample (samples/README.md) was made by `regnet synth` with seeds
+// 1 and 2: the generator must still render exactly those pairs. Renderer
+// speed-ups are held to this, because the shipped models were trained on
+// pairs rendered in memory by this generator (samples/models/README.md).
+// Images are compared after the same WebP encoding (method 4, quality 90) and
+// decoding; depth after the float16 rounding of the file.
+TEST(SynthGenerator, ReproducesTheBundledSample) {
+  struct Sample {
+    const char* file;
+    uint64_t seed;
+    int width, height;
+    std::vector<int> pairs;
+  };
+  const Sample samples[] = {
+      {"sample_256x192.h5", 1, 256, 192, {0, 1, 17, 63}},
+      {"sample_640x480.h5", 2, 640, 480, {0, 5}},
+  };
+  for (const Sample& sample : samples) {
+    const std::string path =
+        std::string(REGNET_SOURCE_DIR) + "/samples/data/" + sample.file;
+    SCOPED_TRACE(path);
+    const std::unique_ptr<PairDataset> stored = OpenDataset(path);
+    SynthOptions options;
+    options.width = sample.width;
+    options.height = sample.height;
+    const SynthGenerator generator(sample.seed, options);
+    for (const int index : sample.pairs) {
+      SCOPED_TRACE("pair " + std::to_string(index));
+      const ImagePair made = generator.Generate(index);
+      const ImagePair read = stored->ReadPair(index);
+      EXPECT_EQ(read.name, made.name);
+      for (const auto& [m, r] :
+           {std::pair<const Frame*, const Frame*>{&made.v0, &read.v0},
+            {&made.v1, &read.v1}}) {
+        const std::vector<uint8_t> webp = EncodeWebp(m->image, 90, false, 4);
+        EXPECT_EQ(DecodeWebp(webp.data(), webp.size(), "made"), r->image);
+        ASSERT_EQ(m->depth.size(), r->depth.size());
+        int depth_mismatches = 0;
+        for (size_t k = 0; k < m->depth.size(); ++k) {
+          const float z = m->depth.data()[k];
+          const float expected = z > 0.0f ? HalfToFloat(FloatToHalf(z)) : 0.0f;
+          if (expected != r->depth.data()[k]) ++depth_mismatches;
+        }
+        EXPECT_EQ(depth_mismatches, 0);
+        EXPECT_EQ(m->camera.fx, r->camera.fx);
+        EXPECT_TRUE(m->cam_from_world.rotation.isApprox(
+            r->cam_from_world.rotation, 1e-12));
+      }
+    }
+  }
 }
 
 }  // namespace
