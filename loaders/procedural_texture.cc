@@ -107,6 +107,10 @@ Texture::Texture(const ImageF& rgb) {
   REGNET_CHECK(IsPowerOfTwo(rgb.width()) && IsPowerOfTwo(rgb.height()))
       << "texture: sides must be powers of two, got " << rgb.width() << "x"
       << rgb.height();
+  // SampleBatch forms texel row offsets with 16-bit multiplies.
+  REGNET_CHECK(rgb.width() <= 16384 && rgb.height() <= 16384)
+      << "texture: sides must be at most 16384, got " << rgb.width() << "x"
+      << rgb.height();
   std::vector<float> current = rgb.vector();
   int w = rgb.width();
   int h = rgb.height();
@@ -339,39 +343,61 @@ struct Rgb4 {
 void Texture::SampleBatch(const Request* requests, int n, int max_taps,
                           Eigen::Vector3f* out) {
 #if defined(__SSE2__)
-  // One level of each lane's texture.
-  struct LaneLevel {
-    const uint32_t* texels;
-    int width, height;
+  // One mip level per lane: texel pointers, and the index masks and row
+  // length as lanes.
+  struct LaneLevels {
+    const uint32_t* texels[4];
+    __m128i width_mask, height_mask, width;
   };
-  // Bilinear() for four lanes; lanes whose `active` bit is clear load nothing
-  // and return garbage-free zeros.
-  auto bilinear = [](const LaneLevel* level, __m128 s, __m128 t,
-                     int active) -> Rgb4 {
+  const auto lane_levels = [](const Level* const level[4]) {
+    LaneLevels l;
+    alignas(16) int wm[4], hm[4], w[4];
+    for (int j = 0; j < 4; ++j) {
+      l.texels[j] = level[j]->texels.data();
+      w[j] = level[j]->width;
+      wm[j] = level[j]->width - 1;
+      hm[j] = level[j]->height - 1;
+    }
+    l.width_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(wm));
+    l.height_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(hm));
+    l.width = _mm_load_si128(reinterpret_cast<const __m128i*>(w));
+    return l;
+  };
+  // Bilinear() for four lanes. Every lane loads its texels (indices are
+  // wrapped into the level whatever the coordinates), so lanes the caller
+  // discards need no branch.
+  const auto bilinear = [](const LaneLevels& level, __m128 s,
+                           __m128 t) -> Rgb4 {
     const __m128 x = _mm_sub_ps(s, _mm_set1_ps(0.5f));
     const __m128 y = _mm_sub_ps(t, _mm_set1_ps(0.5f));
     const __m128i ix = FloorToInt4(x);
     const __m128i iy = FloorToInt4(y);
     const __m128 ax = _mm_sub_ps(x, _mm_cvtepi32_ps(ix));
     const __m128 ay = _mm_sub_ps(y, _mm_cvtepi32_ps(iy));
-    alignas(16) int ixs[4], iys[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(ixs), ix);
-    _mm_store_si128(reinterpret_cast<__m128i*>(iys), iy);
-    alignas(16) uint32_t t00[4] = {0, 0, 0, 0}, t10[4] = {0, 0, 0, 0},
-                         t01[4] = {0, 0, 0, 0}, t11[4] = {0, 0, 0, 0};
-    for (int j = 0; j < 4; ++j) {
-      if (!(active >> j & 1)) continue;
-      const LaneLevel& l = level[j];
-      const int wm = l.width - 1, hm = l.height - 1;
-      const int x0 = ixs[j] & wm, y0 = iys[j] & hm;
-      const int x1 = (x0 + 1) & wm, y1 = (y0 + 1) & hm;
-      const uint32_t* row0 = l.texels + static_cast<size_t>(y0) * l.width;
-      const uint32_t* row1 = l.texels + static_cast<size_t>(y1) * l.width;
-      t00[j] = row0[x0];
-      t10[j] = row0[x1];
-      t01[j] = row1[x0];
-      t11[j] = row1[x1];
-    }
+    const __m128i one_i = _mm_set1_epi32(1);
+    const __m128i x0 = _mm_and_si128(ix, level.width_mask);
+    const __m128i y0 = _mm_and_si128(iy, level.height_mask);
+    const __m128i x1 =
+        _mm_and_si128(_mm_add_epi32(x0, one_i), level.width_mask);
+    const __m128i y1 =
+        _mm_and_si128(_mm_add_epi32(y0, one_i), level.height_mask);
+    // Row offsets y * width: both below 2^15 (Texture's constructor checks),
+    // so the 16-bit multiply-add gives the exact product in each lane.
+    const __m128i row0 = _mm_madd_epi16(y0, level.width);
+    const __m128i row1 = _mm_madd_epi16(y1, level.width);
+    alignas(16) int i00[4], i10[4], i01[4], i11[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i00), _mm_add_epi32(row0, x0));
+    _mm_store_si128(reinterpret_cast<__m128i*>(i10), _mm_add_epi32(row0, x1));
+    _mm_store_si128(reinterpret_cast<__m128i*>(i01), _mm_add_epi32(row1, x0));
+    _mm_store_si128(reinterpret_cast<__m128i*>(i11), _mm_add_epi32(row1, x1));
+    const uint32_t* const* p = level.texels;
+    auto load = [&](const int* i) {
+      return _mm_setr_epi32(
+          static_cast<int>(p[0][i[0]]), static_cast<int>(p[1][i[1]]),
+          static_cast<int>(p[2][i[2]]), static_cast<int>(p[3][i[3]]));
+    };
+    const __m128i t00 = load(i00), t10 = load(i10), t01 = load(i01),
+                  t11 = load(i11);
     const __m128 one = _mm_set1_ps(1.0f);
     const __m128 inv255 = _mm_set1_ps(1.0f / 255.0f);
     const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
@@ -381,9 +407,7 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
     const __m128 w11 = _mm_mul_ps(_mm_mul_ps(ax, ay), inv255);
     const __m128i byte = _mm_set1_epi32(255);
     auto channel = [&](int shift) {
-      auto c = [&](const uint32_t* texels) {
-        const __m128i v =
-            _mm_load_si128(reinterpret_cast<const __m128i*>(texels));
+      auto c = [&](__m128i v) {
         return _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(v, shift), byte));
       };
       __m128 sum = _mm_mul_ps(c(t00), w00);
@@ -473,19 +497,19 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
     const __m128 scale = InversePowerOfTwo4(l0);
     alignas(16) int level_index[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(level_index), l0);
-    LaneLevel fine[4], coarse[4];
+    const Level* fine_level[4];
+    const Level* coarse_level[4];
     const int two_mask = _mm_movemask_ps(two_levels);
     for (int j = 0; j < 4; ++j) {
       const Texture& texture = *r[j]->texture;
-      const Level& a = texture.levels_[level_index[j]];
-      fine[j] = {a.texels.data(), a.width, a.height};
-      if (two_mask >> j & 1) {
-        const Level& b = texture.levels_[level_index[j] + 1];
-        coarse[j] = {b.texels.data(), b.width, b.height};
-      } else {
-        coarse[j] = fine[j];
-      }
+      fine_level[j] = &texture.levels_[level_index[j]];
+      // Lanes without a second level read their first one again (discarded).
+      coarse_level[j] =
+          &texture.levels_[level_index[j] + ((two_mask >> j & 1) ? 1 : 0)];
     }
+    const LaneLevels fine = lane_levels(fine_level);
+    LaneLevels coarse;
+    if (two_mask) coarse = lane_levels(coarse_level);
 
     Rgb4 sum = {zero, zero, zero};
     for (int k = 0; k < most_taps; ++k) {
@@ -502,11 +526,10 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
       const __m128 tk =
           Select(single, t, _mm_add_ps(t, _mm_mul_ps(a, major_t)));
       const __m128 ss = _mm_mul_ps(sk, scale), ts = _mm_mul_ps(tk, scale);
-      Rgb4 c = bilinear(fine, ss, ts, active_mask);
-      const int blend_mask = active_mask & two_mask;
-      if (blend_mask) {
-        const Rgb4 c1 = bilinear(coarse, _mm_mul_ps(ss, half),
-                                 _mm_mul_ps(ts, half), blend_mask);
+      Rgb4 c = bilinear(fine, ss, ts);
+      if (active_mask & two_mask) {
+        const Rgb4 c1 =
+            bilinear(coarse, _mm_mul_ps(ss, half), _mm_mul_ps(ts, half));
         const __m128 m = _mm_and_ps(active, two_levels);
         c.r = Select(
             m, _mm_add_ps(c.r, _mm_mul_ps(blend, _mm_sub_ps(c1.r, c.r))), c.r);

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "core/check.h"
 
 namespace regnet {
@@ -101,31 +105,109 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
   }
   const float* in = radiance.data();
   uint8_t* dst = out.data();
+  // Each channel gets its own bits: the pixel's hash, then rehashed.
+  const auto noise_bits = [&](size_t index, uint64_t bits[3]) {
+    bits[0] = HashPixel(params.noise_seed, index);
+    bits[1] = HashPixel(bits[0], 1);
+    bits[2] = HashPixel(bits[0], 2);
+  };
+  const auto apply = [&](size_t index, float falloff) {
+    uint64_t bits[3] = {0, 0, 0};
+    if (noise) noise_bits(index, bits);
+    for (int c = 0; c < 3; ++c) {
+      float v = Clamp01((params.gain[c] * in[3 * index + c] + params.bias[c]) *
+                        falloff);
+      if (!identity_response) {
+        const float f = v * kLut;
+        const int i = static_cast<int>(f);
+        v = lut[i] + (f - i) * (lut[i + 1] - lut[i]);
+      }
+      if (noise) v += params.noise_sigma * GaussianFromBits(bits[c]);
+      dst[3 * index + c] = static_cast<uint8_t>(Clamp01(v) * 255.0f + 0.5f);
+    }
+  };
+#if defined(__SSE2__)
+  // Four pixels (12 interleaved channel values in 3 registers) at a time, with
+  // per lane the float operations of `apply`, so the bytes are the same.
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  const auto clamp01 = [&](__m128 v) {  // std::clamp(v, 0, 1)
+    const __m128 upper = _mm_cmplt_ps(one, v);
+    v = _mm_or_ps(_mm_and_ps(upper, one), _mm_andnot_ps(upper, v));
+    return _mm_andnot_ps(_mm_cmplt_ps(v, zero), v);
+  };
+  // The channel of value k of a group is k % 3.
+  const auto pattern = [](const Eigen::Vector3f& p, int first) {
+    return _mm_setr_ps(p[first % 3], p[(first + 1) % 3], p[(first + 2) % 3],
+                       p[first % 3]);
+  };
+  const __m128 gain[3] = {pattern(params.gain, 0), pattern(params.gain, 1),
+                          pattern(params.gain, 2)};
+  const __m128 bias[3] = {pattern(params.bias, 0), pattern(params.bias, 1),
+                          pattern(params.bias, 2)};
+  const __m128 vignetting = _mm_set1_ps(params.vignetting);
+  const __m128 inv_r2_4 = _mm_set1_ps(inv_r2);
+  const __m128 sigma = _mm_set1_ps(params.noise_sigma);
+#endif
   for (int y = 0; y < h; ++y) {
     const float dy = y + 0.5f - half_h;
     const float dy2 = dy * dy;
     const size_t row = static_cast<size_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const float falloff = 1.0f - params.vignetting * (dx2[x] + dy2) * inv_r2;
+    int x = 0;
+#if defined(__SSE2__)
+    const __m128 dy2_4 = _mm_set1_ps(dy2);
+    for (; x + 4 <= w; x += 4) {
       const size_t index = row + x;
-      // Each channel gets its own bits: the pixel's hash, then rehashed.
-      uint64_t bits[3] = {0, 0, 0};
+      const __m128 falloff = _mm_sub_ps(
+          one, _mm_mul_ps(_mm_mul_ps(vignetting,
+                                     _mm_add_ps(_mm_loadu_ps(&dx2[x]), dy2_4)),
+                          inv_r2_4));
+      // Per value, the falloff of its pixel: pixels 0001, 1122, 2333.
+      const __m128 f[3] = {_mm_shuffle_ps(falloff, falloff, 0x40),
+                           _mm_shuffle_ps(falloff, falloff, 0xA5),
+                           _mm_shuffle_ps(falloff, falloff, 0xFE)};
+      alignas(16) float gauss[12];
       if (noise) {
-        bits[0] = HashPixel(params.noise_seed, index);
-        bits[1] = HashPixel(bits[0], 1);
-        bits[2] = HashPixel(bits[0], 2);
-      }
-      for (int c = 0; c < 3; ++c) {
-        float v = Clamp01(
-            (params.gain[c] * in[3 * index + c] + params.bias[c]) * falloff);
-        if (!identity_response) {
-          const float f = v * kLut;
-          const int i = static_cast<int>(f);
-          v = lut[i] + (f - i) * (lut[i + 1] - lut[i]);
+        for (int p = 0; p < 4; ++p) {
+          uint64_t bits[3];
+          noise_bits(index + p, bits);
+          for (int c = 0; c < 3; ++c)
+            gauss[3 * p + c] = GaussianFromBits(bits[c]);
         }
-        if (noise) v += params.noise_sigma * GaussianFromBits(bits[c]);
-        dst[3 * index + c] = static_cast<uint8_t>(Clamp01(v) * 255.0f + 0.5f);
       }
+      alignas(16) int32_t bytes[12];
+      for (int g = 0; g < 3; ++g) {
+        __m128 v = clamp01(_mm_mul_ps(
+            _mm_add_ps(
+                _mm_mul_ps(gain[g], _mm_loadu_ps(in + 3 * index + 4 * g)),
+                bias[g]),
+            f[g]));
+        if (!identity_response) {
+          const __m128 fl =
+              _mm_mul_ps(v, _mm_set1_ps(static_cast<float>(kLut)));
+          const __m128i i = _mm_cvttps_epi32(fl);
+          alignas(16) int32_t is[4];
+          _mm_store_si128(reinterpret_cast<__m128i*>(is), i);
+          const __m128 l0 =
+              _mm_setr_ps(lut[is[0]], lut[is[1]], lut[is[2]], lut[is[3]]);
+          const __m128 l1 = _mm_setr_ps(lut[is[0] + 1], lut[is[1] + 1],
+                                        lut[is[2] + 1], lut[is[3] + 1]);
+          v = _mm_add_ps(l0, _mm_mul_ps(_mm_sub_ps(fl, _mm_cvtepi32_ps(i)),
+                                        _mm_sub_ps(l1, l0)));
+        }
+        if (noise) {
+          v = _mm_add_ps(v, _mm_mul_ps(sigma, _mm_load_ps(gauss + 4 * g)));
+        }
+        const __m128i q = _mm_cvttps_epi32(_mm_add_ps(
+            _mm_mul_ps(clamp01(v), _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
+        _mm_store_si128(reinterpret_cast<__m128i*>(bytes + 4 * g), q);
+      }
+      for (int k = 0; k < 12; ++k) {
+        dst[3 * index + k] = static_cast<uint8_t>(bytes[k]);
+      }
+    }
+#endif
+    for (; x < w; ++x) {
+      apply(row + x, 1.0f - params.vignetting * (dx2[x] + dy2) * inv_r2);
     }
   }
   return out;
