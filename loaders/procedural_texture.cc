@@ -508,7 +508,7 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
           &texture.levels_[level_index[j] + ((two_mask >> j & 1) ? 1 : 0)];
     }
     const LaneLevels fine = lane_levels(fine_level);
-    LaneLevels coarse;
+    LaneLevels coarse = fine;
     if (two_mask) coarse = lane_levels(coarse_level);
 
     Rgb4 sum = {zero, zero, zero};
@@ -772,8 +772,9 @@ float Smoothstep(float e0, float e1, float x) {
 }  // namespace
 
 void ProceduralTextureOptions::Check() const {
-  REGNET_CHECK(IsPowerOfTwo(size) && size >= 8)
-      << "procedural texture size must be a power of two >= 8, got " << size;
+  REGNET_CHECK(IsPowerOfTwo(size) && size >= 8 && size <= 16384)
+      << "procedural texture size must be a power of two in [8, 16384], got "
+      << size;
   REGNET_CHECK(detail_amplitude >= 0.0 && detail_amplitude <= 1.0)
       << "texture detail amplitude must be in [0, 1], got " << detail_amplitude;
 }
@@ -1039,8 +1040,9 @@ void TextureBankOptions::Check() const {
   REGNET_CHECK(num_procedural >= 0)
       << "number of procedural textures must be >= 0";
   procedural.Check();
-  REGNET_CHECK(IsPowerOfTwo(image_size))
-      << "image texture size must be a power of two, got " << image_size;
+  REGNET_CHECK(IsPowerOfTwo(image_size) && image_size <= 8192)
+      << "image texture size must be a power of two <= 8192, got "
+      << image_size;
 }
 
 TextureBank::TextureBank(uint64_t seed, const TextureBankOptions& options)

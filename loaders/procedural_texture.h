@@ -46,7 +46,8 @@ class SynthRandom {
 class Texture {
  public:
   Texture() = default;
-  // `rgb`: 3 channels in [0, 1], width and height powers of two (>= 1).
+  // `rgb`: 3 channels in [0, 1], width and height powers of two in [1, 16384]
+  // (SampleBatch forms row offsets with 16-bit multiplies).
   explicit Texture(const ImageF& rgb);
 
   int width() const { return levels_.empty() ? 0 : levels_[0].width; }
@@ -111,7 +112,7 @@ enum class ProceduralPattern {
 };
 
 struct ProceduralTextureOptions {
-  // Side of the square texture in texels (a power of two).
+  // Side of the square texture in texels (a power of two, 8 .. 16384).
   int size = 256;
   // Amplitude of the fine noise layered over every pattern (0 = none), so that
   // flat areas still carry the high-frequency detail that registration needs.
@@ -145,7 +146,8 @@ struct TextureBankOptions {
   ProceduralTextureOptions procedural;
   // Directory of texture images (--textures); empty = procedural only.
   std::string image_dir;
-  // Side to which image textures are resized before mirroring (a power of two).
+  // Side to which image textures are resized before mirroring (a power of two,
+  // at most 8192: the mirrored tile is twice as wide).
   int image_size = 256;
 
   void Check() const;

@@ -135,7 +135,8 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
     v = _mm_or_ps(_mm_and_ps(upper, one), _mm_andnot_ps(upper, v));
     return _mm_andnot_ps(_mm_cmplt_ps(v, zero), v);
   };
-  // The channel of value k of a group is k % 3.
+  // Of the 12 values of a 4-pixel block, value k has channel k % 3; register
+  // g holds values 4g .. 4g + 3.
   const auto pattern = [](const Eigen::Vector3f& p, int first) {
     return _mm_setr_ps(p[first % 3], p[(first + 1) % 3], p[(first + 2) % 3],
                        p[first % 3]);

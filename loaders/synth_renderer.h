@@ -127,6 +127,7 @@ class SynthRenderer {
     std::vector<Texture::Request> requests;
     std::vector<Shading> shadings;
     std::vector<Eigen::Vector3f> texels;
+    // `texels` is resized and overwritten by each SampleBatch().
     void Clear() {
       requests.clear();
       shadings.clear();

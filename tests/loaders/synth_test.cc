@@ -128,35 +128,50 @@ TEST(Texture, SampleBatchEqualsSampleBitForBit) {
   ImageF odd(16, 4, 3, 0.25f);  // non-square, 5 levels
   odd.at(3, 1, 0) = 1.0f;
   const Texture small(odd);
+  const Texture single(ImageF(1, 1, 3, 0.5f));  // one level: lod >= last
+  const Texture* extra[] = {&small, &single};
+  // Derivatives that hit the branches exactly: lod 0, integer lods (blend
+  // weight 0 or 1), NaN, infinities, signed zeros.
+  const float special[] = {0.0f,
+                           -0.0f,
+                           1.0f,
+                           2.0f,
+                           4.0f,
+                           0.5f,
+                           1e30f,
+                           std::numeric_limits<float>::infinity(),
+                           std::numeric_limits<float>::quiet_NaN(),
+                           1e-40f};
   SynthRandom rng(9);
   std::vector<Texture::Request> requests;
   for (int i = 0; i < 20003; ++i) {
     Texture::Request r;
-    const int k = rng.UniformInt(0, bank.size());
-    r.texture = k == bank.size() ? &small : &bank.Get(k);
+    const int k = rng.UniformInt(0, bank.size() + 1);
+    r.texture = k < bank.size() ? &bank.Get(k) : extra[k - bank.size()];
     r.s = static_cast<float>(rng.Uniform(-300, 600));
     r.t = static_cast<float>(rng.Uniform(-300, 600));
     const double scale = std::exp(rng.Uniform(-6, 7));
     for (float* d : {&r.dsdx, &r.dtdx, &r.dsdy, &r.dtdy}) {
-      *d = rng.Bernoulli(0.1) ? 0.0f
+      *d = rng.Bernoulli(0.1) ? special[rng.UniformInt(0, 9)]
                               : static_cast<float>(rng.Uniform(-1, 1) * scale);
     }
-    if (rng.Bernoulli(0.01)) r.dsdx = 1e30f;
     requests.push_back(r);
   }
   for (const int taps : {1, 2, 4, 16}) {
-    std::vector<Eigen::Vector3f> batch(requests.size());
-    Texture::SampleBatch(requests.data(), static_cast<int>(requests.size()),
-                         taps, batch.data());
-    int mismatches = 0;
-    for (size_t i = 0; i < requests.size(); ++i) {
-      const Texture::Request& r = requests[i];
-      const Eigen::Vector3f one =
-          r.texture->Sample(r.s, r.t, r.dsdx, r.dtdx, r.dsdy, r.dtdy, taps);
-      if (std::memcmp(one.data(), batch[i].data(), sizeof(float) * 3) != 0)
-        ++mismatches;
+    // Short batches (spare lanes) as well as the whole list.
+    for (const int n : {1, 2, 3, 5, static_cast<int>(requests.size())}) {
+      std::vector<Eigen::Vector3f> batch(n);
+      Texture::SampleBatch(requests.data(), n, taps, batch.data());
+      int mismatches = 0;
+      for (int i = 0; i < n; ++i) {
+        const Texture::Request& r = requests[i];
+        const Eigen::Vector3f one =
+            r.texture->Sample(r.s, r.t, r.dsdx, r.dtdx, r.dsdy, r.dtdy, taps);
+        if (std::memcmp(one.data(), batch[i].data(), sizeof(float) * 3) != 0)
+          ++mismatches;
+      }
+      EXPECT_EQ(mismatches, 0) << "max taps " << taps << ", n " << n;
     }
-    EXPECT_EQ(mismatches, 0) << "max taps " << taps;
   }
 }
 
@@ -685,6 +700,57 @@ TEST(SynthWriting, EncodedPairsInsertedInOrderGiveTheBytesOfWrite) {
   EXPECT_THROW(b->WriteEncoded(a->Encode(pairs[0])), Error);
 }
 
+// FNV-1a 64 of every image and depth byte (float32, little-endian) of the
+// first pairs of four runs, recorded with the renderer of commit 0f7b67f: the
+// generator must keep rendering exactly these pixels (see the next test for
+// why). Covers 256x192 and 640x480, the small-motion preset with 2 texture
+// taps, and views without photometric changes. The values are those of x86-64
+// with glibc's libm (Debian 12); a mismatch elsewhere means the platform
+// renders other pixels, so the bundled sample and the shipped models' training
+// data are not reproduced there either.
+TEST(SynthGenerator, RendersTheRecordedPixels) {
+  struct Run {
+    uint64_t seed;
+    int width, height;
+    const char* motion;
+    int taps;
+    bool photometric;
+    int pairs;
+    uint64_t hash;
+  };
+  const Run runs[] = {
+      {7, 256, 192, "demon", 4, true, 6, 0x8422bcfe3b0308dfull},
+      {8, 640, 480, "demon", 4, true, 2, 0xc8ce0d41b84605efull},
+      {9, 256, 192, "small", 2, true, 6, 0xe6d00f1cfd3d0e74ull},
+      {10, 256, 192, "demon", 4, false, 4, 0xb8fa8ccc6209020dull},
+  };
+  const auto fnv = [](uint64_t h, const void* data, size_t size) {
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < size; ++i) {
+      h ^= bytes[i];
+      h *= 1099511628211ull;
+    }
+    return h;
+  };
+  for (const Run& run : runs) {
+    SynthOptions options;
+    options.width = run.width;
+    options.height = run.height;
+    options.motion = SynthMotionPreset::ByName(run.motion);
+    options.render.max_anisotropic_taps = run.taps;
+    options.photometric.enabled = run.photometric;
+    const SynthGenerator generator(run.seed, options);
+    uint64_t h = 14695981039346656037ull;
+    for (int i = 0; i < run.pairs; ++i) {
+      const ImagePair pair = generator.Generate(i);
+      for (const Frame* f : {&pair.v0, &pair.v1}) {
+        h = fnv(h, f->image.data(), f->image.size());
+        h = fnv(h, f->depth.data(), f->depth.size() * sizeof(float));
+      }
+    }
+    EXPECT_EQ(h, run.hash) << "seed " << run.seed;
+  }
+}
 
 // The bundled sample (samples/README.md) was made by `regnet synth` with seeds
 // 1 and 2: the generator must still render exactly those pairs. Renderer
