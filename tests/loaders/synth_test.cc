@@ -700,6 +700,20 @@ TEST(SynthWriting, EncodedPairsInsertedInOrderGiveTheBytesOfWrite) {
   EXPECT_THROW(b->WriteEncoded(a->Encode(pairs[0])), Error);
 }
 
+// The recorded pixels below come from x86-64 CPUs with FMA and AVX2, where
+// glibc's libm runs its FMA variants of sin, cos, exp, log and pow; other CPUs
+// take other code paths, which may round a last bit differently.
+bool LibmMatchesTheRecording() {
+#if defined(__x86_64__) && defined(__GLIBC__)
+  return __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+constexpr const char* kOtherLibm =
+    "the recorded pixels were made on x86-64 with FMA / AVX2 and glibc; this "
+    "platform's libm may round differently";
+
 // FNV-1a 64 of every image and depth byte (float32, little-endian) of the
 // first pairs of four runs, recorded with the renderer of commit 0f7b67f: the
 // generator must keep rendering exactly these pixels (see the next test for
@@ -709,6 +723,7 @@ TEST(SynthWriting, EncodedPairsInsertedInOrderGiveTheBytesOfWrite) {
 // renders other pixels, so the bundled sample and the shipped models' training
 // data are not reproduced there either.
 TEST(SynthGenerator, RendersTheRecordedPixels) {
+  if (!LibmMatchesTheRecording()) GTEST_SKIP() << kOtherLibm;
   struct Run {
     uint64_t seed;
     int width, height;
@@ -759,6 +774,7 @@ TEST(SynthGenerator, RendersTheRecordedPixels) {
 // Images are compared after the same WebP encoding (method 4, quality 90) and
 // decoding; depth after the float16 rounding of the file.
 TEST(SynthGenerator, ReproducesTheBundledSample) {
+  if (!LibmMatchesTheRecording()) GTEST_SKIP() << kOtherLibm;
   struct Sample {
     const char* file;
     uint64_t seed;
