@@ -20,6 +20,7 @@ add_library(regnet_core
   trainer.cc
   evaluation.cc
   file_util.cc
+  fnv1a.cc
   metrics.cc
   pose_distortion.cc
   classical_methods.cc

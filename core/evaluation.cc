@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -15,6 +14,7 @@
 
 #include "core/check.h"
 #include "core/file_util.h"
+#include "core/fnv1a.h"
 #include "core/metrics.h"
 #include "core/parallel.h"
 #include "core/progress_bar.h"
@@ -554,23 +554,7 @@ std::string DataFileLabel(const std::string& path) {
 }
 
 std::string HashFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  REGNET_CHECK(file) << path << ": cannot open for hashing";
-  uint64_t h = 0xcbf29ce484222325ULL;
-  std::vector<char> buffer(1 << 20);
-  while (file) {
-    file.read(buffer.data(), buffer.size());
-    const std::streamsize n = file.gcount();
-    for (std::streamsize i = 0; i < n; ++i) {
-      h ^= static_cast<unsigned char>(buffer[i]);
-      h *= 0x100000001b3ULL;
-    }
-  }
-  REGNET_CHECK(file.eof()) << path << ": read error while hashing";
-  char text[32];
-  std::snprintf(text, sizeof(text), "fnv1a64:%016llx",
-                static_cast<unsigned long long>(h));
-  return text;
+  return "fnv1a64:" + HashFileHex(path);
 }
 
 std::string EvaluationFileName(const std::string& name) {

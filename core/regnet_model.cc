@@ -3,7 +3,6 @@
 #include <torch/serialize/input-archive.h>
 #include <torch/serialize/output-archive.h>
 
-#include <cstdio>
 #include <sstream>
 
 #include "core/check.h"
@@ -59,22 +58,6 @@ ModelInfo InfoFromArchive(torch::serialize::InputArchive& archive,
 }
 
 }  // namespace
-
-std::string Fnv1a64Hex(const std::string& bytes) {
-  uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx",
-                static_cast<unsigned long long>(h));
-  return buf;
-}
-
-std::string HashFileHex(const std::string& path) {
-  return Fnv1a64Hex(ReadFile(path));
-}
 
 std::string ModelInfo::Brief() const {
   std::ostringstream s;

@@ -15,14 +15,11 @@
 #include <cstdint>
 #include <string>
 
+#include "core/fnv1a.h"
 #include "core/network_config.h"
 
 namespace regnet {
 
-// FNV-1a 64 of `bytes`, as 16 lower-case hex digits.
-std::string Fnv1a64Hex(const std::string& bytes);
-// Fnv1a64Hex of a file's content; throws regnet::Error naming the path.
-std::string HashFileHex(const std::string& path);
 
 struct ModelInfo {
   // The file it was read from (or written to).

@@ -23,6 +23,7 @@ target_link_libraries(regnet_test_main PUBLIC GTest::gtest regnet_core)
 
 regnet_add_test(NAME core_basics_test
   SOURCES core/camera_test.cc core/progress_bar_test.cc core/parallel_test.cc
+          core/fnv1a_test.cc
   LIBS regnet_core)
 
 # Each module adds its suites below.

@@ -146,10 +146,5 @@ TEST(RegNetModel, SaveLoadGivesIdenticalOutputsAndHash) {
   EXPECT_THROW(ReadModelInfo(dir + "/absent.pt"), Error);
 }
 
-TEST(RegNetModel, Fnv1aKnownValues) {
-  EXPECT_EQ(Fnv1a64Hex(""), "cbf29ce484222325");
-  EXPECT_EQ(Fnv1a64Hex("a"), "af63dc4c8601ec8c");
-}
-
 }  // namespace
 }  // namespace regnet

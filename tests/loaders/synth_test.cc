@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/file_util.h"
+#include "core/fnv1a.h"
 #include "loaders/dataset.h"
 #include "loaders/demon_codec.h"
 #include "loaders/procedural_texture.h"
@@ -739,14 +740,6 @@ TEST(SynthGenerator, RendersTheRecordedPixels) {
       {9, 256, 192, "small", 2, true, 6, 0xe6d00f1cfd3d0e74ull},
       {10, 256, 192, "demon", 4, false, 4, 0xb8fa8ccc6209020dull},
   };
-  const auto fnv = [](uint64_t h, const void* data, size_t size) {
-    const auto* bytes = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < size; ++i) {
-      h ^= bytes[i];
-      h *= 1099511628211ull;
-    }
-    return h;
-  };
   for (const Run& run : runs) {
     SynthOptions options;
     options.width = run.width;
@@ -755,12 +748,12 @@ TEST(SynthGenerator, RendersTheRecordedPixels) {
     options.render.max_anisotropic_taps = run.taps;
     options.photometric.enabled = run.photometric;
     const SynthGenerator generator(run.seed, options);
-    uint64_t h = 14695981039346656037ull;
+    uint64_t h = kFnv1a64Basis;
     for (int i = 0; i < run.pairs; ++i) {
       const ImagePair pair = generator.Generate(i);
       for (const Frame* f : {&pair.v0, &pair.v1}) {
-        h = fnv(h, f->image.data(), f->image.size());
-        h = fnv(h, f->depth.data(), f->depth.size() * sizeof(float));
+        h = Fnv1a64(f->image.data(), f->image.size(), h);
+        h = Fnv1a64(f->depth.data(), f->depth.size() * sizeof(float), h);
       }
     }
     EXPECT_EQ(h, run.hash) << "seed " << run.seed;
