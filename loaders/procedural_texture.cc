@@ -511,6 +511,9 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
     LaneLevels coarse = fine;
     if (two_mask) coarse = lane_levels(coarse_level);
 
+    // A single tap is Sample()'s direct lookup at (s, t).
+    const __m128 single =
+        _mm_castsi128_ps(_mm_cmpeq_epi32(taps, _mm_set1_epi32(1)));
     Rgb4 sum = {zero, zero, zero};
     for (int k = 0; k < most_taps; ++k) {
       const __m128i k_i = _mm_set1_epi32(k);
@@ -518,9 +521,6 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
       const int active_mask = _mm_movemask_ps(active);
       const __m128 a = _mm_sub_ps(
           _mm_div_ps(_mm_add_ps(_mm_cvtepi32_ps(k_i), half), taps_f), half);
-      // A single tap is Sample()'s direct lookup at (s, t).
-      const __m128 single =
-          _mm_castsi128_ps(_mm_cmpeq_epi32(taps, _mm_set1_epi32(1)));
       const __m128 sk =
           Select(single, s, _mm_add_ps(s, _mm_mul_ps(a, major_s)));
       const __m128 tk =
