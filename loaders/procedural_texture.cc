@@ -77,6 +77,15 @@ inline int FloorToInt(float x) {
   return i - (x < static_cast<float>(i) ? 1 : 0);
 }
 
+// Texel coordinates are bounded before they become indices: a footprint at a
+// grazing angle can spread its taps billions of texels apart, and wrapped
+// texture coordinates are no use that far out anyway. std::min / std::max in
+// this order keep a NaN, as _mm_min_ps / _mm_max_ps with the bound first do.
+constexpr float kMaxTexelCoordinate = 1073741824.0f;  // 2^30
+inline float BoundTexelCoordinate(float x) {
+  return std::min(std::max(x, -kMaxTexelCoordinate), kMaxTexelCoordinate);
+}
+
 // log2 for x >= 1 to about 0.01: exponent bits plus a quadratic in the mantissa
 // (a mip level needs no more, and std::log2 is a large part of a lookup's
 // cost).
@@ -107,7 +116,7 @@ Texture::Texture(const ImageF& rgb) {
   REGNET_CHECK(IsPowerOfTwo(rgb.width()) && IsPowerOfTwo(rgb.height()))
       << "texture: sides must be powers of two, got " << rgb.width() << "x"
       << rgb.height();
-  // SampleBatch forms texel row offsets with 16-bit multiplies.
+  // SampleQuad forms texel row offsets with 16-bit multiplies.
   REGNET_CHECK(rgb.width() <= 16384 && rgb.height() <= 16384)
       << "texture: sides must be at most 16384, got " << rgb.width() << "x"
       << rgb.height();
@@ -118,12 +127,16 @@ Texture::Texture(const ImageF& rgb) {
     Level level;
     level.width = w;
     level.height = h;
-    level.texels.resize(static_cast<size_t>(w) * h);
-    for (size_t i = 0; i < level.texels.size(); ++i) {
-      level.texels[i] =
-          static_cast<uint32_t>(ToByte(current[3 * i])) |
-          (static_cast<uint32_t>(ToByte(current[3 * i + 1])) << 8) |
-          (static_cast<uint32_t>(ToByte(current[3 * i + 2])) << 16);
+    level.stride = w + 1;
+    level.texels.resize(static_cast<size_t>(level.stride) * (h + 1));
+    for (int y = 0; y <= h; ++y) {
+      for (int x = 0; x <= w; ++x) {
+        const size_t i = (static_cast<size_t>(y % h) * w + x % w) * 3;
+        level.texels[static_cast<size_t>(y) * level.stride + x] =
+            static_cast<uint32_t>(ToByte(current[i])) |
+            (static_cast<uint32_t>(ToByte(current[i + 1])) << 8) |
+            (static_cast<uint32_t>(ToByte(current[i + 2])) << 16);
+      }
     }
     levels_.push_back(std::move(level));
     if (w == 1 && h == 1) break;
@@ -186,8 +199,8 @@ struct Texture::Rgb {
 
 inline Texture::Rgb Texture::Bilinear(const Level& level, float s,
                                       float t) const {
-  const float x = s - 0.5f;
-  const float y = t - 0.5f;
+  const float x = BoundTexelCoordinate(s - 0.5f);
+  const float y = BoundTexelCoordinate(t - 0.5f);
   const int ix = FloorToInt(x);
   const int iy = FloorToInt(y);
   const float ax = x - static_cast<float>(ix);
@@ -198,12 +211,10 @@ inline Texture::Rgb Texture::Bilinear(const Level& level, float s,
   const int hm = level.height - 1;
   const int x0 = ix & wm;
   const int y0 = iy & hm;
-  const int x1 = (x0 + 1) & wm;
-  const int y1 = (y0 + 1) & hm;
+  const int x1 = x0 + 1;  // the padding column repeats column 0
   const uint32_t* row0 =
-      level.texels.data() + static_cast<size_t>(y0) * level.width;
-  const uint32_t* row1 =
-      level.texels.data() + static_cast<size_t>(y1) * level.width;
+      level.texels.data() + static_cast<size_t>(y0) * level.stride;
+  const uint32_t* row1 = row0 + level.stride;
   const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay);
   const float w01 = (1 - ax) * ay, w11 = ax * ay;
 #if defined(__SSE2__)
@@ -227,14 +238,19 @@ inline Texture::Rgb Texture::Bilinear(const Level& level, float s,
   sum = _mm_add_ps(sum, _mm_mul_ps(t11, _mm_set1_ps(w11 * (1.0f / 255.0f))));
   return {sum};
 #else
+  // The SSE2 branch's operations in its order, so both give the same bits.
   const uint32_t t00 = row0[x0], t10 = row0[x1], t01 = row1[x0], t11 = row1[x1];
+  const float v00 = w00 * (1.0f / 255.0f), v10 = w10 * (1.0f / 255.0f);
+  const float v01 = w01 * (1.0f / 255.0f), v11 = w11 * (1.0f / 255.0f);
+  const auto byte = [](uint32_t texel, int c) {
+    return static_cast<float>((texel >> (8 * c)) & 255);
+  };
   Eigen::Vector3f out;
   for (int c = 0; c < 3; ++c) {
-    const int shift = 8 * c;
-    out[c] = w00 * ((t00 >> shift) & 255) + w10 * ((t10 >> shift) & 255) +
-             w01 * ((t01 >> shift) & 255) + w11 * ((t11 >> shift) & 255);
+    out[c] = ((byte(t00, c) * v00 + byte(t10, c) * v10) + byte(t01, c) * v01) +
+             byte(t11, c) * v11;
   }
-  return {out * (1.0f / 255.0f)};
+  return {out};
 #endif
 }
 
@@ -280,7 +296,10 @@ Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
   float minor = std::sqrt(minor2);
   int taps = 1;
   if (max_taps > 1 && major > 1.0f && major > 1.5f * minor) {
-    taps = std::min(max_taps, -FloorToInt(-major / std::max(minor, 1e-6f)));
+    // ceil(major / minor), bounded first so that a footprint with a zero
+    // minor axis converts to int safely (it gets the most taps).
+    const float ratio = -major / std::max(minor, 1e-6f);
+    taps = std::min(max_taps, -FloorToInt(ratio < -16.0f ? -16.0f : ratio));
     minor = std::max(minor, major / static_cast<float>(taps));
   } else {
     minor = major;  // isotropic: the larger axis decides the level
@@ -288,12 +307,12 @@ Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
   const float lod = minor > 1.0f ? FastLog2(minor) : 0.0f;
   if (taps == 1) return LookupRgb(s, t, lod).ToVector();
   Rgb sum = Rgb::Zero();
+  const float inv_taps = 1.0f / static_cast<float>(taps);
   for (int k = 0; k < taps; ++k) {
-    const float a =
-        (static_cast<float>(k) + 0.5f) / static_cast<float>(taps) - 0.5f;
+    const float a = (static_cast<float>(k) + 0.5f) * inv_taps - 0.5f;
     sum = sum + LookupRgb(s + a * major_s, t + a * major_t, lod);
   }
-  return (sum / static_cast<float>(taps)).ToVector();
+  return (inv_taps * sum).ToVector();
 }
 
 #if defined(__SSE2__)
@@ -340,64 +359,74 @@ struct Rgb4 {
 }  // namespace
 #endif
 
-void Texture::SampleBatch(const Request* requests, int n, int max_taps,
-                          Eigen::Vector3f* out) {
+void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
 #if defined(__SSE2__)
   // One mip level per lane: texel pointers, and the index masks and row
   // length as lanes.
   struct LaneLevels {
     const uint32_t* texels[4];
-    __m128i width_mask, height_mask, width;
+    __m128i width_mask, height_mask, stride;
   };
   const auto lane_levels = [](const Level* const level[4]) {
     LaneLevels l;
-    alignas(16) int wm[4], hm[4], w[4];
+    alignas(16) int wm[4], hm[4], stride[4];
     for (int j = 0; j < 4; ++j) {
       l.texels[j] = level[j]->texels.data();
-      w[j] = level[j]->width;
+      stride[j] = level[j]->stride;
       wm[j] = level[j]->width - 1;
       hm[j] = level[j]->height - 1;
     }
     l.width_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(wm));
     l.height_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(hm));
-    l.width = _mm_load_si128(reinterpret_cast<const __m128i*>(w));
+    l.stride = _mm_load_si128(reinterpret_cast<const __m128i*>(stride));
     return l;
   };
   // Bilinear() for four lanes. Every lane loads its texels (indices are
   // wrapped into the level whatever the coordinates), so lanes the caller
   // discards need no branch.
-  const auto bilinear = [](const LaneLevels& level, __m128 s,
-                           __m128 t) -> Rgb4 {
-    const __m128 x = _mm_sub_ps(s, _mm_set1_ps(0.5f));
-    const __m128 y = _mm_sub_ps(t, _mm_set1_ps(0.5f));
+  // (Always inlined: as a call it would pass its registers through memory.)
+  const auto bilinear = [](const LaneLevels& level, __m128 s, __m128 t)
+                            __attribute__((always_inline))
+                                ->Rgb4 {
+    const auto bound = [](__m128 v) {  // BoundTexelCoordinate()
+      return _mm_min_ps(_mm_set1_ps(kMaxTexelCoordinate),
+                        _mm_max_ps(_mm_set1_ps(-kMaxTexelCoordinate), v));
+    };
+    const __m128 x = bound(_mm_sub_ps(s, _mm_set1_ps(0.5f)));
+    const __m128 y = bound(_mm_sub_ps(t, _mm_set1_ps(0.5f)));
     const __m128i ix = FloorToInt4(x);
     const __m128i iy = FloorToInt4(y);
     const __m128 ax = _mm_sub_ps(x, _mm_cvtepi32_ps(ix));
     const __m128 ay = _mm_sub_ps(y, _mm_cvtepi32_ps(iy));
-    const __m128i one_i = _mm_set1_epi32(1);
     const __m128i x0 = _mm_and_si128(ix, level.width_mask);
     const __m128i y0 = _mm_and_si128(iy, level.height_mask);
-    const __m128i x1 =
-        _mm_and_si128(_mm_add_epi32(x0, one_i), level.width_mask);
-    const __m128i y1 =
-        _mm_and_si128(_mm_add_epi32(y0, one_i), level.height_mask);
-    // Row offsets y * width: both below 2^15 (Texture's constructor checks),
+    // Row offsets y * stride: both below 2^15 (Texture's constructor checks),
     // so the 16-bit multiply-add gives the exact product in each lane.
-    const __m128i row0 = _mm_madd_epi16(y0, level.width);
-    const __m128i row1 = _mm_madd_epi16(y1, level.width);
-    alignas(16) int i00[4], i10[4], i01[4], i11[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(i00), _mm_add_epi32(row0, x0));
-    _mm_store_si128(reinterpret_cast<__m128i*>(i10), _mm_add_epi32(row0, x1));
-    _mm_store_si128(reinterpret_cast<__m128i*>(i01), _mm_add_epi32(row1, x0));
-    _mm_store_si128(reinterpret_cast<__m128i*>(i11), _mm_add_epi32(row1, x1));
+    alignas(16) int i00[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i00),
+                    _mm_add_epi32(_mm_madd_epi16(y0, level.stride), x0));
+    alignas(16) int stride[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(stride), level.stride);
+    // Per lane one 64-bit load per row gives the texels at x0 and x0 + 1;
+    // two lanes share a register, then the texels are sorted by position.
     const uint32_t* const* p = level.texels;
-    auto load = [&](const int* i) {
-      return _mm_setr_epi32(
-          static_cast<int>(p[0][i[0]]), static_cast<int>(p[1][i[1]]),
-          static_cast<int>(p[2][i[2]]), static_cast<int>(p[3][i[3]]));
+    const auto row = [&](int dy, __m128i* left, __m128i* right) {
+      const auto pair = [&](int j) {
+        return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(
+            p[j] + i00[j] + (dy ? stride[j] : 0)));
+      };
+      const __m128 lanes01 =
+          _mm_castsi128_ps(_mm_unpacklo_epi64(pair(0), pair(1)));
+      const __m128 lanes23 =
+          _mm_castsi128_ps(_mm_unpacklo_epi64(pair(2), pair(3)));
+      *left = _mm_castps_si128(
+          _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(2, 0, 2, 0)));
+      *right = _mm_castps_si128(
+          _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(3, 1, 3, 1)));
     };
-    const __m128i t00 = load(i00), t10 = load(i10), t01 = load(i01),
-                  t11 = load(i11);
+    __m128i t00, t10, t01, t11;
+    row(0, &t00, &t10);
+    row(1, &t01, &t11);
     const __m128 one = _mm_set1_ps(1.0f);
     const __m128 inv255 = _mm_set1_ps(1.0f / 255.0f);
     const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
@@ -422,16 +451,10 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
   const __m128 one = _mm_set1_ps(1.0f);
   const __m128 half = _mm_set1_ps(0.5f);
   const __m128 sign = _mm_set1_ps(-0.0f);
-  for (int base = 0; base < n; base += 4) {
-    // A short last group repeats its last request in the spare lanes.
-    const Request* r[4];
-    for (int j = 0; j < 4; ++j) r[j] = &requests[std::min(base + j, n - 1)];
-    auto gather = [&](float Request::*field) {
-      return _mm_set_ps(r[3]->*field, r[2]->*field, r[1]->*field, r[0]->*field);
-    };
-    const __m128 s = gather(&Request::s), t = gather(&Request::t);
-    const __m128 dsdx = gather(&Request::dsdx), dtdx = gather(&Request::dtdx);
-    const __m128 dsdy = gather(&Request::dsdy), dtdy = gather(&Request::dtdy);
+  {
+    const __m128 s = _mm_load_ps(quad.s), t = _mm_load_ps(quad.t);
+    const __m128 dsdx = _mm_load_ps(quad.dsdx), dtdx = _mm_load_ps(quad.dtdx);
+    const __m128 dsdy = _mm_load_ps(quad.dsdy), dtdy = _mm_load_ps(quad.dtdy);
 
     // Sample(): footprint axes, tap count and level of detail.
     const __m128 lx2 =
@@ -449,8 +472,11 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
           _mm_and_ps(_mm_cmpgt_ps(major, one),
                      _mm_cmpgt_ps(major, _mm_mul_ps(_mm_set1_ps(1.5f), minor)));
       // std::max(a, b) is (a < b ? b : a): _mm_max_ps(b, a).
-      const __m128 ratio = _mm_div_ps(_mm_xor_ps(major, sign),
-                                      _mm_max_ps(_mm_set1_ps(1e-6f), minor));
+      // Bounded as in Sample(): (-16 > ratio) ? -16 : ratio.
+      const __m128 ratio =
+          _mm_max_ps(_mm_set1_ps(-16.0f),
+                     _mm_div_ps(_mm_xor_ps(major, sign),
+                                _mm_max_ps(_mm_set1_ps(1e-6f), minor)));
       const __m128i wanted =
           _mm_sub_epi32(_mm_setzero_si128(), FloorToInt4(ratio));
       const __m128i limit = _mm_set1_epi32(max_taps);
@@ -464,7 +490,7 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
       minor = major;
     }
     const __m128 lod = _mm_and_ps(_mm_cmpgt_ps(minor, one), FastLog24(minor));
-    const __m128 taps_f = _mm_cvtepi32_ps(taps);
+    const __m128 inv_taps = _mm_div_ps(one, _mm_cvtepi32_ps(taps));
     alignas(16) int lane_taps[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(lane_taps), taps);
     const int most_taps = std::max(std::max(lane_taps[0], lane_taps[1]),
@@ -472,7 +498,7 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
 
     // LookupRgb(): the level(s) and blend weight; the same for every tap.
     alignas(16) int last[4];
-    for (int j = 0; j < 4; ++j) last[j] = r[j]->texture->num_levels() - 1;
+    for (int j = 0; j < 4; ++j) last[j] = quad.texture[j]->num_levels() - 1;
     const __m128i last_i =
         _mm_load_si128(reinterpret_cast<const __m128i*>(last));
     const __m128 positive = _mm_cmpgt_ps(lod, zero);  // false for NaN
@@ -501,7 +527,7 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
     const Level* coarse_level[4];
     const int two_mask = _mm_movemask_ps(two_levels);
     for (int j = 0; j < 4; ++j) {
-      const Texture& texture = *r[j]->texture;
+      const Texture& texture = *quad.texture[j];
       fine_level[j] = &texture.levels_[level_index[j]];
       // Lanes without a second level read their first one again (discarded).
       coarse_level[j] =
@@ -520,7 +546,7 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
       const __m128 active = _mm_castsi128_ps(_mm_cmpgt_epi32(taps, k_i));
       const int active_mask = _mm_movemask_ps(active);
       const __m128 a = _mm_sub_ps(
-          _mm_div_ps(_mm_add_ps(_mm_cvtepi32_ps(k_i), half), taps_f), half);
+          _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(k_i), half), inv_taps), half);
       const __m128 sk =
           Select(single, s, _mm_add_ps(s, _mm_mul_ps(a, major_s)));
       const __m128 tk =
@@ -542,21 +568,43 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
       sum.g = Select(active, _mm_add_ps(sum.g, c.g), sum.g);
       sum.b = Select(active, _mm_add_ps(sum.b, c.b), sum.b);
     }
-    alignas(16) float rr[4], gg[4], bb[4];
-    _mm_store_ps(rr, _mm_div_ps(sum.r, taps_f));
-    _mm_store_ps(gg, _mm_div_ps(sum.g, taps_f));
-    _mm_store_ps(bb, _mm_div_ps(sum.b, taps_f));
-    for (int j = 0; j < 4 && base + j < n; ++j) {
-      out[base + j] = Eigen::Vector3f(rr[j], gg[j], bb[j]);
-    }
+    _mm_store_ps(out->r, _mm_mul_ps(inv_taps, sum.r));
+    _mm_store_ps(out->g, _mm_mul_ps(inv_taps, sum.g));
+    _mm_store_ps(out->b, _mm_mul_ps(inv_taps, sum.b));
   }
 #else
-  for (int i = 0; i < n; ++i) {
-    const Request& r = requests[i];
-    out[i] =
-        r.texture->Sample(r.s, r.t, r.dsdx, r.dtdx, r.dsdy, r.dtdy, max_taps);
+  for (int j = 0; j < 4; ++j) {
+    const Eigen::Vector3f c = quad.texture[j]->Sample(
+        quad.s[j], quad.t[j], quad.dsdx[j], quad.dtdx[j], quad.dsdy[j],
+        quad.dtdy[j], max_taps);
+    out->r[j] = c[0];
+    out->g[j] = c[1];
+    out->b[j] = c[2];
   }
 #endif
+}
+
+void Texture::SampleBatch(const Request* requests, int n, int max_taps,
+                          Eigen::Vector3f* out) {
+  Quad quad;
+  QuadRgb rgb;
+  for (int base = 0; base < n; base += 4) {
+    // A short last group repeats its last request in the spare lanes.
+    for (int j = 0; j < 4; ++j) {
+      const Request& r = requests[std::min(base + j, n - 1)];
+      quad.texture[j] = r.texture;
+      quad.s[j] = r.s;
+      quad.t[j] = r.t;
+      quad.dsdx[j] = r.dsdx;
+      quad.dtdx[j] = r.dtdx;
+      quad.dsdy[j] = r.dsdy;
+      quad.dtdy[j] = r.dtdy;
+    }
+    SampleQuad(quad, max_taps, &rgb);
+    for (int j = 0; j < 4 && base + j < n; ++j) {
+      out[base + j] = Eigen::Vector3f(rgb.r[j], rgb.g[j], rgb.b[j]);
+    }
+  }
 }
 
 ImageF Texture::LevelImage(int level) const {
@@ -565,9 +613,12 @@ ImageF Texture::LevelImage(int level) const {
       << ")";
   const Level& l = levels_[level];
   ImageF out(l.width, l.height, 3);
-  for (size_t i = 0; i < l.texels.size(); ++i) {
-    for (int c = 0; c < 3; ++c) {
-      out.data()[3 * i + c] = ((l.texels[i] >> (8 * c)) & 255) / 255.0f;
+  for (int y = 0; y < l.height; ++y) {
+    for (int x = 0; x < l.width; ++x) {
+      const uint32_t texel = l.texels[static_cast<size_t>(y) * l.stride + x];
+      for (int c = 0; c < 3; ++c) {
+        out.at(x, y, c) = ((texel >> (8 * c)) & 255) / 255.0f;
+      }
     }
   }
   return out;

@@ -47,7 +47,7 @@ class Texture {
  public:
   Texture() = default;
   // `rgb`: 3 channels in [0, 1], width and height powers of two in [1, 16384]
-  // (SampleBatch forms row offsets with 16-bit multiplies).
+  // (SampleQuad forms row offsets with 16-bit multiplies).
   explicit Texture(const ImageF& rgb);
 
   int width() const { return levels_.empty() ? 0 : levels_[0].width; }
@@ -83,11 +83,35 @@ class Texture {
   static void SampleBatch(const Request* requests, int n, int max_taps,
                           Eigen::Vector3f* out);
 
+  // Four Sample() calls in structure-of-arrays form, one per SIMD lane.
+  struct Quad {
+    const Texture* texture[4] = {nullptr, nullptr, nullptr, nullptr};
+    alignas(16) float s[4];
+    alignas(16) float t[4];
+    alignas(16) float dsdx[4];
+    alignas(16) float dtdx[4];
+    alignas(16) float dsdy[4];
+    alignas(16) float dtdy[4];
+  };
+  // Planar RGB of four lookups.
+  struct QuadRgb {
+    alignas(16) float r[4];
+    alignas(16) float g[4];
+    alignas(16) float b[4];
+  };
+  // The four lookups of `quad` (every texture set), bit for bit as Sample().
+  static void SampleQuad(const Quad& quad, int max_taps, QuadRgb* out);
+
  private:
   struct Level {
     int width = 0;
     int height = 0;
-    // RGBA8 texels (A unused) so that one texel is one aligned 32-bit load.
+    // Row length of `texels`: width + 1.
+    int stride = 1;
+    // RGBA8 texels (A unused), texel (x, y) at y * stride + x, with column
+    // `width` repeating column 0 and row `height` repeating row 0: the 2x2
+    // footprint of a bilinear lookup is then two 64-bit loads even where it
+    // wraps around.
     std::vector<uint32_t> texels;
   };
   // An RGB texel value while filtering (SIMD lanes where available).

@@ -48,12 +48,6 @@ PhotometricParams PhotometricParams::Sample(const PhotometricOptions& options,
 
 namespace {
 
-// floor() without a libm call, for |x| < 2^62.
-inline double FloorFast(double x) {
-  const double i = static_cast<double>(static_cast<int64_t>(x));
-  return i - (x < i ? 1.0 : 0.0);
-}
-
 inline uint64_t HashPixel(uint64_t seed, uint64_t index) {
   uint64_t z = seed + index * 0x9E3779B97F4A7C15ull;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -61,16 +55,34 @@ inline uint64_t HashPixel(uint64_t seed, uint64_t index) {
   return z ^ (z >> 31);
 }
 
-// Approximately standard normal from 64 random bits: the sum of four 16-bit
-// uniforms (Irwin-Hall), rescaled to unit variance. The sum is at most
-// 4 * 65535 < 2^24, so adding in integers and converting once gives the same
-// float as adding the four converted values.
-inline float GaussianFromBits(uint64_t bits) {
-  const uint32_t sum = static_cast<uint32_t>(bits & 0xFFFF) +
-                       static_cast<uint32_t>((bits >> 16) & 0xFFFF) +
-                       static_cast<uint32_t>((bits >> 32) & 0xFFFF) +
-                       static_cast<uint32_t>(bits >> 48);
-  return (static_cast<float>(sum) * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+// Standard normal quantiles at (i + 0.5) / 4096, rescaled to unit variance:
+// a 12-bit uniform index gives an (almost) Gaussian value, so one 64-bit hash
+// per pixel serves its three channels.
+constexpr int kGaussianBits = 12;
+const std::vector<float>& GaussianTable() {
+  static const std::vector<float> table = [] {
+    const int n = 1 << kGaussianBits;
+    std::vector<double> q(n);
+    for (int i = 0; i < n / 2; ++i) {
+      // Solve Phi(x) = p by bisection (Phi(x) = erfc(-x / sqrt 2) / 2).
+      const double p = (i + 0.5) / n;
+      double lo = -8.0, hi = 0.0;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      q[i] = 0.5 * (lo + hi);
+      q[n - 1 - i] = -q[i];
+    }
+    double var = 0.0;
+    for (double v : q) var += v * v / n;
+    std::vector<float> out(n);
+    for (int i = 0; i < n; ++i) {
+      out[i] = static_cast<float>(q[i] / std::sqrt(var));
+    }
+    return out;
+  }();
+  return table;
 }
 
 inline float Clamp01(float v) { return std::clamp(v, 0.0f, 1.0f); }
@@ -105,15 +117,18 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
   }
   const float* in = radiance.data();
   uint8_t* dst = out.data();
-  // Each channel gets its own bits: the pixel's hash, then rehashed.
-  const auto noise_bits = [&](size_t index, uint64_t bits[3]) {
-    bits[0] = HashPixel(params.noise_seed, index);
-    bits[1] = HashPixel(bits[0], 1);
-    bits[2] = HashPixel(bits[0], 2);
+  // Each channel gets its own 12 bits of the pixel's hash.
+  const float* gaussian = GaussianTable().data();
+  constexpr uint64_t kIndexMask = (1u << kGaussianBits) - 1;
+  const auto noise_values = [&](size_t index, float g[3]) {
+    const uint64_t bits = HashPixel(params.noise_seed, index);
+    for (int c = 0; c < 3; ++c) {
+      g[c] = gaussian[(bits >> (kGaussianBits * c)) & kIndexMask];
+    }
   };
   const auto apply = [&](size_t index, float falloff) {
-    uint64_t bits[3] = {0, 0, 0};
-    if (noise) noise_bits(index, bits);
+    float g[3] = {0, 0, 0};
+    if (noise) noise_values(index, g);
     for (int c = 0; c < 3; ++c) {
       float v = Clamp01((params.gain[c] * in[3 * index + c] + params.bias[c]) *
                         falloff);
@@ -122,7 +137,7 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
         const int i = static_cast<int>(f);
         v = lut[i] + (f - i) * (lut[i + 1] - lut[i]);
       }
-      if (noise) v += params.noise_sigma * GaussianFromBits(bits[c]);
+      if (noise) v += params.noise_sigma * g[c];
       dst[3 * index + c] = static_cast<uint8_t>(Clamp01(v) * 255.0f + 0.5f);
     }
   };
@@ -168,12 +183,7 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
                            _mm_shuffle_ps(falloff, falloff, 0xFE)};
       alignas(16) float gauss[12];
       if (noise) {
-        for (int p = 0; p < 4; ++p) {
-          uint64_t bits[3];
-          noise_bits(index + p, bits);
-          for (int c = 0; c < 3; ++c)
-            gauss[3 * p + c] = GaussianFromBits(bits[c]);
-        }
+        for (int p = 0; p < 4; ++p) noise_values(index + p, gauss + 3 * p);
       }
       alignas(16) int32_t bytes[12];
       for (int g = 0; g < 3; ++g) {
@@ -217,6 +227,130 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
 // ---------------------------------------------------------------------------
 // Ray casting
 
+namespace {
+
+// Four float lanes: SSE2 where available, otherwise plain arrays with the same
+// per-lane IEEE operations (Min / Max keep SSE's operand order, so a NaN lane
+// gives the same result either way).
+#if defined(__SSE2__)
+struct F4 {
+  __m128 v;
+};
+inline F4 Set1(float x) { return {_mm_set1_ps(x)}; }
+inline F4 Load(const float* p) { return {_mm_loadu_ps(p)}; }
+inline void Store(float* p, F4 a) { _mm_storeu_ps(p, a.v); }
+inline F4 operator+(F4 a, F4 b) { return {_mm_add_ps(a.v, b.v)}; }
+inline F4 operator-(F4 a, F4 b) { return {_mm_sub_ps(a.v, b.v)}; }
+inline F4 operator*(F4 a, F4 b) { return {_mm_mul_ps(a.v, b.v)}; }
+inline F4 operator/(F4 a, F4 b) { return {_mm_div_ps(a.v, b.v)}; }
+// a < b ? a : b and a > b ? a : b.
+inline F4 Min(F4 a, F4 b) { return {_mm_min_ps(a.v, b.v)}; }
+inline F4 Max(F4 a, F4 b) { return {_mm_max_ps(a.v, b.v)}; }
+inline F4 Sqrt(F4 a) { return {_mm_sqrt_ps(a.v)}; }
+inline F4 Abs(F4 a) { return {_mm_andnot_ps(_mm_set1_ps(-0.0f), a.v)}; }
+// Lane masks.
+struct M4 {
+  __m128 v;
+};
+inline M4 operator<(F4 a, F4 b) { return {_mm_cmplt_ps(a.v, b.v)}; }
+inline M4 operator<=(F4 a, F4 b) { return {_mm_cmple_ps(a.v, b.v)}; }
+inline M4 operator>(F4 a, F4 b) { return {_mm_cmpgt_ps(a.v, b.v)}; }
+inline M4 operator>=(F4 a, F4 b) { return {_mm_cmpge_ps(a.v, b.v)}; }
+inline M4 operator&(M4 a, M4 b) { return {_mm_and_ps(a.v, b.v)}; }
+inline F4 Select(M4 m, F4 a, F4 b) {
+  return {_mm_or_ps(_mm_and_ps(m.v, a.v), _mm_andnot_ps(m.v, b.v))};
+}
+inline int Bits(M4 m) { return _mm_movemask_ps(m.v); }
+// floor() for |x| < 2^31.
+inline F4 Floor(F4 x) {
+  const __m128 i = _mm_cvtepi32_ps(_mm_cvttps_epi32(x.v));
+  return {_mm_sub_ps(i, _mm_and_ps(_mm_cmplt_ps(x.v, i), _mm_set1_ps(1.0f)))};
+}
+#else
+struct F4 {
+  float v[4];
+};
+template <typename Op>
+inline F4 Map(F4 a, F4 b, Op op) {
+  F4 r;
+  for (int j = 0; j < 4; ++j) r.v[j] = op(a.v[j], b.v[j]);
+  return r;
+}
+inline F4 Set1(float x) { return {{x, x, x, x}}; }
+inline F4 Load(const float* p) { return {{p[0], p[1], p[2], p[3]}}; }
+inline void Store(float* p, F4 a) {
+  for (int j = 0; j < 4; ++j) p[j] = a.v[j];
+}
+inline F4 operator+(F4 a, F4 b) {
+  return Map(a, b, [](float x, float y) { return x + y; });
+}
+inline F4 operator-(F4 a, F4 b) {
+  return Map(a, b, [](float x, float y) { return x - y; });
+}
+inline F4 operator*(F4 a, F4 b) {
+  return Map(a, b, [](float x, float y) { return x * y; });
+}
+inline F4 operator/(F4 a, F4 b) {
+  return Map(a, b, [](float x, float y) { return x / y; });
+}
+inline F4 Min(F4 a, F4 b) {
+  return Map(a, b, [](float x, float y) { return x < y ? x : y; });
+}
+inline F4 Max(F4 a, F4 b) {
+  return Map(a, b, [](float x, float y) { return x > y ? x : y; });
+}
+inline F4 Sqrt(F4 a) {
+  for (float& x : a.v) x = std::sqrt(x);
+  return a;
+}
+inline F4 Abs(F4 a) {
+  for (float& x : a.v) x = std::abs(x);
+  return a;
+}
+struct M4 {
+  bool v[4];
+};
+template <typename Op>
+inline M4 Compare(F4 a, F4 b, Op op) {
+  M4 m;
+  for (int j = 0; j < 4; ++j) m.v[j] = op(a.v[j], b.v[j]);
+  return m;
+}
+inline M4 operator<(F4 a, F4 b) {
+  return Compare(a, b, [](float x, float y) { return x < y; });
+}
+inline M4 operator<=(F4 a, F4 b) {
+  return Compare(a, b, [](float x, float y) { return x <= y; });
+}
+inline M4 operator>(F4 a, F4 b) {
+  return Compare(a, b, [](float x, float y) { return x > y; });
+}
+inline M4 operator>=(F4 a, F4 b) {
+  return Compare(a, b, [](float x, float y) { return x >= y; });
+}
+inline M4 operator&(M4 a, M4 b) {
+  for (int j = 0; j < 4; ++j) a.v[j] = a.v[j] && b.v[j];
+  return a;
+}
+inline F4 Select(M4 m, F4 a, F4 b) {
+  for (int j = 0; j < 4; ++j) a.v[j] = m.v[j] ? a.v[j] : b.v[j];
+  return a;
+}
+inline int Bits(M4 m) {
+  return (m.v[0] ? 1 : 0) | (m.v[1] ? 2 : 0) | (m.v[2] ? 4 : 0) |
+         (m.v[3] ? 8 : 0);
+}
+inline F4 Floor(F4 x) {
+  for (float& v : x.v) {
+    const float i = static_cast<float>(static_cast<int32_t>(v));
+    v = i - (v < i ? 1.0f : 0.0f);
+  }
+  return x;
+}
+#endif
+
+}  // namespace
+
 void SynthRenderOptions::Check() const {
   REGNET_CHECK(max_anisotropic_taps >= 1 && max_anisotropic_taps <= 16)
       << "anisotropic taps must be in [1, 16], got " << max_anisotropic_taps;
@@ -227,44 +361,51 @@ struct SynthRenderer::View {
   PinholeCamera camera;
   int width = 0;
   int height = 0;
-  // How one planar face (room / box face, rectangle) is shaded in this view:
-  // its normal is +-axis k of the local frame, its surface coordinates (a, b)
-  // are local axes k1, k2.
+  // Per primitive, in float for the packet tracer: rotation from the camera
+  // frame to the primitive's local frame, the camera centre in local
+  // coordinates, and the shape's constants.
+  struct Local {
+    float m[3][3];
+    float origin[3];
+    // Room / box slabs: -half_size - origin and half_size - origin.
+    float slab_lo[3];
+    float slab_hi[3];
+    // Plane: half extents along local x and y.
+    float half_x = 0.0f, half_y = 0.0f;
+    // Sphere: |origin|^2 - radius^2 (< 0: the camera is inside).
+    float sphere_c = 0.0f;
+    // The same rotation and centre in double, for sphere shading.
+    Eigen::Matrix3d local_from_cam;
+    Eigen::Vector3d origin_d;
+    Eigen::Vector3d light;
+    Eigen::Vector3d ddx, ddy;
+    // First entry of this primitive's faces in `faces` (-1 for spheres).
+    int first_face = -1;
+  };
+  // How one planar face (room / box face, rectangle) is shaded: with the hit
+  // at depth z on the camera ray r = (a, b, 1), the texture coordinates are
+  // s = z (S . r) + s0 and t = z (T . r) + t0, and a pixel step dr moves the
+  // hit by z (dr - (N . dr) / (N . r) r) in the face's plane, N its normal
+  // (all in the camera frame, S and T in texels per scene unit).
   struct Face {
-    int k = 2, k1 = 0, k2 = 1;
-    double normal_sign = 1.0;
+    float s_axis[3], t_axis[3], normal[3];
+    float s0 = 0.0f, t0 = 0.0f;
+    // S, T and N dotted with the ray steps of one pixel in x and y.
+    float s_dx = 0.0f, t_dx = 0.0f, n_dx = 0.0f;
+    float s_dy = 0.0f, t_dy = 0.0f, n_dy = 0.0f;
+    float width = 1.0f, inv_width = 1.0f, height = 1.0f, inv_height = 1.0f;
+    const Texture* texture = nullptr;
     int material = 0;
     // ambient + diffuse * Lambert term (the light is directional, so one value
     // per face and view).
     float shading = 1.0f;
   };
-  // Per primitive: rotation from the camera frame to the primitive's local
-  // frame, the camera centre in local coordinates, the light direction in local
-  // coordinates.
-  struct Local {
-    Eigen::Matrix3d local_from_cam;
-    Eigen::Vector3d origin;
-    Eigen::Vector3d light;
-    // The ray direction differentials of one pixel step, in local coordinates.
-    Eigen::Vector3d ddx = Eigen::Vector3d::Zero();
-    Eigen::Vector3d ddy = Eigen::Vector3d::Zero();
-    // Room / box slabs: -half_size - origin and half_size - origin.
-    double slab_lo[3] = {0, 0, 0};
-    double slab_hi[3] = {0, 0, 0};
-    // Sphere: |origin|^2 - radius^2 (< 0: the camera is inside).
-    double sphere_c = 0.0;
-    // Room / box: 6 faces; plane: face 0; sphere: none.
-    Face faces[6];
-  };
   std::vector<Local> locals;
+  std::vector<Face> faces;
   // Objects (primitive indices >= 1) whose projection may touch each tile.
   int tiles_x = 0;
   int tiles_y = 0;
   std::vector<std::vector<int>> tile_objects;
-  // Ray direction differentials in the camera frame (per pixel step in x and
-  // y).
-  Eigen::Vector3d ddx_cam;
-  Eigen::Vector3d ddy_cam;
 
   // Camera-frame direction (a, b, 1) of the ray through continuous pixel
   // (u, v), with z = 1 so that the ray parameter of a hit is its camera-z
@@ -273,23 +414,19 @@ struct SynthRenderer::View {
   double RayA(double u, double b) const {
     return (u - camera.cx - camera.skew * b) / camera.fx;
   }
-  // a of the centre of pixel column x in a row with ray b (`table`: RayA of
-  // the column centres for b = 0).
-  double PixelRayA(const std::vector<double>& table, int x, double b) const {
-    return camera.skew == 0.0 ? table[x] : RayA(x + 0.5, b);
-  }
   const std::vector<int>& TileOf(int x, int y, int tile_size) const {
     return tile_objects[static_cast<size_t>(y / tile_size) * tiles_x +
                         x / tile_size];
   }
 };
 
-struct SynthRenderer::Hit {
-  double t = std::numeric_limits<double>::infinity();
-  int primitive = -1;
-  int face = 0;
-  // The ray direction in the hit primitive's local frame.
-  Eigen::Vector3d direction;
+// The nearest hits of four rays.
+struct SynthRenderer::Packet {
+  // Camera-z depth of the hit (the ray parameter).
+  alignas(16) float t[4];
+  // Hit primitive (-1: none) and face.
+  int primitive[4];
+  int face[4];
 };
 
 SynthRenderer::SynthRenderer(const SynthScene& scene, const TextureBank& bank,
@@ -334,52 +471,96 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
   view.height = height;
   const Eigen::Matrix3d world_from_cam = cam_from_world.rotation.transpose();
   const Eigen::Vector3d center = -world_from_cam * cam_from_world.translation;
+  // Ray steps of one pixel in x and y, in the camera frame.
+  const Eigen::Vector3d ddx_cam(1.0 / camera.fx, 0.0, 0.0);
+  const Eigen::Vector3d ddy_cam(-camera.skew / (camera.fx * camera.fy),
+                                1.0 / camera.fy, 0.0);
   for (const auto& p : scene_.primitives) {
     View::Local local;
     const Eigen::Matrix3d local_from_world = p.world_from_local.transpose();
     local.local_from_cam = local_from_world * world_from_cam;
-    local.origin = local_from_world * (center - p.center);
+    local.origin_d = local_from_world * (center - p.center);
     local.light = local_from_world * scene_.light_direction;
+    local.ddx = local.local_from_cam * ddx_cam;
+    local.ddy = local.local_from_cam * ddy_cam;
+    const Eigen::Vector3d& o = local.origin_d;
     for (int k = 0; k < 3; ++k) {
-      local.slab_lo[k] = -p.half_size[k] - local.origin[k];
-      local.slab_hi[k] = p.half_size[k] - local.origin[k];
+      for (int c = 0; c < 3; ++c) {
+        local.m[k][c] = static_cast<float>(local.local_from_cam(k, c));
+      }
+      local.origin[k] = static_cast<float>(o[k]);
+      local.slab_lo[k] = static_cast<float>(-p.half_size[k] - o[k]);
+      local.slab_hi[k] = static_cast<float>(p.half_size[k] - o[k]);
     }
-    local.sphere_c = local.origin.squaredNorm() - p.radius * p.radius;
-    // Per-face shading constants. The normal is a signed unit axis, so the
-    // products below are the ones a general dot product would give.
+    local.half_x = static_cast<float>(p.half_size.x());
+    local.half_y = static_cast<float>(p.half_size.y());
+    local.sphere_c = static_cast<float>(o.squaredNorm() - p.radius * p.radius);
+
+    // Per-face shading constants; the normal of a face is a signed local axis
+    // k, its surface coordinates (a, b) are local axes k1 and k2.
     const bool boxy =
         p.shape == SynthShape::kRoom || p.shape == SynthShape::kBox;
-    for (int face = 0; face < (boxy ? 6 : 1); ++face) {
-      View::Face& f = local.faces[face];
-      Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-      double lambert = 0.0;
+    if (p.shape != SynthShape::kSphere) {
+      local.first_face = static_cast<int>(view.faces.size());
+    }
+    for (int face = 0; face < (boxy ? 6 : p.shape == SynthShape::kPlane);
+         ++face) {
+      int k = 2, k1 = 0, k2 = 1;
+      double normal_sign = 1.0, lambert = 0.0;
+      int material = p.material;
       if (boxy) {
-        f.k = face / 2;
+        k = face / 2;
+        k1 = (k + 1) % 3;
+        k2 = (k + 2) % 3;
         const double sign = (face & 1) ? 1.0 : -1.0;
-        f.k1 = (f.k + 1) % 3;
-        f.k2 = (f.k + 2) % 3;
-        normal = Eigen::Vector3d::Zero();
         // Rooms are lit from inside (inward normal), boxes from outside.
-        normal[f.k] = p.shape == SynthShape::kRoom ? -sign : sign;
-        f.normal_sign = normal[f.k];
-        lambert = std::max(0.0, normal.dot(local.light));
-        f.material = p.material + face;
-      } else if (p.shape == SynthShape::kPlane) {
+        normal_sign = p.shape == SynthShape::kRoom ? -sign : sign;
+        lambert = std::max(0.0, normal_sign * local.light[k]);
+        material = p.material + face;
+      } else {
         // Two-sided and lit alike from both sides, so shading stays
         // view-independent.
-        lambert = std::abs(normal.dot(local.light));
-        f.material = p.material;
+        lambert = std::abs(local.light[2]);
       }
+      const SynthMaterial& m = scene_.materials[material];
+      const MaterialCache& mc = materials_[material];
+      const Eigen::Matrix3d& r = local.local_from_cam;
+      // s = cs a - sn b + offset, t = sn a + cs b + offset, with a = o[k1] +
+      // z (row k1 of r) . ray and b likewise.
+      const Eigen::Vector3d s_axis =
+          mc.cos_scale * r.row(k1) - mc.sin_scale * r.row(k2);
+      const Eigen::Vector3d t_axis =
+          mc.sin_scale * r.row(k1) + mc.cos_scale * r.row(k2);
+      const Eigen::Vector3d normal = normal_sign * r.row(k);
+      double s0 = mc.cos_scale * o[k1] - mc.sin_scale * o[k2] + m.offset.x();
+      double t0 = mc.sin_scale * o[k1] + mc.cos_scale * o[k2] + m.offset.y();
+      // The texture repeats: one period keeps the float sums small.
+      s0 -= std::floor(s0 * mc.inv_width) * mc.width;
+      t0 -= std::floor(t0 * mc.inv_height) * mc.height;
+      View::Face f;
+      for (int c = 0; c < 3; ++c) {
+        f.s_axis[c] = static_cast<float>(s_axis[c]);
+        f.t_axis[c] = static_cast<float>(t_axis[c]);
+        f.normal[c] = static_cast<float>(normal[c]);
+      }
+      f.s0 = static_cast<float>(s0);
+      f.t0 = static_cast<float>(t0);
+      f.s_dx = static_cast<float>(s_axis.dot(ddx_cam));
+      f.t_dx = static_cast<float>(t_axis.dot(ddx_cam));
+      f.n_dx = static_cast<float>(normal.dot(ddx_cam));
+      f.s_dy = static_cast<float>(s_axis.dot(ddy_cam));
+      f.t_dy = static_cast<float>(t_axis.dot(ddy_cam));
+      f.n_dy = static_cast<float>(normal.dot(ddy_cam));
+      f.width = static_cast<float>(mc.width);
+      f.inv_width = static_cast<float>(mc.inv_width);
+      f.height = static_cast<float>(mc.height);
+      f.inv_height = static_cast<float>(mc.inv_height);
+      f.texture = mc.texture;
+      f.material = material;
       f.shading = static_cast<float>(scene_.ambient + scene_.diffuse * lambert);
+      view.faces.push_back(f);
     }
     view.locals.push_back(local);
-  }
-  view.ddx_cam = Eigen::Vector3d(1.0 / camera.fx, 0.0, 0.0);
-  view.ddy_cam = Eigen::Vector3d(-camera.skew / (camera.fx * camera.fy),
-                                 1.0 / camera.fy, 0.0);
-  for (auto& local : view.locals) {
-    local.ddx = local.local_from_cam * view.ddx_cam;
-    local.ddy = local.local_from_cam * view.ddy_cam;
   }
 
   // Tile culling: the projection of a convex set in front of the camera lies in
@@ -445,157 +626,214 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
   return view;
 }
 
-namespace {
-
-// local_from_cam * (a, b, 1), summed in the order Eigen's fixed-size product
-// uses (rows 0 and 1: (m0 a + m1 b) + m2; row 2: m0 a + (m1 b + m2)), so the
-// scalar code reproduces the Eigen-based renderer bit for bit.
-inline void LocalDirection(const Eigen::Matrix3d& m, double a, double b,
-                           double d[3]) {
-  d[0] = (m(0, 0) * a + m(0, 1) * b) + m(0, 2);
-  d[1] = (m(1, 0) * a + m(1, 1) * b) + m(1, 2);
-  d[2] = m(2, 0) * a + (m(2, 1) * b + m(2, 2));
-}
-
-}  // namespace
-
-bool SynthRenderer::Trace(const View& view, const int* candidates,
-                          int num_candidates, double ray_a, double ray_b,
-                          Hit* hit) const {
-  constexpr double kEps = 1e-9;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  hit->t = kInf;
-  hit->primitive = -1;
-  double best_d[3] = {0, 0, 0};
-  // The room (primitive 0), seen from inside: the exit of the slab test.
-  {
-    const View::Local& l = view.locals[0];
-    double d[3];
-    LocalDirection(l.local_from_cam, ray_a, ray_b, d);
-    double t_far = kInf;
-    double t_near = -t_far;
-    int face = -1;
+void SynthRenderer::TracePacket(const View& view, const int* candidates,
+                                int num_candidates, const float* ray_a,
+                                const float* ray_b, Packet* packet) const {
+  constexpr float kEps = 1e-6f;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const F4 a = Load(ray_a), b = Load(ray_b);
+  const F4 inf = Set1(kInf), eps = Set1(kEps);
+  // local_from_cam * (a, b, 1).
+  const auto direction = [&](const View::Local& l, F4 d[3]) {
     for (int k = 0; k < 3; ++k) {
-      if (d[k] == 0.0) continue;
-      const double inv = 1.0 / d[k];
-      const double t_lo = l.slab_lo[k] * inv;
-      const double t_hi = l.slab_hi[k] * inv;
-      const double enter = std::min(t_lo, t_hi), leave = std::max(t_lo, t_hi);
-      t_near = std::max(t_near, enter);
-      if (leave < t_far) {
-        t_far = leave;
-        face = 2 * k + (d[k] > 0 ? 1 : 0);
+      d[k] = Set1(l.m[k][0]) * a + (Set1(l.m[k][1]) * b + Set1(l.m[k][2]));
+    }
+  };
+  F4 best = inf;
+  alignas(16) float faces[4];
+  for (int j = 0; j < 4; ++j) packet->primitive[j] = -1;
+  const auto take = [&](M4 hit, F4 t, F4 face, int primitive) {
+    const int bits = Bits(hit);
+    if (!bits) return;
+    best = Select(hit, t, best);
+    Store(faces, face);
+    for (int j = 0; j < 4; ++j) {
+      if (bits >> j & 1) {
+        packet->primitive[j] = primitive;
+        packet->face[j] = static_cast<int>(faces[j]);
       }
     }
-    if (face >= 0 && t_near < t_far && t_far > kEps) {
-      hit->t = t_far;
-      hit->primitive = 0;
-      hit->face = face;
-      best_d[0] = d[0];
-      best_d[1] = d[1];
-      best_d[2] = d[2];
+  };
+  // The room (primitive 0), seen from inside: the exit of the slab test. An
+  // axis the ray runs parallel to gives -inf and +inf, so it never decides.
+  {
+    const View::Local& l = view.locals[0];
+    F4 d[3];
+    direction(l, d);
+    F4 t_near = Set1(-kInf), t_far = inf, face = Set1(-1.0f);
+    for (int k = 0; k < 3; ++k) {
+      const F4 inv = Set1(1.0f) / d[k];
+      const F4 t_lo = Set1(l.slab_lo[k]) * inv;
+      const F4 t_hi = Set1(l.slab_hi[k]) * inv;
+      t_near = Max(t_near, Min(t_lo, t_hi));
+      const F4 leave = Max(t_lo, t_hi);
+      const M4 closer = leave < t_far;
+      t_far = Select(closer, leave, t_far);
+      face = Select(
+          closer,
+          Select(d[k] > Set1(0.0f), Set1(2.0f * k + 1.0f), Set1(2.0f * k)),
+          face);
     }
+    take((t_near < t_far) & (t_far > eps) & (face >= Set1(0.0f)), t_far, face,
+         0);
   }
   for (int c = 0; c < num_candidates; ++c) {
     const int i = candidates[c];
-    const SynthPrimitive& p = scene_.primitives[i];
     const View::Local& l = view.locals[i];
-    double d[3];
-    LocalDirection(l.local_from_cam, ray_a, ray_b, d);
-    const double* o = l.origin.data();
-    switch (p.shape) {
+    F4 d[3];
+    direction(l, d);
+    switch (scene_.primitives[i].shape) {
       case SynthShape::kBox: {
-        // Slab test. t_near only grows and t_far only shrinks, so the loop may
-        // stop as soon as the hit is impossible (same result, fewer divisions).
-        double t_near = -kInf;
-        double t_far = kInf;
-        int face = -1;
-        bool miss = false;
+        // Slab test: entering through the face facing the ray.
+        F4 t_near = Set1(-kInf), t_far = inf, face = Set1(-1.0f);
         for (int k = 0; k < 3; ++k) {
-          if (d[k] == 0.0) {
-            if (std::abs(o[k]) > p.half_size[k]) {
-              miss = true;
-              break;
-            }
-            continue;
-          }
-          const double inv = 1.0 / d[k];
-          const double t_lo = l.slab_lo[k] * inv;
-          const double t_hi = l.slab_hi[k] * inv;
-          const double enter = std::min(t_lo, t_hi),
-                       leave = std::max(t_lo, t_hi);
-          if (enter > t_near) {
-            t_near = enter;
-            // Entering through the face facing the ray.
-            face = 2 * k + (d[k] > 0 ? 0 : 1);
-          }
-          t_far = std::min(t_far, leave);
-          if (t_near > t_far || t_far <= kEps || t_near >= hit->t) {
-            miss = true;
-            break;
-          }
+          const F4 inv = Set1(1.0f) / d[k];
+          const F4 t_lo = Set1(l.slab_lo[k]) * inv;
+          const F4 t_hi = Set1(l.slab_hi[k]) * inv;
+          const F4 enter = Min(t_lo, t_hi);
+          const M4 deeper = enter > t_near;
+          t_near = Select(deeper, enter, t_near);
+          face = Select(
+              deeper,
+              Select(d[k] > Set1(0.0f), Set1(2.0f * k), Set1(2.0f * k + 1.0f)),
+              face);
+          t_far = Min(t_far, Max(t_lo, t_hi));
         }
-        if (!miss && face >= 0 && t_near <= t_far && t_near > kEps &&
-            t_near < hit->t) {
-          hit->t = t_near;
-          hit->primitive = i;
-          hit->face = face;
-          best_d[0] = d[0];
-          best_d[1] = d[1];
-          best_d[2] = d[2];
-        }
+        take((t_near <= t_far) & (t_near > eps) & (t_near < best) &
+                 (face >= Set1(0.0f)),
+             t_near, face, i);
         break;
       }
       case SynthShape::kPlane: {
-        if (d[2] == 0.0) break;
-        const double t = -o[2] / d[2];
-        if (!(t > kEps && t < hit->t)) break;
-        const double x = o[0] + t * d[0], y = o[1] + t * d[1];
-        if (std::abs(x) <= p.half_size.x() && std::abs(y) <= p.half_size.y()) {
-          hit->t = t;
-          hit->primitive = i;
-          hit->face = 0;
-          best_d[0] = d[0];
-          best_d[1] = d[1];
-          best_d[2] = d[2];
-        }
+        const F4 t = Set1(-l.origin[2]) / d[2];
+        const F4 x = Set1(l.origin[0]) + t * d[0];
+        const F4 y = Set1(l.origin[1]) + t * d[1];
+        take((Abs(x) <= Set1(l.half_x)) & (Abs(y) <= Set1(l.half_y)) &
+                 (t > eps) & (t < best),
+             t, Set1(0.0f), i);
         break;
       }
       case SynthShape::kSphere: {
-        const double a = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
-        const double b = (o[0] * d[0] + o[1] * d[1]) + o[2] * d[2];
-        const double cc = l.sphere_c;
-        const double disc = b * b - a * cc;
-        if (disc < 0.0 || cc < 0.0) break;  // miss, or the camera is inside
-        const double t = (-b - std::sqrt(disc)) / a;
-        if (t > kEps && t < hit->t) {
-          hit->t = t;
-          hit->primitive = i;
-          hit->face = 0;
-          best_d[0] = d[0];
-          best_d[1] = d[1];
-          best_d[2] = d[2];
-        }
+        if (l.sphere_c < 0.0f) break;  // the camera is inside
+        const F4 o0 = Set1(l.origin[0]), o1 = Set1(l.origin[1]),
+                 o2 = Set1(l.origin[2]);
+        const F4 qa = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
+        const F4 qb = (o0 * d[0] + o1 * d[1]) + o2 * d[2];
+        const F4 disc = qb * qb - qa * Set1(l.sphere_c);
+        const F4 t = (Set1(0.0f) - qb - Sqrt(Max(disc, Set1(0.0f)))) / qa;
+        take((disc >= Set1(0.0f)) & (t > eps) & (t < best), t, Set1(0.0f), i);
         break;
       }
       case SynthShape::kRoom:
         break;  // only primitive 0 is a room
     }
   }
-  hit->direction = Eigen::Vector3d(best_d[0], best_d[1], best_d[2]);
-  return hit->primitive >= 0;
+  Store(packet->t, best);
 }
 
-void SynthRenderer::Prepare(const View& view, const Hit& hit,
-                            Texture::Request* request, Shading* shading) const {
-  if (scene_.primitives[hit.primitive].shape != SynthShape::kSphere) {
-    PrepareFace(view, hit, request, shading);
-    return;
+int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
+                               const float* ray_a, const float* ray_b,
+                               Texture::Quad* quad, float factor[4],
+                               int material[4]) const {
+  // Face coefficients of each lane (lanes without a face hit repeat one that
+  // has one, so every lane's lookup is valid); spheres are shaded per lane
+  // afterwards.
+  int mask = 0, spheres = 0;
+  const View::Face* face[4] = {nullptr, nullptr, nullptr, nullptr};
+  for (int j = 0; j < 4; ++j) {
+    const int primitive = packet.primitive[j];
+    if (primitive < 0) continue;
+    mask |= 1 << j;
+    const View::Local& l = view.locals[primitive];
+    if (l.first_face < 0) {
+      spheres |= 1 << j;
+    } else {
+      face[j] = &view.faces[l.first_face + packet.face[j]];
+    }
   }
-  const SynthPrimitive& p = scene_.primitives[hit.primitive];
-  const View::Local& l = view.locals[hit.primitive];
-  const Eigen::Vector3d& d = hit.direction;
-  const Eigen::Vector3d x = l.origin + hit.t * d;
+  if (!mask) return 0;
+  if (spheres != mask) {
+    int src = 0;
+    while (!face[src]) ++src;
+    for (int j = 0; j < 4; ++j) {
+      if (!face[j]) face[j] = face[src];
+    }
+    const auto lanes = [&](float View::Face::*field) {
+      alignas(16) float v[4];
+      for (int j = 0; j < 4; ++j) v[j] = face[j]->*field;
+      return Load(v);
+    };
+    const auto axis = [&](float(View::Face::*field)[3], int c) {
+      alignas(16) float v[4];
+      for (int j = 0; j < 4; ++j) v[j] = (face[j]->*field)[c];
+      return Load(v);
+    };
+    const F4 a = Load(ray_a), b = Load(ray_b), z = Load(packet.t);
+    const F4 sr = axis(&View::Face::s_axis, 0) * a +
+                  axis(&View::Face::s_axis, 1) * b +
+                  axis(&View::Face::s_axis, 2);
+    const F4 tr = axis(&View::Face::t_axis, 0) * a +
+                  axis(&View::Face::t_axis, 1) * b +
+                  axis(&View::Face::t_axis, 2);
+    F4 nr = axis(&View::Face::normal, 0) * a +
+            axis(&View::Face::normal, 1) * b + axis(&View::Face::normal, 2);
+    // Grazing rays: bound the footprint's growth.
+    nr = Select(Abs(nr) > Set1(1e-6f), nr,
+                Select(nr < Set1(0.0f), Set1(-1e-6f), Set1(1e-6f)));
+    const F4 inv_nr = Set1(1.0f) / nr;
+    const F4 s = z * sr + lanes(&View::Face::s0);
+    const F4 t = z * tr + lanes(&View::Face::t0);
+    Store(quad->s, s - Floor(s * lanes(&View::Face::inv_width)) *
+                           lanes(&View::Face::width));
+    Store(quad->t, t - Floor(t * lanes(&View::Face::inv_height)) *
+                           lanes(&View::Face::height));
+    const F4 qx = lanes(&View::Face::n_dx) * inv_nr;
+    const F4 qy = lanes(&View::Face::n_dy) * inv_nr;
+    Store(quad->dsdx, z * (lanes(&View::Face::s_dx) - qx * sr));
+    Store(quad->dtdx, z * (lanes(&View::Face::t_dx) - qx * tr));
+    Store(quad->dsdy, z * (lanes(&View::Face::s_dy) - qy * sr));
+    Store(quad->dtdy, z * (lanes(&View::Face::t_dy) - qy * tr));
+    for (int j = 0; j < 4; ++j) {
+      quad->texture[j] = face[j]->texture;
+      factor[j] = face[j]->shading;
+      material[j] = face[j]->material;
+    }
+  }
+  for (int j = 0; j < 4; ++j) {
+    if (spheres >> j & 1) {
+      ShadeSphere(view, packet.primitive[j], packet.t[j], ray_a[j], ray_b[j],
+                  quad, j, &factor[j], &material[j]);
+    }
+  }
+  // Packets of spheres only: lanes without a hit repeat a hit lane.
+  if (spheres == mask && mask != 0xF) {
+    int src = 0;
+    while (!(mask >> src & 1)) ++src;
+    for (int j = 0; j < 4; ++j) {
+      if (mask >> j & 1) continue;
+      quad->texture[j] = quad->texture[src];
+      quad->s[j] = quad->s[src];
+      quad->t[j] = quad->t[src];
+      quad->dsdx[j] = quad->dsdx[src];
+      quad->dtdx[j] = quad->dtdx[src];
+      quad->dsdy[j] = quad->dsdy[src];
+      quad->dtdy[j] = quad->dtdy[src];
+      factor[j] = factor[src];
+      material[j] = material[src];
+    }
+  }
+  return mask;
+}
+
+void SynthRenderer::ShadeSphere(const View& view, int primitive, float depth,
+                                float ray_a, float ray_b, Texture::Quad* quad,
+                                int lane, float* factor, int* material) const {
+  const SynthPrimitive& p = scene_.primitives[primitive];
+  const View::Local& l = view.locals[primitive];
+  const Eigen::Vector3d d =
+      l.local_from_cam * Eigen::Vector3d(ray_a, ray_b, 1.0);
+  const double z = depth;
+  const Eigen::Vector3d x = l.origin_d + z * d;
 
   // Surface coordinates (a, b) in scene units (longitude / latitude arc
   // lengths), their gradients on the surface, and the normal, all in the
@@ -613,9 +851,8 @@ void SynthRenderer::Prepare(const View& view, const Hit& hit,
       Eigen::Vector3d(x.z() * x.x() / (p.radius * rho),
                       x.z() * x.y() / (p.radius * rho), -rho / p.radius);
   const double lambert = std::max(0.0, normal.dot(l.light));
-  const int material = p.material;
-  const SynthMaterial& m = scene_.materials[material];
-  const MaterialCache& mc = materials_[material];
+  const SynthMaterial& m = scene_.materials[p.material];
+  const MaterialCache& mc = materials_[p.material];
   const double cs = mc.cos_scale, sn = mc.sin_scale;
   const double s = cs * a - sn * b + m.offset.x();
   const double t = sn * a + cs * b + m.offset.y();
@@ -627,110 +864,129 @@ void SynthRenderer::Prepare(const View& view, const Hit& hit,
   const double nd = normal.dot(d);
   const double inv_nd =
       1.0 / (std::abs(nd) > 1e-6 ? nd : (nd < 0 ? -1e-6 : 1e-6));
-  const Eigen::Vector3d dxdp = hit.t * (l.ddx - normal.dot(l.ddx) * inv_nd * d);
-  const Eigen::Vector3d dydp = hit.t * (l.ddy - normal.dot(l.ddy) * inv_nd * d);
+  const Eigen::Vector3d dxdp = z * (l.ddx - normal.dot(l.ddx) * inv_nd * d);
+  const Eigen::Vector3d dydp = z * (l.ddy - normal.dot(l.ddy) * inv_nd * d);
 
-  request->texture = mc.texture;
+  quad->texture[lane] = mc.texture;
   // Wrap s, t into one period first so float texture coordinates stay exact.
-  request->s = static_cast<float>(s - FloorFast(s * mc.inv_width) * mc.width);
-  request->t = static_cast<float>(t - FloorFast(t * mc.inv_height) * mc.height);
-  request->dsdx = static_cast<float>(grad_s.dot(dxdp));
-  request->dtdx = static_cast<float>(grad_t.dot(dxdp));
-  request->dsdy = static_cast<float>(grad_s.dot(dydp));
-  request->dtdy = static_cast<float>(grad_t.dot(dydp));
-  shading->material = material;
-  shading->factor =
-      static_cast<float>(scene_.ambient + scene_.diffuse * lambert);
+  quad->s[lane] =
+      static_cast<float>(s - std::floor(s * mc.inv_width) * mc.width);
+  quad->t[lane] =
+      static_cast<float>(t - std::floor(t * mc.inv_height) * mc.height);
+  quad->dsdx[lane] = static_cast<float>(grad_s.dot(dxdp));
+  quad->dtdx[lane] = static_cast<float>(grad_t.dot(dxdp));
+  quad->dsdy[lane] = static_cast<float>(grad_s.dot(dydp));
+  quad->dtdy[lane] = static_cast<float>(grad_t.dot(dydp));
+  *material = p.material;
+  *factor = static_cast<float>(scene_.ambient + scene_.diffuse * lambert);
 }
 
-void SynthRenderer::PrepareFace(const View& view, const Hit& hit,
-                                Texture::Request* request,
-                                Shading* shading) const {
-  // The general formulas of Prepare() with the normal a signed unit axis and
-  // the surface gradients unit axes: every product with a zero component drops
-  // out exactly, so this is the same arithmetic with fewer operations.
-  const View::Local& l = view.locals[hit.primitive];
-  const View::Face& f = l.faces[hit.face];
-  const double* d = hit.direction.data();
-  const double* o = l.origin.data();
-  const double t_hit = hit.t;
-  const int k = f.k, k1 = f.k1, k2 = f.k2;
-  // Surface coordinates in scene units: the hit point's in-face axes.
-  const double a = o[k1] + t_hit * d[k1];
-  const double b = o[k2] + t_hit * d[k2];
-  const SynthMaterial& m = scene_.materials[f.material];
-  const MaterialCache& mc = materials_[f.material];
-  const double cs = mc.cos_scale, sn = mc.sin_scale;
-  const double s = cs * a - sn * b + m.offset.x();
-  const double t = sn * a + cs * b + m.offset.y();
-
-  // Ray differentials: the hit point moves in the tangent plane by
-  // dX = t (dd - (n . dd) / (n . d) d) for a direction change dd.
-  const double nd = f.normal_sign * d[k];
-  const double inv_nd =
-      1.0 / (std::abs(nd) > 1e-6 ? nd : (nd < 0 ? -1e-6 : 1e-6));
-  const double sx = f.normal_sign * l.ddx[k] * inv_nd;
-  const double sy = f.normal_sign * l.ddy[k] * inv_nd;
-  const double dxdp1 = t_hit * (l.ddx[k1] - sx * d[k1]);
-  const double dxdp2 = t_hit * (l.ddx[k2] - sx * d[k2]);
-  const double dydp1 = t_hit * (l.ddy[k1] - sy * d[k1]);
-  const double dydp2 = t_hit * (l.ddy[k2] - sy * d[k2]);
-
-  request->texture = mc.texture;
-  // Wrap s, t into one period first so float texture coordinates stay exact.
-  request->s = static_cast<float>(s - FloorFast(s * mc.inv_width) * mc.width);
-  request->t = static_cast<float>(t - FloorFast(t * mc.inv_height) * mc.height);
-  request->dsdx = static_cast<float>(cs * dxdp1 - sn * dxdp2);
-  request->dtdx = static_cast<float>(sn * dxdp1 + cs * dxdp2);
-  request->dsdy = static_cast<float>(cs * dydp1 - sn * dydp2);
-  request->dtdy = static_cast<float>(sn * dydp1 + cs * dydp2);
-  shading->material = f.material;
-  shading->factor = f.shading;
+void SynthRenderer::FinishQuad(const int material[4], const float factor[4],
+                               Texture::QuadRgb* rgb) const {
+  // colour = max(0, (color_matrix * texel + color_offset) * factor), the
+  // matrix product in Eigen's order; four lanes at once when they share the
+  // material (the same arithmetic either way).
+  if (material[0] == material[1] && material[0] == material[2] &&
+      material[0] == material[3]) {
+    const SynthMaterial& m = scene_.materials[material[0]];
+    const Eigen::Matrix3f& c = m.color_matrix;
+    const F4 r = Load(rgb->r), g = Load(rgb->g), b = Load(rgb->b);
+    const F4 f = Load(factor);
+    float* out[3] = {rgb->r, rgb->g, rgb->b};
+    for (int i = 0; i < 3; ++i) {
+      const F4 v =
+          (Set1(c(i, 0)) * r + (Set1(c(i, 1)) * g + Set1(c(i, 2)) * b) +
+           Set1(m.color_offset[i])) *
+          f;
+      Store(out[i], Select(v < Set1(0.0f), Set1(0.0f), v));
+    }
+    return;
+  }
+  for (int j = 0; j < 4; ++j) {
+    const SynthMaterial& m = scene_.materials[material[j]];
+    const Eigen::Matrix3f& c = m.color_matrix;
+    const float r = rgb->r[j], g = rgb->g[j], b = rgb->b[j];
+    float* out[3] = {&rgb->r[j], &rgb->g[j], &rgb->b[j]};
+    for (int i = 0; i < 3; ++i) {
+      const float v =
+          (c(i, 0) * r + (c(i, 1) * g + c(i, 2) * b) + m.color_offset[i]) *
+          factor[j];
+      *out[i] = v < 0.0f ? 0.0f : v;
+    }
+  }
 }
 
-Eigen::Vector3f SynthRenderer::Finish(const Shading& shading,
-                                      const Eigen::Vector3f& texel) const {
-  const SynthMaterial& m = scene_.materials[shading.material];
-  return ((m.color_matrix * texel + m.color_offset) * shading.factor)
-      .cwiseMax(0.0f);
-}
-
-void SynthRenderer::SampleBatch(Batch* batch) const {
-  const int n = static_cast<int>(batch->requests.size());
-  batch->texels.resize(n);
-  Texture::SampleBatch(batch->requests.data(), n, options_.max_anisotropic_taps,
-                       batch->texels.data());
-}
-
-void SynthRenderer::RayTable(const View& view, std::vector<double>* ray_a,
-                             std::vector<double>* ray_b) const {
+void SynthRenderer::RayTable(const View& view, std::vector<float>* ray_a,
+                             std::vector<float>* ray_b) const {
   // Pixel-centre rays (x + 0.5, y + 0.5): b depends on the row only and, for
-  // a camera without skew, a on the column only (skew * b is then +-0, which
-  // leaves the difference unchanged), so each is computed once. With skew,
-  // PixelRayA computes a per pixel.
+  // a camera without skew, a on the column only. Columns run on past the
+  // width to fill the last packet.
   ray_b->resize(view.height);
-  ray_a->resize(view.width);
-  for (int y = 0; y < view.height; ++y) (*ray_b)[y] = view.RayB(y + 0.5);
-  for (int x = 0; x < view.width; ++x) (*ray_a)[x] = view.RayA(x + 0.5, 0.0);
+  ray_a->resize(view.width + 4);
+  for (int y = 0; y < view.height; ++y) {
+    (*ray_b)[y] = static_cast<float>(view.RayB(y + 0.5));
+  }
+  for (int x = 0; x < view.width + 4; ++x) {
+    (*ray_a)[x] = static_cast<float>(view.RayA(x + 0.5, 0.0));
+  }
 }
+
+namespace {
+
+// Calls visit(x0, lanes, a, b) for every packet of four pixels of the tile
+// grid: a row segment of a tile, `lanes` of its pixels inside the image.
+template <typename Visit>
+void ForEachPacket(int width, int height, int tile_size, int tiles_x,
+                   int tiles_y, const PinholeCamera& camera,
+                   const std::vector<float>& ray_a,
+                   const std::vector<float>& ray_b, Visit visit) {
+  alignas(16) float a[4], b[4];
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      const int x_end = std::min(width, (tx + 1) * tile_size);
+      for (int y = ty * tile_size; y < std::min(height, (ty + 1) * tile_size);
+           ++y) {
+        for (int j = 0; j < 4; ++j) b[j] = ray_b[y];
+        for (int x0 = tx * tile_size; x0 < x_end; x0 += 4) {
+          for (int j = 0; j < 4; ++j) {
+            a[j] = camera.skew == 0.0
+                       ? ray_a[x0 + j]
+                       : static_cast<float>(
+                             (x0 + j + 0.5 - camera.cx - camera.skew * b[j]) /
+                             camera.fx);
+          }
+          visit(static_cast<size_t>(ty) * tiles_x + tx, x0, y,
+                std::min(4, x_end - x0), a, b);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
 
 ImageF SynthRenderer::RenderDepth(const PinholeCamera& camera,
                                   const Rigid3d& cam_from_world, int width,
                                   int height) const {
   const View view = MakeView(camera, cam_from_world, width, height);
-  std::vector<double> ray_a, ray_b;
+  std::vector<float> ray_a, ray_b;
   RayTable(view, &ray_a, &ray_b);
   ImageF depth(width, height, 1, 0.0f);
-  Hit hit;
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      const auto& candidates = view.TileOf(x, y, options_.tile_size);
-      if (Trace(view, candidates.data(), static_cast<int>(candidates.size()),
-                view.PixelRayA(ray_a, x, ray_b[y]), ray_b[y], &hit)) {
-        depth.at(x, y) = static_cast<float>(hit.t);
-      }
-    }
-  }
+  Packet packet;
+  ForEachPacket(width, height, options_.tile_size, view.tiles_x, view.tiles_y,
+                camera, ray_a, ray_b,
+                [&](size_t tile, int x0, int y, int lanes, const float* a,
+                    const float* b) {
+                  const auto& candidates = view.tile_objects[tile];
+                  TracePacket(view, candidates.data(),
+                              static_cast<int>(candidates.size()), a, b,
+                              &packet);
+                  for (int j = 0; j < lanes; ++j) {
+                    if (packet.primitive[j] >= 0) {
+                      depth.at(x0 + j, y) = packet.t[j];
+                    }
+                  }
+                });
   return depth;
 }
 
@@ -743,45 +999,41 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
   ImageF depth(width, height, 1, 0.0f);
   Image<uint16_t> ids(width, height, 1, 0xFFFF);
   const int ts = options_.tile_size;
-  std::vector<double> ray_a, ray_b;
+  const int taps = options_.max_anisotropic_taps;
+  std::vector<float> ray_a, ray_b;
   RayTable(view, &ray_a, &ray_b);
-  Hit hit;
-  // Hits are traced a tile at a time and their texture lookups made in one
-  // batch; `owners` holds the pixel index of each lookup.
-  Batch batch;
-  std::vector<int> owners;
-  for (int ty = 0; ty < view.tiles_y; ++ty) {
-    for (int tx = 0; tx < view.tiles_x; ++tx) {
-      const auto& candidates =
-          view.tile_objects[static_cast<size_t>(ty) * view.tiles_x + tx];
-      const int n = static_cast<int>(candidates.size());
-      batch.Clear();
-      owners.clear();
-      for (int y = ty * ts; y < std::min(height, (ty + 1) * ts); ++y) {
-        for (int x = tx * ts; x < std::min(width, (tx + 1) * ts); ++x) {
-          if (!Trace(view, candidates.data(), n,
-                     view.PixelRayA(ray_a, x, ray_b[y]), ray_b[y], &hit))
-            continue;
-          depth.at(x, y) = static_cast<float>(hit.t);
-          ids.at(x, y) = static_cast<uint16_t>(8 * hit.primitive + hit.face);
-          batch.requests.emplace_back();
-          batch.shadings.emplace_back();
-          Prepare(view, hit, &batch.requests.back(), &batch.shadings.back());
-          owners.push_back(y * width + x);
+  Packet packet;
+  Texture::Quad quad;
+  Texture::QuadRgb rgb;
+  float factor[4];
+  int material[4];
+  ForEachPacket(
+      width, height, ts, view.tiles_x, view.tiles_y, camera, ray_a, ray_b,
+      [&](size_t tile, int x0, int y, int lanes, const float* a,
+          const float* b) {
+        const auto& candidates = view.tile_objects[tile];
+        TracePacket(view, candidates.data(),
+                    static_cast<int>(candidates.size()), a, b, &packet);
+        const int mask =
+            ShadePacket(view, packet, a, b, &quad, factor, material);
+        if (!mask) return;
+        Texture::SampleQuad(quad, taps, &rgb);
+        FinishQuad(material, factor, &rgb);
+        for (int j = 0; j < lanes; ++j) {
+          if (!(mask >> j & 1)) continue;
+          depth.at(x0 + j, y) = packet.t[j];
+          ids.at(x0 + j, y) =
+              static_cast<uint16_t>(8 * packet.primitive[j] + packet.face[j]);
+          float* out = &radiance.at(x0 + j, y, 0);
+          out[0] = rgb.r[j];
+          out[1] = rgb.g[j];
+          out[2] = rgb.b[j];
         }
-      }
-      SampleBatch(&batch);
-      for (size_t i = 0; i < owners.size(); ++i) {
-        const Eigen::Vector3f c = Finish(batch.shadings[i], batch.texels[i]);
-        float* out = radiance.data() + 3 * static_cast<size_t>(owners[i]);
-        for (int k = 0; k < 3; ++k) out[k] = c[k];
-      }
-    }
-  }
+      });
 
   if (options_.antialias_edges) {
     // Pixels on a primitive or face boundary get the mean of 4 rotated-grid
-    // sub-pixel samples; the centre-ray depth is kept.
+    // sub-pixel samples, traced as one packet; the centre-ray depth is kept.
     std::vector<uint8_t> edge(static_cast<size_t>(width) * height, 0);
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
@@ -798,48 +1050,34 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
     }
     static const double kOffsets[4][2] = {
         {-0.125, -0.375}, {0.375, -0.125}, {0.125, 0.375}, {-0.375, 0.125}};
-    // Edge pixels are gathered a chunk at a time; each owns the lookups of
-    // its sub-samples that hit, summed in offset order.
-    constexpr int kChunk = 64;
-    std::vector<int> pixels;
-    batch.Clear();
-    owners.clear();
-    const auto flush = [&]() {
-      SampleBatch(&batch);
-      size_t next = 0;
-      for (const int pixel : pixels) {
-        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-        for (; next < owners.size() && owners[next] == pixel; ++next) {
-          sum += Finish(batch.shadings[next], batch.texels[next]);
-        }
-        float* out = radiance.data() + 3 * static_cast<size_t>(pixel);
-        for (int k = 0; k < 3; ++k) out[k] = 0.25f * sum[k];
-      }
-      batch.Clear();
-      owners.clear();
-      pixels.clear();
-    };
+    alignas(16) float a[4], b[4];
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
-        const int pixel = y * width + x;
-        if (!edge[pixel]) continue;
+        if (!edge[static_cast<size_t>(y) * width + x]) continue;
+        for (int j = 0; j < 4; ++j) {
+          const double rb = view.RayB(y + 0.5 + kOffsets[j][1]);
+          b[j] = static_cast<float>(rb);
+          a[j] = static_cast<float>(view.RayA(x + 0.5 + kOffsets[j][0], rb));
+        }
         const auto& candidates = view.TileOf(x, y, ts);
-        for (const auto& offset : kOffsets) {
-          const double b = view.RayB(y + 0.5 + offset[1]);
-          const double a = view.RayA(x + 0.5 + offset[0], b);
-          if (Trace(view, candidates.data(),
-                    static_cast<int>(candidates.size()), a, b, &hit)) {
-            batch.requests.emplace_back();
-            batch.shadings.emplace_back();
-            Prepare(view, hit, &batch.requests.back(), &batch.shadings.back());
-            owners.push_back(pixel);
+        TracePacket(view, candidates.data(),
+                    static_cast<int>(candidates.size()), a, b, &packet);
+        const int mask =
+            ShadePacket(view, packet, a, b, &quad, factor, material);
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        if (mask) {
+          Texture::SampleQuad(quad, taps, &rgb);
+          FinishQuad(material, factor, &rgb);
+          for (int j = 0; j < 4; ++j) {
+            if (mask >> j & 1) {
+              sum += Eigen::Vector3f(rgb.r[j], rgb.g[j], rgb.b[j]);
+            }
           }
         }
-        pixels.push_back(pixel);
-        if (static_cast<int>(pixels.size()) == kChunk) flush();
+        float* out = &radiance.at(x, y, 0);
+        for (int k = 0; k < 3; ++k) out[k] = 0.25f * sum[k];
       }
     }
-    flush();
   }
 
   Frame frame;

@@ -72,13 +72,15 @@ struct SynthRenderOptions {
 };
 
 // A CPU ray caster for SynthScene: per pixel the nearest intersection with the
-// analytic primitives gives the exact camera-z depth of the ray through the
-// pixel centre (x + 0.5, y + 0.5) and a filtered texture lookup in the
-// primitive's own surface parametrisation (anisotropic trilinear mip-mapping
-// driven by the ray differentials). Shading is Lambertian under the scene's
-// directional light, hence view-independent. Thread-safe: Render may be called
-// from several threads. The scene and bank must outlive the renderer;
-// construction builds the textures the scene uses.
+// analytic primitives gives the camera-z depth of the ray through the pixel
+// centre (x + 0.5, y + 0.5) and a filtered texture lookup in the primitive's
+// own surface parametrisation (anisotropic trilinear mip-mapping driven by the
+// ray differentials). Shading is Lambertian under the scene's directional
+// light, hence view-independent. Rays are traced and shaded four at a time (a
+// row segment of a culling tile, one SIMD lane each) in single precision, so
+// depth is the analytic intersection to float rounding (about 1e-6 relative).
+// Thread-safe: Render may be called from several threads. The scene and bank
+// must outlive the renderer; construction builds the textures the scene uses.
 class SynthRenderer {
  public:
   SynthRenderer(const SynthScene& scene, const TextureBank& bank,
@@ -98,42 +100,30 @@ class SynthRenderer {
 
  private:
   struct View;
-  struct Hit;
+  struct Packet;
   View MakeView(const PinholeCamera& camera, const Rigid3d& cam_from_world,
                 int width, int height) const;
-  // Per-column and per-row ray components of the pixel centres.
-  void RayTable(const View& view, std::vector<double>* ray_a,
-                std::vector<double>* ray_b) const;
-  // Nearest hit of the camera ray (a, b, 1) among the room and `candidates`.
-  bool Trace(const View& view, const int* candidates, int num_candidates,
-             double ray_a, double ray_b, Hit* hit) const;
-  // Shading of a hit is split in two so that texture lookups can be batched
-  // (Texture::SampleBatch): Prepare() fills the texture lookup and what the
-  // colour needs besides it, Finish() makes the colour from the texel.
-  struct Shading {
-    int material = 0;
-    // ambient + diffuse * Lambert term.
-    float factor = 1.0f;
-  };
-  void Prepare(const View& view, const Hit& hit, Texture::Request* request,
-               Shading* shading) const;
-  // Prepare() for planar faces (rooms, boxes, rectangles).
-  void PrepareFace(const View& view, const Hit& hit, Texture::Request* request,
-                   Shading* shading) const;
-  Eigen::Vector3f Finish(const Shading& shading,
-                         const Eigen::Vector3f& texel) const;
-  // Colours of a batch of prepared hits.
-  struct Batch {
-    std::vector<Texture::Request> requests;
-    std::vector<Shading> shadings;
-    std::vector<Eigen::Vector3f> texels;
-    // `texels` is resized and overwritten by each SampleBatch().
-    void Clear() {
-      requests.clear();
-      shadings.clear();
-    }
-  };
-  void SampleBatch(Batch* batch) const;
+  // Per-column and per-row ray components of the pixel centres (the column
+  // table padded to a whole number of packets).
+  void RayTable(const View& view, std::vector<float>* ray_a,
+                std::vector<float>* ray_b) const;
+  // Nearest hits of four camera rays (a, b, 1), one per lane, among the room
+  // and `candidates`.
+  void TracePacket(const View& view, const int* candidates, int num_candidates,
+                   const float* ray_a, const float* ray_b,
+                   Packet* packet) const;
+  // The texture lookups and shading factors of a packet's hits; returns the
+  // mask of lanes that hit.
+  int ShadePacket(const View& view, const Packet& packet, const float* ray_a,
+                  const float* ray_b, Texture::Quad* quad, float factor[4],
+                  int material[4]) const;
+  // ShadePacket() for lane `lane` hitting sphere `primitive` at `depth`.
+  void ShadeSphere(const View& view, int primitive, float depth, float ray_a,
+                   float ray_b, Texture::Quad* quad, int lane, float* factor,
+                   int* material) const;
+  // The colours of a packet from its texels (in place).
+  void FinishQuad(const int material[4], const float factor[4],
+                  Texture::QuadRgb* rgb) const;
 
   // Per material, what every shaded pixel needs (texture built, angle
   // resolved).

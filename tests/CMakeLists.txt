@@ -82,6 +82,19 @@ regnet_add_test(NAME loaders_directory_dataset_test
 regnet_add_test(NAME loaders_synth_test
   SOURCES loaders/synth_test.cc
   LIBS regnet_loaders ${OpenCV_LIBS})
+# The renderer and texture filter built from their portable branches (no SSE2)
+# must render the recorded pixels too. The two files compiled here come before
+# libregnet_loaders.a on the link line, so its copies of them are not used.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND
+   CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(REGNET_SCALAR_SOURCES ${PROJECT_SOURCE_DIR}/loaders/synth_renderer.cc
+                            ${PROJECT_SOURCE_DIR}/loaders/procedural_texture.cc)
+  set_source_files_properties(${REGNET_SCALAR_SOURCES} PROPERTIES
+    COMPILE_OPTIONS "-U__SSE2__")
+  regnet_add_test(NAME loaders_synth_scalar_test
+    SOURCES loaders/synth_scalar_test.cc ${REGNET_SCALAR_SOURCES}
+    LIBS regnet_loaders ${OpenCV_LIBS})
+endif()
 regnet_add_test(NAME tools_synth_command_test
   SOURCES tools/synth_command_test.cc
   LIBS regnet_tools)

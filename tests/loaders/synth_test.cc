@@ -15,6 +15,7 @@
 #include "loaders/synth_generator.h"
 #include "loaders/synth_renderer.h"
 #include "loaders/synth_scene.h"
+#include "tests/loaders/synth_recorded_pixels.h"
 #include "tests/test_util.h"
 
 namespace regnet {
@@ -176,6 +177,39 @@ TEST(Texture, SampleBatchEqualsSampleBitForBit) {
   }
 }
 
+TEST(Texture, DegenerateFootprintGetsTheMostTapsNotBlack) {
+  // A footprint with one zero axis has an unbounded anisotropy ratio: it must
+  // take the most taps and filter at the major axis' level (the texture's
+  // mean for a huge one), not overflow the tap count.
+  ImageF rgb(32, 32, 3, 0.0f);
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 0; x < 32; ++x) {
+      rgb.at(x, y, 0) = (x + y) % 2 ? 1.0f : 0.0f;  // mean 0.5
+      rgb.at(x, y, 1) = 0.25f;
+      rgb.at(x, y, 2) = 0.75f;
+    }
+  }
+  const Texture texture(rgb);
+  for (const float major : {1e4f, 1e30f}) {
+    for (const bool along_y : {false, true}) {
+      const Eigen::Vector3f c =
+          along_y ? texture.Sample(3.3f, 7.1f, 0.0f, 0.0f, 0.0f, major, 4)
+                  : texture.Sample(3.3f, 7.1f, major, 0.0f, 0.0f, 0.0f, 4);
+      EXPECT_NEAR(c[0], 0.5f, 0.01f) << major << " " << along_y;
+      EXPECT_NEAR(c[1], 64.0f / 255.0f, 1e-3f);
+      EXPECT_NEAR(c[2], 191.0f / 255.0f, 1e-3f);
+      Texture::Request r;
+      r.texture = &texture;
+      r.s = 3.3f;
+      r.t = 7.1f;
+      (along_y ? r.dtdy : r.dsdx) = major;
+      Eigen::Vector3f batch;
+      Texture::SampleBatch(&r, 1, 4, &batch);
+      EXPECT_EQ(batch, c);
+    }
+  }
+}
+
 TEST(ProceduralTexture, EveryPatternIsDeterministicAndTextured) {
   ProceduralTextureOptions options;
   options.size = 64;
@@ -235,34 +269,39 @@ TEST(SynthRenderer, DepthMatchesAnalyticRayPlaneIntersection) {
   const TextureBank bank(1, SmallBank());
   const SynthScene scene = RoomScene(bank);
   const SynthRenderer renderer(scene, bank);
-  PinholeCamera camera;
-  camera.fx = camera.fy = 70.0;
-  camera.cx = 40.0;
-  camera.cy = 30.0;
-  const Rigid3d pose = LookAt(Eigen::Vector3d(0.5, -0.2, 0.3),
-                              Eigen::Vector3d(2.0, 0.4, 3.0), 0.2);
-  Image<uint16_t> ids;
-  const Frame frame = renderer.Render(camera, pose, 80, 60,
-                                      PhotometricParams::Identity(), &ids);
-  const Eigen::Vector3d& h = scene.primitives[0].half_size;
-  int checked = 0;
-  for (int y = 0; y < 60; ++y) {
-    for (int x = 0; x < 80; ++x) {
-      const int face = ids.at(x, y) % 8;
-      ASSERT_EQ(ids.at(x, y) / 8, 0);
-      const int axis = face / 2;
-      const double sign = face % 2 ? 1.0 : -1.0;
-      const double expected = AnalyticPlaneDepth(
-          camera, pose, x, y, Eigen::Vector3d::Unit(axis), sign * h[axis]);
-      ASSERT_GT(expected, 0.0);
-      EXPECT_NEAR(frame.depth.at(x, y), expected, 1e-5 * expected)
-          << x << "," << y;
-      ++checked;
+  // With and without skew (rays are then formed per pixel, not per column).
+  for (const double skew : {0.0, 6.0}) {
+    SCOPED_TRACE("skew " + std::to_string(skew));
+    PinholeCamera camera;
+    camera.fx = camera.fy = 70.0;
+    camera.cx = 40.0;
+    camera.cy = 30.0;
+    camera.skew = skew;
+    const Rigid3d pose = LookAt(Eigen::Vector3d(0.5, -0.2, 0.3),
+                                Eigen::Vector3d(2.0, 0.4, 3.0), 0.2);
+    Image<uint16_t> ids;
+    const Frame frame = renderer.Render(camera, pose, 80, 60,
+                                        PhotometricParams::Identity(), &ids);
+    const Eigen::Vector3d& h = scene.primitives[0].half_size;
+    int checked = 0;
+    for (int y = 0; y < 60; ++y) {
+      for (int x = 0; x < 80; ++x) {
+        const int face = ids.at(x, y) % 8;
+        ASSERT_EQ(ids.at(x, y) / 8, 0);
+        const int axis = face / 2;
+        const double sign = face % 2 ? 1.0 : -1.0;
+        const double expected = AnalyticPlaneDepth(
+            camera, pose, x, y, Eigen::Vector3d::Unit(axis), sign * h[axis]);
+        ASSERT_GT(expected, 0.0);
+        EXPECT_NEAR(frame.depth.at(x, y), expected, 1e-5 * expected)
+            << x << "," << y;
+        ++checked;
+      }
     }
+    EXPECT_EQ(checked, 80 * 60);
+    // RenderDepth agrees with Render.
+    EXPECT_EQ(renderer.RenderDepth(camera, pose, 80, 60), frame.depth);
   }
-  EXPECT_EQ(checked, 80 * 60);
-  // RenderDepth agrees with Render.
-  EXPECT_EQ(renderer.RenderDepth(camera, pose, 80, 60), frame.depth);
 }
 
 TEST(SynthRenderer, PlaneObjectDepthIsExact) {
@@ -460,10 +499,11 @@ TEST(SynthGenerator, PairsDependOnlyOnSeedAndIndex) {
   EXPECT_NE(a2.v0.image, c.Generate(2).v0.image);
 }
 
-TEST(SynthRenderer, TileCullingAndEarlyExitsDoNotChangeTheView) {
-  // Per-tile object lists and the slab test's early exits are pure speed-ups:
-  // a render whose single tile lists every object on screen must be
-  // identical, bit for bit.
+TEST(SynthRenderer, TileCullingAndPacketsDoNotChangeTheView) {
+  // Per-tile object lists and the grouping of rays into packets of four are
+  // pure speed-ups: a render whose single tile lists every object on screen,
+  // and renders whose tiles split rows into other packets (a side of 5 or 3
+  // leaves packets of 1 to 3 rays), must be identical, bit for bit.
   const TextureBank bank(4, SmallBank());
   SynthSceneOptions scene_options;
   scene_options.min_objects = 8;
@@ -477,6 +517,24 @@ TEST(SynthRenderer, TileCullingAndEarlyExitsDoNotChangeTheView) {
     const SynthScene scene = SampleSynthScene(scene_options, bank, rng);
     const SynthRenderer tiled(scene, bank);
     const SynthRenderer untiled(scene, bank, one_tile);
+    for (const int side : {5, 3}) {
+      SynthRenderOptions odd_tiles;
+      odd_tiles.tile_size = side;
+      const SynthRenderer odd(scene, bank, odd_tiles);
+      Rigid3d odd_pose;
+      SynthRandom pose_rng(seed + 100);
+      if (!SampleFirstCamera(scene, SynthMotionPreset::Demon(), pose_rng,
+                             &odd_pose))
+        continue;
+      Image<uint16_t> ids_a, ids_b;
+      const Frame a = tiled.Render(camera, odd_pose, 96, 72,
+                                   PhotometricParams::Identity(), &ids_a);
+      const Frame b = odd.Render(camera, odd_pose, 96, 72,
+                                 PhotometricParams::Identity(), &ids_b);
+      EXPECT_EQ(a.image, b.image) << "scene " << seed << " tiles " << side;
+      EXPECT_EQ(a.depth, b.depth) << "scene " << seed << " tiles " << side;
+      EXPECT_EQ(ids_a, ids_b) << "scene " << seed << " tiles " << side;
+    }
     Rigid3d pose;
     if (!SampleFirstCamera(scene, SynthMotionPreset::Demon(), rng, &pose))
       continue;
@@ -617,9 +675,10 @@ TEST(SynthRenderer, SensorNoiseIsGaussianAndIndependentPerChannel) {
     // Quantisation adds about 1/12 of a level squared.
     EXPECT_NEAR(std::sqrt(var[c]), std::sqrt(sigma * sigma + 1.0 / 12), 0.1)
         << c;
-    // Bell-shaped: kurtosis 3 for a Gaussian, 2.7 for the sum of four
-    // uniforms drawn here, 1.8 for uniform noise of the same sigma.
-    EXPECT_NEAR(m4[c] / (var[c] * var[c]), 2.8, 0.3) << c;
+    // Gaussian: kurtosis 3 (the quantile table drawn from stops at 3.5
+    // sigma); the sum of four uniforms would give 2.7, uniform noise of the
+    // same sigma 1.8.
+    EXPECT_NEAR(m4[c] / (var[c] * var[c]), 3.0, 0.2) << c;
   }
   EXPECT_LT(std::abs(cov01) / (sigma * sigma), 0.05);
   EXPECT_LT(std::abs(cov12) / (sigma * sigma), 0.05);
@@ -701,69 +760,21 @@ TEST(SynthWriting, EncodedPairsInsertedInOrderGiveTheBytesOfWrite) {
   EXPECT_THROW(b->WriteEncoded(a->Encode(pairs[0])), Error);
 }
 
-// The recorded pixels below come from x86-64 CPUs with FMA and AVX2, where
-// glibc's libm runs its FMA variants of sin, cos, exp, log and pow; other CPUs
-// take other code paths, which may round a last bit differently.
-bool LibmMatchesTheRecording() {
-#if defined(__x86_64__) && defined(__GLIBC__)
-  return __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
-constexpr const char* kOtherLibm =
-    "the recorded pixels were made on x86-64 with FMA / AVX2 and glibc; this "
-    "platform's libm may round differently";
-
-// FNV-1a 64 of every image and depth byte (float32, little-endian) of the
-// first pairs of four runs, recorded with the renderer of commit 0f7b67f: the
-// generator must keep rendering exactly these pixels (see the next test for
-// why). Covers 256x192 and 640x480, the small-motion preset with 2 texture
-// taps, and views without photometric changes. The values are those of x86-64
-// with glibc's libm (Debian 12); a mismatch elsewhere means the platform
-// renders other pixels, so the bundled sample and the shipped models' training
-// data are not reproduced there either.
+// FNV-1a 64 of every image and depth byte of the first pairs of four runs
+// (tests/loaders/synth_recorded_pixels.h): the generator must keep rendering
+// exactly these pixels (see the next test for why).
 TEST(SynthGenerator, RendersTheRecordedPixels) {
   if (!LibmMatchesTheRecording()) GTEST_SKIP() << kOtherLibm;
-  struct Run {
-    uint64_t seed;
-    int width, height;
-    const char* motion;
-    int taps;
-    bool photometric;
-    int pairs;
-    uint64_t hash;
-  };
-  const Run runs[] = {
-      {7, 256, 192, "demon", 4, true, 6, 0x8422bcfe3b0308dfull},
-      {8, 640, 480, "demon", 4, true, 2, 0xc8ce0d41b84605efull},
-      {9, 256, 192, "small", 2, true, 6, 0xe6d00f1cfd3d0e74ull},
-      {10, 256, 192, "demon", 4, false, 4, 0xb8fa8ccc6209020dull},
-  };
-  for (const Run& run : runs) {
-    SynthOptions options;
-    options.width = run.width;
-    options.height = run.height;
-    options.motion = SynthMotionPreset::ByName(run.motion);
-    options.render.max_anisotropic_taps = run.taps;
-    options.photometric.enabled = run.photometric;
-    const SynthGenerator generator(run.seed, options);
-    uint64_t h = kFnv1a64Basis;
-    for (int i = 0; i < run.pairs; ++i) {
-      const ImagePair pair = generator.Generate(i);
-      for (const Frame* f : {&pair.v0, &pair.v1}) {
-        h = Fnv1a64(f->image.data(), f->image.size(), h);
-        h = Fnv1a64(f->depth.data(), f->depth.size() * sizeof(float), h);
-      }
-    }
-    EXPECT_EQ(h, run.hash) << "seed " << run.seed;
+  for (const RecordedRun& run : kRecordedRuns) {
+    EXPECT_EQ(HashOfRun(run), run.hash) << "seed " << run.seed;
   }
 }
 
 // The bundled sample (samples/README.md) was made by `regnet synth` with seeds
-// 1 and 2: the generator must still render exactly those pairs. Renderer
-// speed-ups are held to this, because the shipped models were trained on
-// pairs rendered in memory by this generator (samples/models/README.md).
+// 1 and 2: the generator must still render exactly those pairs, so the sample
+// stays what `regnet synth` makes (a renderer change that moves pixels re-makes
+// it and re-records the hashes; the shipped models name the generator version
+// they were trained with, samples/models/README.md).
 // Images are compared after the same WebP encoding (method 4, quality 90) and
 // decoding; depth after the float16 rounding of the file.
 TEST(SynthGenerator, ReproducesTheBundledSample) {
