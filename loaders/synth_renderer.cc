@@ -270,9 +270,13 @@ inline F4 Floor(F4 x) {
 struct F4 {
   float v[4];
 };
-template <typename Op>
-inline F4 Map(F4 a, F4 b, Op op) {
-  F4 r;
+struct M4 {
+  bool v[4];
+};
+// Lane j of the result is op(a[j], b[j]) (Out: F4 or M4).
+template <typename Out, typename Op>
+inline Out Zip(F4 a, F4 b, Op op) {
+  Out r;
   for (int j = 0; j < 4; ++j) r.v[j] = op(a.v[j], b.v[j]);
   return r;
 }
@@ -282,22 +286,22 @@ inline void Store(float* p, F4 a) {
   for (int j = 0; j < 4; ++j) p[j] = a.v[j];
 }
 inline F4 operator+(F4 a, F4 b) {
-  return Map(a, b, [](float x, float y) { return x + y; });
+  return Zip<F4>(a, b, [](float x, float y) { return x + y; });
 }
 inline F4 operator-(F4 a, F4 b) {
-  return Map(a, b, [](float x, float y) { return x - y; });
+  return Zip<F4>(a, b, [](float x, float y) { return x - y; });
 }
 inline F4 operator*(F4 a, F4 b) {
-  return Map(a, b, [](float x, float y) { return x * y; });
+  return Zip<F4>(a, b, [](float x, float y) { return x * y; });
 }
 inline F4 operator/(F4 a, F4 b) {
-  return Map(a, b, [](float x, float y) { return x / y; });
+  return Zip<F4>(a, b, [](float x, float y) { return x / y; });
 }
 inline F4 Min(F4 a, F4 b) {
-  return Map(a, b, [](float x, float y) { return x < y ? x : y; });
+  return Zip<F4>(a, b, [](float x, float y) { return x < y ? x : y; });
 }
 inline F4 Max(F4 a, F4 b) {
-  return Map(a, b, [](float x, float y) { return x > y ? x : y; });
+  return Zip<F4>(a, b, [](float x, float y) { return x > y ? x : y; });
 }
 inline F4 Sqrt(F4 a) {
   for (float& x : a.v) x = std::sqrt(x);
@@ -307,26 +311,17 @@ inline F4 Abs(F4 a) {
   for (float& x : a.v) x = std::abs(x);
   return a;
 }
-struct M4 {
-  bool v[4];
-};
-template <typename Op>
-inline M4 Compare(F4 a, F4 b, Op op) {
-  M4 m;
-  for (int j = 0; j < 4; ++j) m.v[j] = op(a.v[j], b.v[j]);
-  return m;
-}
 inline M4 operator<(F4 a, F4 b) {
-  return Compare(a, b, [](float x, float y) { return x < y; });
+  return Zip<M4>(a, b, [](float x, float y) { return x < y; });
 }
 inline M4 operator<=(F4 a, F4 b) {
-  return Compare(a, b, [](float x, float y) { return x <= y; });
+  return Zip<M4>(a, b, [](float x, float y) { return x <= y; });
 }
 inline M4 operator>(F4 a, F4 b) {
-  return Compare(a, b, [](float x, float y) { return x > y; });
+  return Zip<M4>(a, b, [](float x, float y) { return x > y; });
 }
 inline M4 operator>=(F4 a, F4 b) {
-  return Compare(a, b, [](float x, float y) { return x >= y; });
+  return Zip<M4>(a, b, [](float x, float y) { return x >= y; });
 }
 inline M4 operator&(M4 a, M4 b) {
   for (int j = 0; j < 4; ++j) a.v[j] = a.v[j] && b.v[j];
