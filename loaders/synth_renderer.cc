@@ -498,8 +498,9 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
     if (p.shape != SynthShape::kSphere) {
       local.first_face = static_cast<int>(view.faces.size());
     }
-    for (int face = 0; face < (boxy ? 6 : p.shape == SynthShape::kPlane);
-         ++face) {
+    const int num_faces =
+        boxy ? 6 : (p.shape == SynthShape::kPlane ? 1 : 0);  // spheres: none
+    for (int face = 0; face < num_faces; ++face) {
       int k = 2, k1 = 0, k2 = 1;
       double normal_sign = 1.0, lambert = 0.0;
       int material = p.material;
@@ -730,9 +731,8 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
                                const float* ray_a, const float* ray_b,
                                Texture::Quad* quad, float factor[4],
                                int material[4]) const {
-  // Face coefficients of each lane (lanes without a face hit repeat one that
-  // has one, so every lane's lookup is valid); spheres are shaded per lane
-  // afterwards.
+  // Faces in lanes, spheres one lane at a time; then lanes without a hit
+  // repeat a hit lane's lookup, so every lane's texture is valid.
   int mask = 0, spheres = 0;
   const View::Face* face[4] = {nullptr, nullptr, nullptr, nullptr};
   for (int j = 0; j < 4; ++j) {
@@ -748,6 +748,7 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
   }
   if (!mask) return 0;
   if (spheres != mask) {
+    // The lane gathers need a face in every lane: take any face hit.
     int src = 0;
     while (!face[src]) ++src;
     for (int j = 0; j < 4; ++j) {
@@ -800,8 +801,7 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
                   quad, j, &factor[j], &material[j]);
     }
   }
-  // Packets of spheres only: lanes without a hit repeat a hit lane.
-  if (spheres == mask && mask != 0xF) {
+  if (mask != 0xF) {
     int src = 0;
     while (!(mask >> src & 1)) ++src;
     for (int j = 0; j < 4; ++j) {
@@ -928,29 +928,27 @@ void SynthRenderer::RayTable(const View& view, std::vector<float>* ray_a,
 
 namespace {
 
-// Calls visit(x0, lanes, a, b) for every packet of four pixels of the tile
-// grid: a row segment of a tile, `lanes` of its pixels inside the image.
-template <typename Visit>
-void ForEachPacket(int width, int height, int tile_size, int tiles_x,
-                   int tiles_y, const PinholeCamera& camera,
+// Calls visit(tile, x0, y, lanes, a, b) for every packet of four pixels of
+// the view's tile grid: the row segment of tile `tile` starting at (x0, y),
+// `lanes` of its pixels inside the image, with the rays' a and b components.
+template <typename View, typename Visit>
+void ForEachPacket(const View& view, int tile_size,
                    const std::vector<float>& ray_a,
                    const std::vector<float>& ray_b, Visit visit) {
   alignas(16) float a[4], b[4];
-  for (int ty = 0; ty < tiles_y; ++ty) {
-    for (int tx = 0; tx < tiles_x; ++tx) {
-      const int x_end = std::min(width, (tx + 1) * tile_size);
-      for (int y = ty * tile_size; y < std::min(height, (ty + 1) * tile_size);
-           ++y) {
+  for (int ty = 0; ty < view.tiles_y; ++ty) {
+    for (int tx = 0; tx < view.tiles_x; ++tx) {
+      const int x_end = std::min(view.width, (tx + 1) * tile_size);
+      const int y_end = std::min(view.height, (ty + 1) * tile_size);
+      for (int y = ty * tile_size; y < y_end; ++y) {
         for (int j = 0; j < 4; ++j) b[j] = ray_b[y];
         for (int x0 = tx * tile_size; x0 < x_end; x0 += 4) {
           for (int j = 0; j < 4; ++j) {
-            a[j] = camera.skew == 0.0
+            a[j] = view.camera.skew == 0.0
                        ? ray_a[x0 + j]
-                       : static_cast<float>(
-                             (x0 + j + 0.5 - camera.cx - camera.skew * b[j]) /
-                             camera.fx);
+                       : static_cast<float>(view.RayA(x0 + j + 0.5, b[j]));
           }
-          visit(static_cast<size_t>(ty) * tiles_x + tx, x0, y,
+          visit(static_cast<size_t>(ty) * view.tiles_x + tx, x0, y,
                 std::min(4, x_end - x0), a, b);
         }
       }
@@ -968,8 +966,7 @@ ImageF SynthRenderer::RenderDepth(const PinholeCamera& camera,
   RayTable(view, &ray_a, &ray_b);
   ImageF depth(width, height, 1, 0.0f);
   Packet packet;
-  ForEachPacket(width, height, options_.tile_size, view.tiles_x, view.tiles_y,
-                camera, ray_a, ray_b,
+  ForEachPacket(view, options_.tile_size, ray_a, ray_b,
                 [&](size_t tile, int x0, int y, int lanes, const float* a,
                     const float* b) {
                   const auto& candidates = view.tile_objects[tile];
@@ -1003,7 +1000,7 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
   float factor[4];
   int material[4];
   ForEachPacket(
-      width, height, ts, view.tiles_x, view.tiles_y, camera, ray_a, ray_b,
+      view, ts, ray_a, ray_b,
       [&](size_t tile, int x0, int y, int lanes, const float* a,
           const float* b) {
         const auto& candidates = view.tile_objects[tile];
