@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -165,6 +166,17 @@ Texture::Texture(const ImageF& rgb) {
     w = nw;
     h = nh;
   }
+  IndexLevels();
+}
+
+void Texture::IndexLevels() {
+  level_table_.clear();
+  for (const Level& level : levels_) {
+    level_table_.push_back(
+        {level.texels.data(), level.width - 1, level.height - 1, level.stride});
+  }
+  level_table_data_ = level_table_.data();
+  last_level_ = num_levels() - 1;
 }
 
 // Filtering arithmetic on RGB values: per channel the same float operations
@@ -367,14 +379,14 @@ void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
     const uint32_t* texels[4];
     __m128i width_mask, height_mask, stride;
   };
-  const auto lane_levels = [](const Level* const level[4]) {
+  const auto lane_levels = [](const LevelTable* const level[4]) {
     LaneLevels l;
     alignas(16) int wm[4], hm[4], stride[4];
     for (int j = 0; j < 4; ++j) {
-      l.texels[j] = level[j]->texels.data();
+      l.texels[j] = level[j]->texels;
       stride[j] = level[j]->stride;
-      wm[j] = level[j]->width - 1;
-      hm[j] = level[j]->height - 1;
+      wm[j] = level[j]->width_mask;
+      hm[j] = level[j]->height_mask;
     }
     l.width_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(wm));
     l.height_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(hm));
@@ -498,7 +510,7 @@ void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
 
     // LookupRgb(): the level(s) and blend weight; the same for every tap.
     alignas(16) int last[4];
-    for (int j = 0; j < 4; ++j) last[j] = quad.texture[j]->num_levels() - 1;
+    for (int j = 0; j < 4; ++j) last[j] = quad.texture[j]->last_level_;
     const __m128i last_i =
         _mm_load_si128(reinterpret_cast<const __m128i*>(last));
     const __m128 positive = _mm_cmpgt_ps(lod, zero);  // false for NaN
@@ -523,15 +535,14 @@ void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
     const __m128 scale = InversePowerOfTwo4(l0);
     alignas(16) int level_index[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(level_index), l0);
-    const Level* fine_level[4];
-    const Level* coarse_level[4];
+    const LevelTable* fine_level[4];
+    const LevelTable* coarse_level[4];
     const int two_mask = _mm_movemask_ps(two_levels);
     for (int j = 0; j < 4; ++j) {
-      const Texture& texture = *quad.texture[j];
-      fine_level[j] = &texture.levels_[level_index[j]];
+      const LevelTable* table = quad.texture[j]->level_table_data_;
+      fine_level[j] = &table[level_index[j]];
       // Lanes without a second level read their first one again (discarded).
-      coarse_level[j] =
-          &texture.levels_[level_index[j] + ((two_mask >> j & 1) ? 1 : 0)];
+      coarse_level[j] = &table[level_index[j] + (two_mask >> j & 1)];
     }
     const LaneLevels fine = lane_levels(fine_level);
     LaneLevels coarse = fine;
@@ -584,14 +595,43 @@ void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
 #endif
 }
 
+#if defined(REGNET_TEXTURE_AVX2)
+namespace {
+bool UseAvx2() {
+  static const bool use = __builtin_cpu_supports("avx2") &&
+                          std::getenv("REGNET_DISABLE_AVX2") == nullptr;
+  return use;
+}
+}  // namespace
+#endif
+
+void Texture::SampleQuads(const Quad* quads, int n, int max_taps,
+                          QuadRgb* out) {
+  int i = 0;
+#if defined(REGNET_TEXTURE_AVX2)
+  if (UseAvx2()) {
+    for (; i + 2 <= n; i += 2) {
+      SampleQuadPairAvx2(quads[i], quads[i + 1], max_taps, &out[i],
+                         &out[i + 1]);
+    }
+  }
+#endif
+  for (; i < n; ++i) SampleQuad(quads[i], max_taps, &out[i]);
+}
+
 void Texture::SampleBatch(const Request* requests, int n, int max_taps,
                           Eigen::Vector3f* out) {
-  Quad quad;
-  QuadRgb rgb;
-  for (int base = 0; base < n; base += 4) {
-    // A short last group repeats its last request in the spare lanes.
-    for (int j = 0; j < 4; ++j) {
-      const Request& r = requests[std::min(base + j, n - 1)];
+  constexpr int kQuads = 16;
+  Quad quads[kQuads];
+  QuadRgb rgb[kQuads];
+  for (int base = 0; base < n; base += 4 * kQuads) {
+    const int count = std::min(4 * kQuads, n - base);
+    const int num_quads = (count + 3) / 4;
+    // A short last quad repeats its last request in the spare lanes.
+    for (int k = 0; k < 4 * num_quads; ++k) {
+      const Request& r = requests[base + std::min(k, count - 1)];
+      Quad& quad = quads[k / 4];
+      const int j = k % 4;
       quad.texture[j] = r.texture;
       quad.s[j] = r.s;
       quad.t[j] = r.t;
@@ -600,9 +640,10 @@ void Texture::SampleBatch(const Request* requests, int n, int max_taps,
       quad.dsdy[j] = r.dsdy;
       quad.dtdy[j] = r.dtdy;
     }
-    SampleQuad(quad, max_taps, &rgb);
-    for (int j = 0; j < 4 && base + j < n; ++j) {
-      out[base + j] = Eigen::Vector3f(rgb.r[j], rgb.g[j], rgb.b[j]);
+    SampleQuads(quads, num_quads, max_taps, rgb);
+    for (int k = 0; k < count; ++k) {
+      const QuadRgb& c = rgb[k / 4];
+      out[base + k] = Eigen::Vector3f(c.r[k % 4], c.g[k % 4], c.b[k % 4]);
     }
   }
 }

@@ -49,6 +49,11 @@ class Texture {
   // `rgb`: 3 channels in [0, 1], width and height powers of two in [1, 16384]
   // (SampleQuad forms row offsets with 16-bit multiplies).
   explicit Texture(const ImageF& rgb);
+  // Move-only: the level table points into the texel storage.
+  Texture(const Texture&) = delete;
+  Texture& operator=(const Texture&) = delete;
+  Texture(Texture&&) = default;
+  Texture& operator=(Texture&&) = default;
 
   int width() const { return levels_.empty() ? 0 : levels_[0].width; }
   int height() const { return levels_.empty() ? 0 : levels_[0].height; }
@@ -101,6 +106,11 @@ class Texture {
   };
   // The four lookups of `quad` (every texture set), bit for bit as Sample().
   static void SampleQuad(const Quad& quad, int max_taps, QuadRgb* out);
+  // SampleQuad() of quads[i] into out[i] for i < n. Where the CPU has AVX2
+  // (checked at run time; REGNET_DISABLE_AVX2=1 in the environment turns it
+  // off), two quads share one pass through eight lanes, which does per lane
+  // the same float operations: the results are the same bits either way.
+  static void SampleQuads(const Quad* quads, int n, int max_taps, QuadRgb* out);
 
  private:
   struct Level {
@@ -114,12 +124,29 @@ class Texture {
     // wraps around.
     std::vector<uint32_t> texels;
   };
+  // What the lane filters read of a level, as plain data: the eight-lane
+  // filter (procedural_texture_avx2.cc, compiled for AVX2) then calls no
+  // inline function that other code shares, so the linker cannot hand an AVX2
+  // copy of one to code running on a CPU without AVX2.
+  struct LevelTable {
+    const uint32_t* texels;
+    int32_t width_mask, height_mask, stride;
+  };
   // An RGB texel value while filtering (SIMD lanes where available).
   struct Rgb;
   Rgb Bilinear(const Level& level, float s, float t) const;
   Rgb LookupRgb(float s, float t, float lod) const;
+  // Fills level_table_ once the levels are built.
+  void IndexLevels();
+  // SampleQuad() of two quads in eight AVX2 lanes (procedural_texture_avx2.cc).
+  static void SampleQuadPairAvx2(const Quad& quad0, const Quad& quad1,
+                                 int max_taps, QuadRgb* out0, QuadRgb* out1);
 
   std::vector<Level> levels_;
+  std::vector<LevelTable> level_table_;
+  // level_table_.data() (moves keep it valid) and the coarsest level.
+  const LevelTable* level_table_data_ = nullptr;
+  int last_level_ = -1;
 };
 
 // What kind of pattern a procedural texture shows.

@@ -400,7 +400,10 @@ struct SynthRenderer::View {
   // Objects (primitive indices >= 1) whose projection may touch each tile.
   int tiles_x = 0;
   int tiles_y = 0;
-  std::vector<std::vector<int>> tile_objects;
+  // Tile k's objects are tile_objects[tile_start[k] .. tile_start[k + 1]), in
+  // primitive order.
+  std::vector<int> tile_start;
+  std::vector<int> tile_objects;
 
   // Camera-frame direction (a, b, 1) of the ray through continuous pixel
   // (u, v), with z = 1 so that the ray parameter of a hit is its camera-z
@@ -409,9 +412,13 @@ struct SynthRenderer::View {
   double RayA(double u, double b) const {
     return (u - camera.cx - camera.skew * b) / camera.fx;
   }
-  const std::vector<int>& TileOf(int x, int y, int tile_size) const {
-    return tile_objects[static_cast<size_t>(y / tile_size) * tiles_x +
-                        x / tile_size];
+  // The objects of tile `tile` and their number.
+  const int* Candidates(size_t tile, int* count) const {
+    *count = tile_start[tile + 1] - tile_start[tile];
+    return tile_objects.data() + tile_start[tile];
+  }
+  size_t TileOf(int x, int y, int tile_size) const {
+    return static_cast<size_t>(y / tile_size) * tiles_x + x / tile_size;
   }
 };
 
@@ -422,6 +429,20 @@ struct SynthRenderer::Packet {
   // Hit primitive (-1: none) and face.
   int primitive[4];
   int face[4];
+};
+
+// Shaded packets waiting for the texture filter.
+struct SynthRenderer::ShadeBatch {
+  static constexpr int kCapacity = 16;
+  int size = 0;
+  Packet packet[kCapacity];
+  Texture::Quad quad[kCapacity];
+  Texture::QuadRgb rgb[kCapacity];
+  float factor[kCapacity][4];
+  int material[kCapacity][4];
+  int mask[kCapacity];
+  // The packet's first pixel and how many of its lanes are in the image.
+  int x[kCapacity], y[kCapacity], lanes[kCapacity];
 };
 
 SynthRenderer::SynthRenderer(const SynthScene& scene, const TextureBank& bank,
@@ -565,11 +586,16 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
   const int ts = options_.tile_size;
   view.tiles_x = (width + ts - 1) / ts;
   view.tiles_y = (height + ts - 1) / ts;
-  view.tile_objects.assign(static_cast<size_t>(view.tiles_x) * view.tiles_y,
-                           {});
+  const size_t num_tiles = static_cast<size_t>(view.tiles_x) * view.tiles_y;
+  // Per object its tile rectangle [tx0, tx1] x [ty0, ty1] (empty if unseen).
+  struct TileRange {
+    int primitive, tx0, tx1, ty0, ty1;
+  };
+  std::vector<TileRange> ranges;
+  std::vector<Eigen::Vector3d> corners;
   for (int i = 1; i < static_cast<int>(scene_.primitives.size()); ++i) {
     const SynthPrimitive& p = scene_.primitives[i];
-    std::vector<Eigen::Vector3d> corners;
+    corners.clear();
     if (p.shape == SynthShape::kSphere) {
       for (int k = 0; k < 8; ++k) {
         corners.push_back(p.center +
@@ -612,12 +638,29 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
       ty0 = std::max(ty0, static_cast<int>(std::floor((vmin - 1) / ts)));
       ty1 = std::min(ty1, static_cast<int>(std::floor((vmax + 1) / ts)));
     }
-    for (int ty = ty0; ty <= ty1; ++ty) {
-      for (int tx = tx0; tx <= tx1; ++tx) {
-        view.tile_objects[static_cast<size_t>(ty) * view.tiles_x + tx]
-            .push_back(i);
+    ranges.push_back({i, tx0, tx1, ty0, ty1});
+  }
+  // Counting sort of (tile, object) by tile, objects in primitive order.
+  const auto for_each_tile = [&](const TileRange& r, auto visit) {
+    for (int ty = r.ty0; ty <= r.ty1; ++ty) {
+      for (int tx = r.tx0; tx <= r.tx1; ++tx) {
+        visit(static_cast<size_t>(ty) * view.tiles_x + tx);
       }
     }
+  };
+  std::vector<int> fill(num_tiles, 0);
+  for (const TileRange& r : ranges) {
+    for_each_tile(r, [&](size_t k) { ++fill[k]; });
+  }
+  view.tile_start.assign(num_tiles + 1, 0);
+  for (size_t k = 0; k < num_tiles; ++k) {
+    view.tile_start[k + 1] = view.tile_start[k] + fill[k];
+    fill[k] = view.tile_start[k];
+  }
+  view.tile_objects.resize(view.tile_start[num_tiles]);
+  for (const TileRange& r : ranges) {
+    for_each_tile(
+        r, [&](size_t k) { view.tile_objects[fill[k]++] = r.primitive; });
   }
   return view;
 }
@@ -969,10 +1012,9 @@ ImageF SynthRenderer::RenderDepth(const PinholeCamera& camera,
   ForEachPacket(view, options_.tile_size, ray_a, ray_b,
                 [&](size_t tile, int x0, int y, int lanes, const float* a,
                     const float* b) {
-                  const auto& candidates = view.tile_objects[tile];
-                  TracePacket(view, candidates.data(),
-                              static_cast<int>(candidates.size()), a, b,
-                              &packet);
+                  int count;
+                  const int* candidates = view.Candidates(tile, &count);
+                  TracePacket(view, candidates, count, a, b, &packet);
                   for (int j = 0; j < lanes; ++j) {
                     if (packet.primitive[j] >= 0) {
                       depth.at(x0 + j, y) = packet.t[j];
@@ -994,34 +1036,49 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
   const int taps = options_.max_anisotropic_taps;
   std::vector<float> ray_a, ray_b;
   RayTable(view, &ray_a, &ray_b);
-  Packet packet;
-  Texture::Quad quad;
-  Texture::QuadRgb rgb;
-  float factor[4];
-  int material[4];
-  ForEachPacket(
-      view, ts, ray_a, ray_b,
-      [&](size_t tile, int x0, int y, int lanes, const float* a,
-          const float* b) {
-        const auto& candidates = view.tile_objects[tile];
-        TracePacket(view, candidates.data(),
-                    static_cast<int>(candidates.size()), a, b, &packet);
-        const int mask =
-            ShadePacket(view, packet, a, b, &quad, factor, material);
-        if (!mask) return;
-        Texture::SampleQuad(quad, taps, &rgb);
-        FinishQuad(material, factor, &rgb);
-        for (int j = 0; j < lanes; ++j) {
-          if (!(mask >> j & 1)) continue;
-          depth.at(x0 + j, y) = packet.t[j];
-          ids.at(x0 + j, y) =
-              static_cast<uint16_t>(8 * packet.primitive[j] + packet.face[j]);
-          float* out = &radiance.at(x0 + j, y, 0);
-          out[0] = rgb.r[j];
-          out[1] = rgb.g[j];
-          out[2] = rgb.b[j];
-        }
-      });
+  // Shaded packets wait in a batch so that the texture filter can take them
+  // several at a time (Texture::SampleQuads); each pixel is written once, so
+  // the order does not matter.
+  ShadeBatch batch;
+  const auto write_centre_rays = [&]() {
+    Texture::SampleQuads(batch.quad, batch.size, taps, batch.rgb);
+    for (int i = 0; i < batch.size; ++i) {
+      Texture::QuadRgb& rgb = batch.rgb[i];
+      const Packet& packet = batch.packet[i];
+      FinishQuad(batch.material[i], batch.factor[i], &rgb);
+      const int x0 = batch.x[i], y = batch.y[i];
+      for (int j = 0; j < batch.lanes[i]; ++j) {
+        if (!(batch.mask[i] >> j & 1)) continue;
+        depth.at(x0 + j, y) = packet.t[j];
+        ids.at(x0 + j, y) =
+            static_cast<uint16_t>(8 * packet.primitive[j] + packet.face[j]);
+        float* out = &radiance.at(x0 + j, y, 0);
+        out[0] = rgb.r[j];
+        out[1] = rgb.g[j];
+        out[2] = rgb.b[j];
+      }
+    }
+    batch.size = 0;
+  };
+  ForEachPacket(view, ts, ray_a, ray_b,
+                [&](size_t tile, int x0, int y, int lanes, const float* a,
+                    const float* b) {
+                  int count;
+                  const int* candidates = view.Candidates(tile, &count);
+                  const int i = batch.size;
+                  Packet& packet = batch.packet[i];
+                  TracePacket(view, candidates, count, a, b, &packet);
+                  batch.mask[i] =
+                      ShadePacket(view, packet, a, b, &batch.quad[i],
+                                  batch.factor[i], batch.material[i]);
+                  if (!batch.mask[i]) return;
+                  batch.x[i] = x0;
+                  batch.y[i] = y;
+                  batch.lanes[i] = lanes;
+                  if (++batch.size == ShadeBatch::kCapacity)
+                    write_centre_rays();
+                });
+  write_centre_rays();
 
   if (options_.antialias_edges) {
     // Pixels on a primitive or face boundary get the mean of 4 rotated-grid
@@ -1042,6 +1099,24 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
     }
     static const double kOffsets[4][2] = {
         {-0.125, -0.375}, {0.375, -0.125}, {0.125, 0.375}, {-0.375, 0.125}};
+    const auto write_edge_pixels = [&]() {
+      Texture::SampleQuads(batch.quad, batch.size, taps, batch.rgb);
+      for (int i = 0; i < batch.size; ++i) {
+        Texture::QuadRgb& rgb = batch.rgb[i];
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        if (batch.mask[i]) {
+          FinishQuad(batch.material[i], batch.factor[i], &rgb);
+          for (int j = 0; j < 4; ++j) {
+            if (batch.mask[i] >> j & 1) {
+              sum += Eigen::Vector3f(rgb.r[j], rgb.g[j], rgb.b[j]);
+            }
+          }
+        }
+        float* out = &radiance.at(batch.x[i], batch.y[i], 0);
+        for (int k = 0; k < 3; ++k) out[k] = 0.25f * sum[k];
+      }
+      batch.size = 0;
+    };
     alignas(16) float a[4], b[4];
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
@@ -1051,25 +1126,24 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
           b[j] = static_cast<float>(rb);
           a[j] = static_cast<float>(view.RayA(x + 0.5 + kOffsets[j][0], rb));
         }
-        const auto& candidates = view.TileOf(x, y, ts);
-        TracePacket(view, candidates.data(),
-                    static_cast<int>(candidates.size()), a, b, &packet);
-        const int mask =
-            ShadePacket(view, packet, a, b, &quad, factor, material);
-        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-        if (mask) {
-          Texture::SampleQuad(quad, taps, &rgb);
-          FinishQuad(material, factor, &rgb);
-          for (int j = 0; j < 4; ++j) {
-            if (mask >> j & 1) {
-              sum += Eigen::Vector3f(rgb.r[j], rgb.g[j], rgb.b[j]);
-            }
-          }
+        int count;
+        const int* candidates = view.Candidates(view.TileOf(x, y, ts), &count);
+        const int i = batch.size;
+        Packet& packet = batch.packet[i];
+        TracePacket(view, candidates, count, a, b, &packet);
+        batch.mask[i] = ShadePacket(view, packet, a, b, &batch.quad[i],
+                                    batch.factor[i], batch.material[i]);
+        if (!batch.mask[i]) {  // nothing to filter: a black pixel
+          float* out = &radiance.at(x, y, 0);
+          for (int k = 0; k < 3; ++k) out[k] = 0.0f;
+          continue;
         }
-        float* out = &radiance.at(x, y, 0);
-        for (int k = 0; k < 3; ++k) out[k] = 0.25f * sum[k];
+        batch.x[i] = x;
+        batch.y[i] = y;
+        if (++batch.size == ShadeBatch::kCapacity) write_edge_pixels();
       }
     }
+    write_edge_pixels();
   }
 
   Frame frame;

@@ -101,6 +101,7 @@ class SynthRenderer {
  private:
   struct View;
   struct Packet;
+  struct ShadeBatch;
   View MakeView(const PinholeCamera& camera, const Rigid3d& cam_from_world,
                 int width, int height) const;
   // Per-column and per-row ray components of the pixel centres (the column

@@ -82,6 +82,13 @@ regnet_add_test(NAME loaders_directory_dataset_test
 regnet_add_test(NAME loaders_synth_test
   SOURCES loaders/synth_test.cc
   LIBS regnet_loaders ${OpenCV_LIBS})
+# The texture filter has an AVX2 path chosen at run time; on a CPU with AVX2
+# the filter tests and the recorded pixels run a second time on the SSE2 path.
+add_test(NAME loaders_synth_test.without_avx2
+  COMMAND loaders_synth_test
+          --gtest_filter=Texture.*:SynthGenerator.RendersTheRecordedPixels)
+set_tests_properties(loaders_synth_test.without_avx2 PROPERTIES
+  ENVIRONMENT REGNET_DISABLE_AVX2=1)
 # The renderer and texture filter built from their portable branches (no SSE2)
 # must render the recorded pixels too. The two files compiled here come before
 # libregnet_loaders.a on the link line, so its copies of them are not used.
