@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -15,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
+#include "loaders/cpu_dispatch.h"
 
 namespace regnet {
 
@@ -595,20 +595,10 @@ void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
 #endif
 }
 
-#if defined(REGNET_TEXTURE_AVX2)
-namespace {
-bool UseAvx2() {
-  static const bool use = __builtin_cpu_supports("avx2") &&
-                          std::getenv("REGNET_DISABLE_AVX2") == nullptr;
-  return use;
-}
-}  // namespace
-#endif
-
 void Texture::SampleQuads(const Quad* quads, int n, int max_taps,
                           QuadRgb* out) {
   int i = 0;
-#if defined(REGNET_TEXTURE_AVX2)
+#if defined(REGNET_HAVE_AVX2_PATHS)
   if (UseAvx2()) {
     for (; i + 2 <= n; i += 2) {
       SampleQuadPairAvx2(quads[i], quads[i + 1], max_taps, &out[i],

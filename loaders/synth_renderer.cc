@@ -9,6 +9,8 @@
 #endif
 
 #include "core/check.h"
+#include "loaders/cpu_dispatch.h"
+#include "loaders/synth_trace.h"
 
 namespace regnet {
 
@@ -229,15 +231,19 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
 
 namespace {
 
+// Pixels per row segment traced at once (two packets of four).
+constexpr int kSegment = 8;
+
 // Four float lanes: SSE2 where available, otherwise plain arrays with the same
 // per-lane IEEE operations (Min / Max keep SSE's operand order, so a NaN lane
 // gives the same result either way).
 #if defined(__SSE2__)
 struct F4 {
+  static constexpr int kLanes = 4;
+  static F4 Set1(float x) { return {_mm_set1_ps(x)}; }
+  static F4 Load(const float* p) { return {_mm_loadu_ps(p)}; }
   __m128 v;
 };
-inline F4 Set1(float x) { return {_mm_set1_ps(x)}; }
-inline F4 Load(const float* p) { return {_mm_loadu_ps(p)}; }
 inline void Store(float* p, F4 a) { _mm_storeu_ps(p, a.v); }
 inline F4 operator+(F4 a, F4 b) { return {_mm_add_ps(a.v, b.v)}; }
 inline F4 operator-(F4 a, F4 b) { return {_mm_sub_ps(a.v, b.v)}; }
@@ -268,6 +274,9 @@ inline F4 Floor(F4 x) {
 }
 #else
 struct F4 {
+  static constexpr int kLanes = 4;
+  static F4 Set1(float x) { return {{x, x, x, x}}; }
+  static F4 Load(const float* p) { return {{p[0], p[1], p[2], p[3]}}; }
   float v[4];
 };
 struct M4 {
@@ -280,8 +289,6 @@ inline Out Zip(F4 a, F4 b, Op op) {
   for (int j = 0; j < 4; ++j) r.v[j] = op(a.v[j], b.v[j]);
   return r;
 }
-inline F4 Set1(float x) { return {{x, x, x, x}}; }
-inline F4 Load(const float* p) { return {{p[0], p[1], p[2], p[3]}}; }
 inline void Store(float* p, F4 a) {
   for (int j = 0; j < 4; ++j) p[j] = a.v[j];
 }
@@ -356,20 +363,11 @@ struct SynthRenderer::View {
   PinholeCamera camera;
   int width = 0;
   int height = 0;
-  // Per primitive, in float for the packet tracer: rotation from the camera
-  // frame to the primitive's local frame, the camera centre in local
-  // coordinates, and the shape's constants.
+  // Per primitive, what the packet tracer reads (float).
+  std::vector<synth_internal::TraceShape> shapes;
+  // Per primitive, for shading: rotation from the camera frame to the
+  // primitive's local frame and the camera centre in local coordinates.
   struct Local {
-    float m[3][3];
-    float origin[3];
-    // Room / box slabs: -half_size - origin and half_size - origin.
-    float slab_lo[3];
-    float slab_hi[3];
-    // Plane: half extents along local x and y.
-    float half_x = 0.0f, half_y = 0.0f;
-    // Sphere: |origin|^2 - radius^2 (< 0: the camera is inside).
-    float sphere_c = 0.0f;
-    // The same rotation and centre in double, for sphere shading.
     Eigen::Matrix3d local_from_cam;
     Eigen::Vector3d origin_d;
     Eigen::Vector3d light;
@@ -447,7 +445,7 @@ struct SynthRenderer::ShadeBatch {
 
 SynthRenderer::SynthRenderer(const SynthScene& scene, const TextureBank& bank,
                              const SynthRenderOptions& options)
-    : scene_(scene), bank_(bank), options_(options) {
+    : scene_(scene), bank_(bank), options_(options), use_avx2_(UseAvx2()) {
   options_.Check();
   for (const auto& p : scene_.primitives) {
     const int faces =
@@ -500,17 +498,20 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
     local.ddx = local.local_from_cam * ddx_cam;
     local.ddy = local.local_from_cam * ddy_cam;
     const Eigen::Vector3d& o = local.origin_d;
+    synth_internal::TraceShape shape;
+    shape.shape = p.shape;
     for (int k = 0; k < 3; ++k) {
       for (int c = 0; c < 3; ++c) {
-        local.m[k][c] = static_cast<float>(local.local_from_cam(k, c));
+        shape.m[k][c] = static_cast<float>(local.local_from_cam(k, c));
       }
-      local.origin[k] = static_cast<float>(o[k]);
-      local.slab_lo[k] = static_cast<float>(-p.half_size[k] - o[k]);
-      local.slab_hi[k] = static_cast<float>(p.half_size[k] - o[k]);
+      shape.origin[k] = static_cast<float>(o[k]);
+      shape.slab_lo[k] = static_cast<float>(-p.half_size[k] - o[k]);
+      shape.slab_hi[k] = static_cast<float>(p.half_size[k] - o[k]);
     }
-    local.half_x = static_cast<float>(p.half_size.x());
-    local.half_y = static_cast<float>(p.half_size.y());
-    local.sphere_c = static_cast<float>(o.squaredNorm() - p.radius * p.radius);
+    shape.half_x = static_cast<float>(p.half_size.x());
+    shape.half_y = static_cast<float>(p.half_size.y());
+    shape.sphere_c = static_cast<float>(o.squaredNorm() - p.radius * p.radius);
+    view.shapes.push_back(shape);
 
     // Per-face shading constants; the normal of a face is a signed local axis
     // k, its surface coordinates (a, b) are local axes k1 and k2.
@@ -668,106 +669,34 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
 void SynthRenderer::TracePacket(const View& view, const int* candidates,
                                 int num_candidates, const float* ray_a,
                                 const float* ray_b, Packet* packet) const {
-  constexpr float kEps = 1e-6f;
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  const F4 a = Load(ray_a), b = Load(ray_b);
-  const F4 inf = Set1(kInf), eps = Set1(kEps);
-  // local_from_cam * (a, b, 1).
-  const auto direction = [&](const View::Local& l, F4 d[3]) {
-    for (int k = 0; k < 3; ++k) {
-      d[k] = Set1(l.m[k][0]) * a + (Set1(l.m[k][1]) * b + Set1(l.m[k][2]));
+  synth_internal::TraceLanes<F4>(view.shapes.data(), candidates, num_candidates,
+                                 ray_a, ray_b, packet->t, packet->primitive,
+                                 packet->face);
+}
+
+void SynthRenderer::TraceSegment(const View& view, size_t tile,
+                                 const float* ray_a, const float* ray_b,
+                                 int lanes, Packet packets[2]) const {
+  int count;
+  const int* candidates = view.Candidates(tile, &count);
+#if defined(REGNET_HAVE_AVX2_PATHS)
+  if (use_avx2_ && lanes > 4) {
+    alignas(32) float t[8];
+    int primitive[8], face[8] = {};
+    synth_internal::TraceLanes8Avx2(view.shapes.data(), candidates, count,
+                                    ray_a, ray_b, t, primitive, face);
+    for (int j = 0; j < 8; ++j) {
+      packets[j / 4].t[j % 4] = t[j];
+      packets[j / 4].primitive[j % 4] = primitive[j];
+      packets[j / 4].face[j % 4] = face[j];
     }
-  };
-  F4 best = inf;
-  alignas(16) float faces[4];
-  for (int j = 0; j < 4; ++j) packet->primitive[j] = -1;
-  const auto take = [&](M4 hit, F4 t, F4 face, int primitive) {
-    const int bits = Bits(hit);
-    if (!bits) return;
-    best = Select(hit, t, best);
-    Store(faces, face);
-    for (int j = 0; j < 4; ++j) {
-      if (bits >> j & 1) {
-        packet->primitive[j] = primitive;
-        packet->face[j] = static_cast<int>(faces[j]);
-      }
-    }
-  };
-  // The room (primitive 0), seen from inside: the exit of the slab test. An
-  // axis the ray runs parallel to gives -inf and +inf, so it never decides.
-  {
-    const View::Local& l = view.locals[0];
-    F4 d[3];
-    direction(l, d);
-    F4 t_near = Set1(-kInf), t_far = inf, face = Set1(-1.0f);
-    for (int k = 0; k < 3; ++k) {
-      const F4 inv = Set1(1.0f) / d[k];
-      const F4 t_lo = Set1(l.slab_lo[k]) * inv;
-      const F4 t_hi = Set1(l.slab_hi[k]) * inv;
-      t_near = Max(t_near, Min(t_lo, t_hi));
-      const F4 leave = Max(t_lo, t_hi);
-      const M4 closer = leave < t_far;
-      t_far = Select(closer, leave, t_far);
-      face = Select(
-          closer,
-          Select(d[k] > Set1(0.0f), Set1(2.0f * k + 1.0f), Set1(2.0f * k)),
-          face);
-    }
-    take((t_near < t_far) & (t_far > eps) & (face >= Set1(0.0f)), t_far, face,
-         0);
+    return;
   }
-  for (int c = 0; c < num_candidates; ++c) {
-    const int i = candidates[c];
-    const View::Local& l = view.locals[i];
-    F4 d[3];
-    direction(l, d);
-    switch (scene_.primitives[i].shape) {
-      case SynthShape::kBox: {
-        // Slab test: entering through the face facing the ray.
-        F4 t_near = Set1(-kInf), t_far = inf, face = Set1(-1.0f);
-        for (int k = 0; k < 3; ++k) {
-          const F4 inv = Set1(1.0f) / d[k];
-          const F4 t_lo = Set1(l.slab_lo[k]) * inv;
-          const F4 t_hi = Set1(l.slab_hi[k]) * inv;
-          const F4 enter = Min(t_lo, t_hi);
-          const M4 deeper = enter > t_near;
-          t_near = Select(deeper, enter, t_near);
-          face = Select(
-              deeper,
-              Select(d[k] > Set1(0.0f), Set1(2.0f * k), Set1(2.0f * k + 1.0f)),
-              face);
-          t_far = Min(t_far, Max(t_lo, t_hi));
-        }
-        take((t_near <= t_far) & (t_near > eps) & (t_near < best) &
-                 (face >= Set1(0.0f)),
-             t_near, face, i);
-        break;
-      }
-      case SynthShape::kPlane: {
-        const F4 t = Set1(-l.origin[2]) / d[2];
-        const F4 x = Set1(l.origin[0]) + t * d[0];
-        const F4 y = Set1(l.origin[1]) + t * d[1];
-        take((Abs(x) <= Set1(l.half_x)) & (Abs(y) <= Set1(l.half_y)) &
-                 (t > eps) & (t < best),
-             t, Set1(0.0f), i);
-        break;
-      }
-      case SynthShape::kSphere: {
-        if (l.sphere_c < 0.0f) break;  // the camera is inside
-        const F4 o0 = Set1(l.origin[0]), o1 = Set1(l.origin[1]),
-                 o2 = Set1(l.origin[2]);
-        const F4 qa = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
-        const F4 qb = (o0 * d[0] + o1 * d[1]) + o2 * d[2];
-        const F4 disc = qb * qb - qa * Set1(l.sphere_c);
-        const F4 t = (Set1(0.0f) - qb - Sqrt(Max(disc, Set1(0.0f)))) / qa;
-        take((disc >= Set1(0.0f)) & (t > eps) & (t < best), t, Set1(0.0f), i);
-        break;
-      }
-      case SynthShape::kRoom:
-        break;  // only primitive 0 is a room
-    }
+#endif
+  TracePacket(view, candidates, count, ray_a, ray_b, &packets[0]);
+  if (lanes > 4) {
+    TracePacket(view, candidates, count, ray_a + 4, ray_b + 4, &packets[1]);
   }
-  Store(packet->t, best);
 }
 
 int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
@@ -800,14 +729,14 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
     const auto lanes = [&](float View::Face::*field) {
       alignas(16) float v[4];
       for (int j = 0; j < 4; ++j) v[j] = face[j]->*field;
-      return Load(v);
+      return F4::Load(v);
     };
     const auto axis = [&](float(View::Face::*field)[3], int c) {
       alignas(16) float v[4];
       for (int j = 0; j < 4; ++j) v[j] = (face[j]->*field)[c];
-      return Load(v);
+      return F4::Load(v);
     };
-    const F4 a = Load(ray_a), b = Load(ray_b), z = Load(packet.t);
+    const F4 a = F4::Load(ray_a), b = F4::Load(ray_b), z = F4::Load(packet.t);
     const F4 sr = axis(&View::Face::s_axis, 0) * a +
                   axis(&View::Face::s_axis, 1) * b +
                   axis(&View::Face::s_axis, 2);
@@ -817,9 +746,9 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
     F4 nr = axis(&View::Face::normal, 0) * a +
             axis(&View::Face::normal, 1) * b + axis(&View::Face::normal, 2);
     // Grazing rays: bound the footprint's growth.
-    nr = Select(Abs(nr) > Set1(1e-6f), nr,
-                Select(nr < Set1(0.0f), Set1(-1e-6f), Set1(1e-6f)));
-    const F4 inv_nr = Set1(1.0f) / nr;
+    nr = Select(Abs(nr) > F4::Set1(1e-6f), nr,
+                Select(nr < F4::Set1(0.0f), F4::Set1(-1e-6f), F4::Set1(1e-6f)));
+    const F4 inv_nr = F4::Set1(1.0f) / nr;
     const F4 s = z * sr + lanes(&View::Face::s0);
     const F4 t = z * tr + lanes(&View::Face::t0);
     Store(quad->s, s - Floor(s * lanes(&View::Face::inv_width)) *
@@ -928,15 +857,15 @@ void SynthRenderer::FinishQuad(const int material[4], const float factor[4],
       material[0] == material[3]) {
     const SynthMaterial& m = scene_.materials[material[0]];
     const Eigen::Matrix3f& c = m.color_matrix;
-    const F4 r = Load(rgb->r), g = Load(rgb->g), b = Load(rgb->b);
-    const F4 f = Load(factor);
+    const F4 r = F4::Load(rgb->r), g = F4::Load(rgb->g), b = F4::Load(rgb->b);
+    const F4 f = F4::Load(factor);
     float* out[3] = {rgb->r, rgb->g, rgb->b};
     for (int i = 0; i < 3; ++i) {
-      const F4 v =
-          (Set1(c(i, 0)) * r + (Set1(c(i, 1)) * g + Set1(c(i, 2)) * b) +
-           Set1(m.color_offset[i])) *
-          f;
-      Store(out[i], Select(v < Set1(0.0f), Set1(0.0f), v));
+      const F4 v = (F4::Set1(c(i, 0)) * r +
+                    (F4::Set1(c(i, 1)) * g + F4::Set1(c(i, 2)) * b) +
+                    F4::Set1(m.color_offset[i])) *
+                   f;
+      Store(out[i], Select(v < F4::Set1(0.0f), F4::Set1(0.0f), v));
     }
     return;
   }
@@ -960,39 +889,40 @@ void SynthRenderer::RayTable(const View& view, std::vector<float>* ray_a,
   // a camera without skew, a on the column only. Columns run on past the
   // width to fill the last packet.
   ray_b->resize(view.height);
-  ray_a->resize(view.width + 4);
+  ray_a->resize(view.width + kSegment);
   for (int y = 0; y < view.height; ++y) {
     (*ray_b)[y] = static_cast<float>(view.RayB(y + 0.5));
   }
-  for (int x = 0; x < view.width + 4; ++x) {
+  for (int x = 0; x < view.width + kSegment; ++x) {
     (*ray_a)[x] = static_cast<float>(view.RayA(x + 0.5, 0.0));
   }
 }
 
 namespace {
 
-// Calls visit(tile, x0, y, lanes, a, b) for every packet of four pixels of
-// the view's tile grid: the row segment of tile `tile` starting at (x0, y),
-// `lanes` of its pixels inside the image, with the rays' a and b components.
+// Calls visit(tile, x0, y, lanes, a, b) for every segment of up to
+// kSegment pixels of the view's tile grid: the row segment of tile `tile`
+// starting at (x0, y), `lanes` of its pixels inside the image, with the rays'
+// a and b components (kSegment of each).
 template <typename View, typename Visit>
-void ForEachPacket(const View& view, int tile_size,
-                   const std::vector<float>& ray_a,
-                   const std::vector<float>& ray_b, Visit visit) {
-  alignas(16) float a[4], b[4];
+void ForEachSegment(const View& view, int tile_size,
+                    const std::vector<float>& ray_a,
+                    const std::vector<float>& ray_b, Visit visit) {
+  alignas(32) float a[kSegment], b[kSegment];
   for (int ty = 0; ty < view.tiles_y; ++ty) {
     for (int tx = 0; tx < view.tiles_x; ++tx) {
       const int x_end = std::min(view.width, (tx + 1) * tile_size);
       const int y_end = std::min(view.height, (ty + 1) * tile_size);
       for (int y = ty * tile_size; y < y_end; ++y) {
-        for (int j = 0; j < 4; ++j) b[j] = ray_b[y];
-        for (int x0 = tx * tile_size; x0 < x_end; x0 += 4) {
-          for (int j = 0; j < 4; ++j) {
+        for (int j = 0; j < kSegment; ++j) b[j] = ray_b[y];
+        for (int x0 = tx * tile_size; x0 < x_end; x0 += kSegment) {
+          for (int j = 0; j < kSegment; ++j) {
             a[j] = view.camera.skew == 0.0
                        ? ray_a[x0 + j]
                        : static_cast<float>(view.RayA(x0 + j + 0.5, b[j]));
           }
           visit(static_cast<size_t>(ty) * view.tiles_x + tx, x0, y,
-                std::min(4, x_end - x0), a, b);
+                std::min(kSegment, x_end - x0), a, b);
         }
       }
     }
@@ -1008,19 +938,18 @@ ImageF SynthRenderer::RenderDepth(const PinholeCamera& camera,
   std::vector<float> ray_a, ray_b;
   RayTable(view, &ray_a, &ray_b);
   ImageF depth(width, height, 1, 0.0f);
-  Packet packet;
-  ForEachPacket(view, options_.tile_size, ray_a, ray_b,
-                [&](size_t tile, int x0, int y, int lanes, const float* a,
-                    const float* b) {
-                  int count;
-                  const int* candidates = view.Candidates(tile, &count);
-                  TracePacket(view, candidates, count, a, b, &packet);
-                  for (int j = 0; j < lanes; ++j) {
-                    if (packet.primitive[j] >= 0) {
-                      depth.at(x0 + j, y) = packet.t[j];
-                    }
-                  }
-                });
+  Packet segment[2];
+  ForEachSegment(view, options_.tile_size, ray_a, ray_b,
+                 [&](size_t tile, int x0, int y, int lanes, const float* a,
+                     const float* b) {
+                   TraceSegment(view, tile, a, b, lanes, segment);
+                   for (int j = 0; j < lanes; ++j) {
+                     const Packet& packet = segment[j / 4];
+                     if (packet.primitive[j % 4] >= 0) {
+                       depth.at(x0 + j, y) = packet.t[j % 4];
+                     }
+                   }
+                 });
   return depth;
 }
 
@@ -1060,24 +989,26 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
     }
     batch.size = 0;
   };
-  ForEachPacket(view, ts, ray_a, ray_b,
-                [&](size_t tile, int x0, int y, int lanes, const float* a,
-                    const float* b) {
-                  int count;
-                  const int* candidates = view.Candidates(tile, &count);
-                  const int i = batch.size;
-                  Packet& packet = batch.packet[i];
-                  TracePacket(view, candidates, count, a, b, &packet);
-                  batch.mask[i] =
-                      ShadePacket(view, packet, a, b, &batch.quad[i],
-                                  batch.factor[i], batch.material[i]);
-                  if (!batch.mask[i]) return;
-                  batch.x[i] = x0;
-                  batch.y[i] = y;
-                  batch.lanes[i] = lanes;
-                  if (++batch.size == ShadeBatch::kCapacity)
-                    write_centre_rays();
-                });
+  Packet segment[2];
+  ForEachSegment(view, ts, ray_a, ray_b,
+                 [&](size_t tile, int x0, int y, int lanes, const float* a,
+                     const float* b) {
+                   if (batch.size + 2 > ShadeBatch::kCapacity)
+                     write_centre_rays();
+                   TraceSegment(view, tile, a, b, lanes, segment);
+                   for (int h = 0; 4 * h < lanes; ++h) {
+                     const int i = batch.size;
+                     batch.packet[i] = segment[h];
+                     batch.mask[i] = ShadePacket(
+                         view, segment[h], a + 4 * h, b + 4 * h, &batch.quad[i],
+                         batch.factor[i], batch.material[i]);
+                     if (!batch.mask[i]) continue;
+                     batch.x[i] = x0 + 4 * h;
+                     batch.y[i] = y;
+                     batch.lanes[i] = std::min(4, lanes - 4 * h);
+                     ++batch.size;
+                   }
+                 });
   write_centre_rays();
 
   if (options_.antialias_edges) {

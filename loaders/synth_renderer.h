@@ -113,6 +113,12 @@ class SynthRenderer {
   void TracePacket(const View& view, const int* candidates, int num_candidates,
                    const float* ray_a, const float* ray_b,
                    Packet* packet) const;
+  // Nearest hits of the row segment of up to eight pixels (lanes of them in
+  // the image) whose rays are ray_a / ray_b[0 .. 8) among tile `tile`'s
+  // objects: lanes 0-3 into packets[0], 4-7 into packets[1] (only when lanes >
+  // 4). Eight AVX2 lanes where the CPU has them, else two packets.
+  void TraceSegment(const View& view, size_t tile, const float* ray_a,
+                    const float* ray_b, int lanes, Packet packets[2]) const;
   // The texture lookups and shading factors of a packet's hits; returns the
   // mask of lanes that hit.
   int ShadePacket(const View& view, const Packet& packet, const float* ray_a,
@@ -139,6 +145,8 @@ class SynthRenderer {
   const TextureBank& bank_;
   SynthRenderOptions options_;
   std::vector<MaterialCache> materials_;
+  // UseAvx2() at construction.
+  bool use_avx2_ = false;
 };
 
 // Applies a photometric change to a linear RGB image in [0, 1] (3 channels) and
