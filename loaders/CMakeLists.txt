@@ -19,7 +19,7 @@ add_library(regnet_loaders
 # contraction, so they give the bits of the SSE2 paths.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND
    CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set(REGNET_AVX2_SOURCES procedural_texture_avx2.cc synth_renderer_avx2.cc)
+  set(REGNET_AVX2_SOURCES procedural_texture_avx2.cc synth_avx2.cc)
   target_sources(regnet_loaders PRIVATE ${REGNET_AVX2_SOURCES})
   set_source_files_properties(${REGNET_AVX2_SOURCES} PROPERTIES
     COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")

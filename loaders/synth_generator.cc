@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "core/check.h"
+#include "loaders/cpu_dispatch.h"
+#include "loaders/synth_kernels.h"
 
 namespace regnet {
 
@@ -78,8 +80,34 @@ double CovisibleFraction(const Frame& v0, const Frame& v1,
   const PinholeCamera& c1 = v1.camera;
   const int w1 = d1.width(), h1 = d1.height();
   int64_t covisible = 0;
+  // With AVX2 the kernel takes columns [0, first_x) of every row, four at a
+  // time with the same arithmetic; the loop below does the rest.
+  int first_x = 0;
+#if defined(REGNET_HAVE_AVX2_PATHS)
+  if (UseAvx2()) {
+    synth_internal::CovisibilityProblem problem;
+    problem.depth0 = d0.data();
+    problem.width0 = d0.width();
+    problem.height0 = d0.height();
+    problem.depth1 = d1.data();
+    problem.width1 = w1;
+    problem.height1 = h1;
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < 3; ++c) problem.m[k][c] = m(k, c);
+      problem.t[k] = t[k];
+    }
+    problem.fx = c1.fx;
+    problem.fy = c1.fy;
+    problem.cx = c1.cx;
+    problem.cy = c1.cy;
+    problem.skew = c1.skew;
+    problem.tolerance = depth_tolerance;
+    covisible = synth_internal::CountCovisibleAvx2(problem);
+    first_x = d0.width() / 4 * 4;
+  }
+#endif
   for (int y = 0; y < d0.height(); ++y) {
-    for (int x = 0; x < d0.width(); ++x) {
+    for (int x = first_x; x < d0.width(); ++x) {
       const double z = d0.at(x, y);
       if (!(z > 0.0)) continue;
       const Eigen::Vector3d p =

@@ -10,7 +10,7 @@
 
 #include "core/check.h"
 #include "loaders/cpu_dispatch.h"
-#include "loaders/synth_trace.h"
+#include "loaders/synth_kernels.h"
 
 namespace regnet {
 
@@ -726,12 +726,17 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
     for (int j = 0; j < 4; ++j) {
       if (!face[j]) face[j] = face[src];
     }
+    // Most packets lie on one face: its values then go to every lane at once.
+    const bool one_face =
+        face[0] == face[1] && face[0] == face[2] && face[0] == face[3];
     const auto lanes = [&](float View::Face::*field) {
+      if (one_face) return F4::Set1(face[0]->*field);
       alignas(16) float v[4];
       for (int j = 0; j < 4; ++j) v[j] = face[j]->*field;
       return F4::Load(v);
     };
     const auto axis = [&](float(View::Face::*field)[3], int c) {
+      if (one_face) return F4::Set1((face[0]->*field)[c]);
       alignas(16) float v[4];
       for (int j = 0; j < 4; ++j) v[j] = (face[j]->*field)[c];
       return F4::Load(v);

@@ -82,12 +82,12 @@ regnet_add_test(NAME loaders_directory_dataset_test
 regnet_add_test(NAME loaders_synth_test
   SOURCES loaders/synth_test.cc
   LIBS regnet_loaders ${OpenCV_LIBS})
-# The texture filter and the ray caster have AVX2 paths chosen at run time; on
-# a CPU with AVX2 their tests and the recorded pixels run a second time on the
-# SSE2 paths.
+# The texture filter, the ray caster and the co-visibility count have AVX2
+# paths chosen at run time; on a CPU with AVX2 their tests and the recorded
+# pixels run a second time on the SSE2 / scalar paths.
 add_test(NAME loaders_synth_test.without_avx2
   COMMAND loaders_synth_test
-    --gtest_filter=Texture.*:SynthRenderer.*:SynthGenerator.RendersTheRecordedPixels)
+    --gtest_filter=Texture.*:SynthRenderer.*:SynthGenerator.Covisible*:SynthGenerator.RendersTheRecordedPixels)
 set_tests_properties(loaders_synth_test.without_avx2 PROPERTIES
   ENVIRONMENT REGNET_DISABLE_AVX2=1)
 # The renderer and texture filter built from their portable branches (no SSE2)

@@ -485,6 +485,77 @@ TEST(SynthGenerator, OverlapCriterionHoldsAndMotionFollowsThePreset) {
   }
 }
 
+// CovisibleFraction's loop as first written (Eigen arithmetic, one pixel at a
+// time): its fast paths must count the very same pixels.
+double PlainCovisibleFraction(const Frame& v0, const Frame& v1,
+                              double depth_tolerance) {
+  const Rigid3d cam1_from_cam0 =
+      v1.cam_from_world * v0.cam_from_world.Inverse();
+  const Eigen::Matrix3d m = cam1_from_cam0.rotation * v0.camera.KInverse();
+  const Eigen::Vector3d& t = cam1_from_cam0.translation;
+  const PinholeCamera& c1 = v1.camera;
+  int64_t covisible = 0;
+  for (int y = 0; y < v0.depth.height(); ++y) {
+    for (int x = 0; x < v0.depth.width(); ++x) {
+      const double z = v0.depth.at(x, y);
+      if (!(z > 0.0)) continue;
+      const Eigen::Vector3d p =
+          z * (m * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0)) + t;
+      if (p.z() <= 1e-9) continue;
+      const double u = c1.fx * p.x() / p.z() + c1.skew * p.y() / p.z() + c1.cx;
+      const double v = c1.fy * p.y() / p.z() + c1.cy;
+      if (!(u >= 0.0 && v >= 0.0 && u < v1.depth.width() &&
+            v < v1.depth.height()))
+        continue;
+      const float z1 = v1.depth.at(static_cast<int>(u), static_cast<int>(v));
+      if (z1 > 0.0f && std::abs(p.z() - z1) <= depth_tolerance * p.z())
+        ++covisible;
+    }
+  }
+  return static_cast<double>(covisible) / static_cast<double>(v0.depth.size());
+}
+
+TEST(SynthGenerator, CovisibleFractionCountsThePixelsOfThePlainLoop) {
+  SynthRandom rng(17);
+  int64_t counted = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    // Odd widths leave columns past the last group of four.
+    const int w = trial % 3 == 0 ? 37 : 64, h = trial % 3 == 0 ? 29 : 48;
+    Frame v[2];
+    for (Frame& f : v) {
+      f.camera.fx = rng.Uniform(30.0, 80.0);
+      f.camera.fy = f.camera.fx * rng.Uniform(0.9, 1.1);
+      f.camera.cx = w * rng.Uniform(0.4, 0.6);
+      f.camera.cy = h * rng.Uniform(0.4, 0.6);
+      f.camera.skew = trial % 2 ? rng.Uniform(-3.0, 3.0) : 0.0;
+      f.depth = ImageF(w, h, 1);
+      // Smooth depth with holes, so that many pixels pass the depth test.
+      const double base = rng.Uniform(1.0, 4.0);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          f.depth.at(x, y) =
+              rng.Bernoulli(0.1)
+                  ? (rng.Bernoulli(0.5)
+                         ? 0.0f
+                         : std::numeric_limits<float>::quiet_NaN())
+                  : static_cast<float>(base + 0.01 * x + 0.02 * y);
+        }
+      }
+    }
+    const Eigen::Vector3d axis = rng.UnitVector();
+    v[1].cam_from_world.rotation =
+        Eigen::AngleAxisd(rng.Uniform(0.0, 0.5), axis).toRotationMatrix();
+    v[1].cam_from_world.translation =
+        0.3 * rng.UnitVector() * rng.Uniform(0.0, 1.0);
+    const double tolerance = trial % 4 == 0 ? 0.5 : 0.03;
+    const double expected = PlainCovisibleFraction(v[0], v[1], tolerance);
+    EXPECT_EQ(CovisibleFraction(v[0], v[1], tolerance), expected);
+    counted += std::lround(expected * w * h);
+  }
+  EXPECT_GT(counted, 50000);  // the comparisons are not all of empty sets
+}
+
 TEST(SynthGenerator, PairsDependOnlyOnSeedAndIndex) {
   SynthOptions options = TestOptions("demon", true);
   options.width = 64;

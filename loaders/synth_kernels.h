@@ -1,9 +1,13 @@
 #pragma once
-// Internal to the synthetic renderer (synth_renderer.cc and its AVX2 part
-// synth_renderer_avx2.cc): the nearest-hit search for a packet of camera rays,
-// written once over a SIMD lane type so each instruction set instantiates it
-// with its own lanes. Every lane does the same float operations whatever the
-// lane width, so all widths give the same hits bit for bit.
+// Internal to the synthetic generator (synth_renderer.cc, synth_generator.cc
+// and their AVX2 kernels in synth_avx2.cc). The nearest-hit search for a
+// packet of camera rays is written once over a SIMD lane type, so each
+// instruction set instantiates it with its own lanes; every lane does the same
+// float operations whatever the lane width, so all widths give the same hits
+// bit for bit. The AVX2 entry points take plain data and are called only where
+// UseAvx2() holds.
+
+#include <cstdint>
 
 #include "loaders/synth_scene.h"
 
@@ -143,11 +147,30 @@ void TraceLanes(const TraceShape* shapes, const int* candidates,
   Store(t, best);
 }
 
-// TraceLanes over eight AVX2 lanes (synth_renderer_avx2.cc); call only where
-// UseAvx2() holds.
+// TraceLanes over eight AVX2 lanes.
 void TraceLanes8Avx2(const TraceShape* shapes, const int* candidates,
                      int num_candidates, const float* ray_a, const float* ray_b,
                      float* t, int* primitive, int* face);
+
+// What CovisibleFraction() computes per pixel of v0, in its double
+// arithmetic: the point p = z0 (m (x + 0.5, y + 0.5, 1)) + t in v1's frame,
+// projected with v1's intrinsics, counts when it lies in front of v1 and
+// inside its image and |p.z - z1| <= tolerance p.z for v1's depth z1 at the
+// nearest pixel (z1 > 0).
+struct CovisibilityProblem {
+  const float* depth0 = nullptr;  // v0's depth, width0 x height0
+  int width0 = 0, height0 = 0;
+  const float* depth1 = nullptr;  // v1's depth, width1 x height1
+  int width1 = 0, height1 = 0;
+  double m[3][3];  // cam1_from_cam0 rotation times v0's inverse intrinsics
+  double t[3];     // cam1_from_cam0 translation
+  double fx = 1.0, fy = 1.0, cx = 0.0, cy = 0.0, skew = 0.0;  // v1's camera
+  double tolerance = 0.0;
+};
+// The number of co-visible pixels among columns [0, 4 * (width0 / 4)) of
+// every row, four at a time in AVX2 double lanes with the scalar code's
+// operations per lane (so the same decisions).
+int64_t CountCovisibleAvx2(const CovisibilityProblem& problem);
 
 }  // namespace synth_internal
 }  // namespace regnet
