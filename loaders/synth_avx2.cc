@@ -121,5 +121,84 @@ int64_t CountCovisibleAvx2(const CovisibilityProblem& problem) {
   return count;
 }
 
+int PhotometricRowAvx2(const PhotometricRow& row) {
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const auto clamp01 = [&](__m256 v) {  // std::clamp(v, 0, 1), as SSE2 does
+    const __m256 upper = _mm256_cmp_ps(one, v, _CMP_LT_OQ);
+    v = _mm256_blendv_ps(v, one, upper);
+    return _mm256_andnot_ps(_mm256_cmp_ps(v, zero, _CMP_LT_OQ), v);
+  };
+  // Of the 24 values of an 8-pixel block, value k has channel k % 3 and pixel
+  // k / 3; register g holds values 8g .. 8g + 7.
+  __m256 gain[3], bias[3];
+  __m256i pixel_of[3];
+  for (int g = 0; g < 3; ++g) {
+    alignas(32) float gv[8], bv[8];
+    alignas(32) int pv[8];
+    for (int i = 0; i < 8; ++i) {
+      gv[i] = row.gain[(8 * g + i) % 3];
+      bv[i] = row.bias[(8 * g + i) % 3];
+      pv[i] = (8 * g + i) / 3;
+    }
+    gain[g] = _mm256_load_ps(gv);
+    bias[g] = _mm256_load_ps(bv);
+    pixel_of[g] = _mm256_load_si256(reinterpret_cast<const __m256i*>(pv));
+  }
+  const __m256 vignetting = _mm256_set1_ps(row.vignetting);
+  const __m256 inv_r2 = _mm256_set1_ps(row.inv_r2);
+  const __m256 dy2 = _mm256_set1_ps(row.dy2);
+  const __m256 sigma = _mm256_set1_ps(row.sigma);
+  const __m256 table_size = _mm256_set1_ps(4096.0f);
+  const int n = row.width / 8 * 8;
+  for (int x = 0; x < n; x += 8) {
+    const __m256 falloff = _mm256_sub_ps(
+        one,
+        _mm256_mul_ps(
+            _mm256_mul_ps(vignetting,
+                          _mm256_add_ps(_mm256_loadu_ps(row.dx2 + x), dy2)),
+            inv_r2));
+    __m256i q[3];
+    for (int g = 0; g < 3; ++g) {
+      const size_t value = 3 * static_cast<size_t>(x) + 8 * g;
+      const __m256 f = _mm256_permutevar8x32_ps(falloff, pixel_of[g]);
+      __m256 v = clamp01(_mm256_mul_ps(
+          _mm256_add_ps(
+              _mm256_mul_ps(gain[g], _mm256_loadu_ps(row.radiance + value)),
+              bias[g]),
+          f));
+      if (row.lut) {
+        const __m256 fl = _mm256_mul_ps(v, table_size);
+        const __m256i i = _mm256_cvttps_epi32(fl);
+        const __m256 l0 = _mm256_i32gather_ps(row.lut, i, 4);
+        const __m256 l1 = _mm256_i32gather_ps(row.lut + 1, i, 4);
+        v = _mm256_add_ps(
+            l0, _mm256_mul_ps(_mm256_sub_ps(fl, _mm256_cvtepi32_ps(i)),
+                              _mm256_sub_ps(l1, l0)));
+      }
+      if (row.add_noise) {
+        v = _mm256_add_ps(
+            v, _mm256_mul_ps(sigma, _mm256_loadu_ps(row.noise + value)));
+      }
+      q[g] = _mm256_cvttps_epi32(
+          _mm256_add_ps(_mm256_mul_ps(clamp01(v), _mm256_set1_ps(255.0f)),
+                        _mm256_set1_ps(0.5f)));
+    }
+    // 24 values in [0, 255] to bytes in order: the packs work per 128-bit half,
+    // the 64-bit permutes put the halves back in sequence.
+    const __m256i q01 = _mm256_permute4x64_epi64(
+        _mm256_packus_epi32(q[0], q[1]), _MM_SHUFFLE(3, 1, 2, 0));
+    const __m256i q22 = _mm256_permute4x64_epi64(
+        _mm256_packus_epi32(q[2], q[2]), _MM_SHUFFLE(3, 1, 2, 0));
+    const __m256i bytes = _mm256_permute4x64_epi64(
+        _mm256_packus_epi16(q01, q22), _MM_SHUFFLE(3, 1, 2, 0));
+    uint8_t* out = row.out + 3 * static_cast<size_t>(x);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
+                     _mm256_castsi256_si128(bytes));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + 16),
+                     _mm256_extracti128_si256(bytes, 1));
+  }
+  return n;
+}
+
 }  // namespace synth_internal
 }  // namespace regnet

@@ -172,5 +172,25 @@ struct CovisibilityProblem {
 // operations per lane (so the same decisions).
 int64_t CountCovisibleAvx2(const CovisibilityProblem& problem);
 
+// One image row of ApplyPhotometric(): per pixel with falloff f = 1 -
+// ((vignetting (dx2[x] + dy2)) inv_r2) and per channel c, v = clamp01((gain_c
+// radiance + bias_c) f), then the response table, then + sigma noise, then
+// the byte clamp01(v) 255 + 0.5 truncated.
+struct PhotometricRow {
+  const float* radiance = nullptr;  // 3 * width interleaved RGB values
+  uint8_t* out = nullptr;           // 3 * width bytes
+  const float* noise = nullptr;     // 3 * width unit normal values
+  const float* dx2 = nullptr;       // width squared column offsets
+  const float* lut = nullptr;       // 4098 response values; null: identity
+  int width = 0;
+  float dy2 = 0.0f;
+  float gain[3] = {1.0f, 1.0f, 1.0f}, bias[3] = {0.0f, 0.0f, 0.0f};
+  float vignetting = 0.0f, inv_r2 = 0.0f, sigma = 0.0f;
+  bool add_noise = false;
+};
+// The row's first 8 * (width / 8) pixels, eight at a time in AVX2 lanes with
+// the SSE2 code's operations; returns how many pixels it did.
+int PhotometricRowAvx2(const PhotometricRow& row);
+
 }  // namespace synth_internal
 }  // namespace regnet

@@ -166,11 +166,45 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
   const __m128 inv_r2_4 = _mm_set1_ps(inv_r2);
   const __m128 sigma = _mm_set1_ps(params.noise_sigma);
 #endif
+#if defined(REGNET_HAVE_AVX2_PATHS)
+  // With AVX2 a kernel takes the row's first 8 * (w / 8) pixels (the same
+  // arithmetic); their noise values are drawn here, in a row buffer.
+  const bool avx2 = UseAvx2();
+  std::vector<float> row_noise;
+  synth_internal::PhotometricRow kernel;
+  if (avx2) {
+    row_noise.resize(3 * static_cast<size_t>(w));
+    for (int c = 0; c < 3; ++c) {
+      kernel.gain[c] = params.gain[c];
+      kernel.bias[c] = params.bias[c];
+    }
+    kernel.vignetting = params.vignetting;
+    kernel.inv_r2 = inv_r2;
+    kernel.sigma = params.noise_sigma;
+    kernel.noise = row_noise.data();
+    kernel.lut = identity_response ? nullptr : lut.data();
+    kernel.dx2 = dx2.data();
+    kernel.width = w;
+  }
+#endif
   for (int y = 0; y < h; ++y) {
     const float dy = y + 0.5f - half_h;
     const float dy2 = dy * dy;
     const size_t row = static_cast<size_t>(y) * w;
     int x = 0;
+#if defined(REGNET_HAVE_AVX2_PATHS)
+    if (avx2) {
+      const int n = w / 8 * 8;
+      if (noise) {
+        for (int i = 0; i < n; ++i) noise_values(row + i, &row_noise[3 * i]);
+      }
+      kernel.radiance = in + 3 * row;
+      kernel.out = dst + 3 * row;
+      kernel.dy2 = dy2;
+      kernel.add_noise = noise;
+      x = synth_internal::PhotometricRowAvx2(kernel);
+    }
+#endif
 #if defined(__SSE2__)
     const __m128 dy2_4 = _mm_set1_ps(dy2);
     for (; x + 4 <= w; x += 4) {

@@ -760,6 +760,31 @@ TEST(SynthRenderer, SensorNoiseIsGaussianAndIndependentPerChannel) {
   EXPECT_NE(ApplyPhotometric(flat, params), image);
 }
 
+// ApplyPhotometric over widths 1..40 (every split into groups of eight, four
+// and single pixels), with gain, bias, vignetting, response curve and noise,
+// hashed. kPhotometricHash was recorded with the SSE2 path; the AVX2 path
+// must give the same bytes (run with and without REGNET_DISABLE_AVX2).
+uint64_t HashOfPhotometricWidths() {
+  SynthRandom rng(3);
+  uint64_t hash = kFnv1a64Basis;
+  for (int w = 1; w <= 40; ++w) {
+    ImageF radiance(w, 3, 3);
+    for (float& v : radiance.vector())
+      v = static_cast<float>(rng.Uniform(-0.1, 1.1));
+    PhotometricOptions options;
+    const PhotometricParams params = PhotometricParams::Sample(options, rng);
+    const ImageRgb8 image = ApplyPhotometric(radiance, params);
+    hash = Fnv1a64(image.data(), image.size(), hash);
+  }
+  return hash;
+}
+
+TEST(SynthRenderer, PhotometricBytesOfEveryWidthAreRecorded) {
+  constexpr uint64_t kPhotometricHash = 0xc99187d5f2b24d1dull;
+  if (!LibmMatchesTheRecording()) GTEST_SKIP() << kOtherLibm;  // powf
+  EXPECT_EQ(HashOfPhotometricWidths(), kPhotometricHash);
+}
+
 double Psnr(const ImageRgb8& a, const ImageRgb8& b) {
   double se = 0.0;
   for (size_t k = 0; k < a.size(); ++k) {
