@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/conventional_method.h"
+#include "core/malloc_tuning.h"
 #include "core/metrics.h"
 #include "core/photometric_host_solver.h"
 #include "core/photometric_pyramid.h"
@@ -93,7 +94,7 @@ int Main(int argc, char** argv) {
       return Usage(argv[0], 2);
     }
   }
-  TuneMallocForTorch();
+  TuneMalloc();
   std::vector<ImagePair> pairs;
   for (const char* file :
        {"sun3d_dev.h5", "rgbd_dev.h5", "mvs_dev.h5", "scenes11_dev.h5"}) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/malloc_tuning.h"
 #include "loaders/demon_codec.h"
 #include "loaders/synth_generator.h"
 
@@ -26,6 +27,7 @@ const SynthGenerator& Generator(int width, int height, const char* motion) {
       std::to_string(width) + "x" + std::to_string(height) + motion;
   auto& g = generators[key];
   if (!g) {
+    TuneMalloc();  // as `regnet synth` does
     SynthOptions options;
     options.width = width;
     options.height = height;

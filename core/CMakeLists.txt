@@ -25,6 +25,7 @@ add_library(regnet_core
   pose_distortion.cc
   classical_methods.cc
   open3d_method.cc
+  malloc_tuning.cc
   parallel.cc
   progress_bar.cc
   registration_method.cc

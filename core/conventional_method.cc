@@ -1,5 +1,6 @@
 #include "core/conventional_method.h"
 
+#include "core/malloc_tuning.h"
 #include "core/trainer.h"
 
 namespace regnet {
@@ -35,13 +36,13 @@ ConventionalMethod::ConventionalMethod(const MethodOptions& options)
   // (MBs): untuned glibc hands out fresh mmap / brk pages each time and the
   // page faults cost more than the solve (measured: 29 vs 5 ms CPU per pair at
   // 320x240).
-  TuneMallocForTorch();
+  TuneMalloc();
 }
 
 ConventionalMethod::ConventionalMethod(const RegistrationOptions& options)
     : options_(options) {
   options_.Check();
-  TuneMallocForTorch();  // see above
+  TuneMalloc();  // see above
 }
 
 RegistrationResult ConventionalMethod::Register(const ImagePair& pair,

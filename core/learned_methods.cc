@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "core/check.h"
+#include "core/malloc_tuning.h"
 #include "core/regnet_model_torch.h"
 #include "core/torch_geometry.h"
 #include "core/trainer.h"
@@ -19,7 +20,7 @@ class LearnedMethod : public RegistrationMethod {
       : name_(name), options_(options) {
     REGNET_CHECK(!options.model_path.empty())
         << "method '" << name << "' needs a model file (--model)";
-    TuneMallocForTorch();
+    TuneMalloc();
     model_ = LoadModel(options.model_path, torch::kCPU, &info_);
     model_->eval();
     const bool jpn = info_.config.has_jpn();

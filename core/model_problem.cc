@@ -8,6 +8,7 @@
 #include "core/check.h"
 #include "core/jacobian_network.h"
 #include "core/lm_solver_torch.h"
+#include "core/malloc_tuning.h"
 #include "core/regnet_model_torch.h"
 #include "core/torch_geometry.h"
 #include "core/trainer.h"
@@ -62,7 +63,7 @@ ModelProblem::ModelProblem(const std::string& model_path, const ImagePair& pair,
   REGNET_CHECK(!pair.v0.depth.empty())
       << "pair '" << pair.name
       << "': the feature-metric problem needs v0's depth (RGB-D)";
-  TuneMallocForTorch();
+  TuneMalloc();
   m.SetThreads();
   m.model = LoadModel(model_path, device, &m.info);
   m.model->eval();

@@ -1,6 +1,5 @@
 #include "core/trainer.h"
 
-#include <malloc.h>
 #include <torch/optim/adam.h>
 #include <torch/serialize.h>
 
@@ -16,17 +15,13 @@
 
 #include "core/check.h"
 #include "core/file_util.h"
+#include "core/malloc_tuning.h"
 #include "core/pose_distortion.h"
 #include "core/progress_bar.h"
 #include "core/regnet_model_torch.h"
 #include "core/torch_geometry.h"
 
 namespace regnet {
-
-void TuneMallocForTorch() {
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-}
 
 ConcatPairSource::ConcatPairSource(
     std::vector<std::unique_ptr<PairSource>> sources)
@@ -397,7 +392,7 @@ TrainSummary Train(const PairSource& data, const TrainOptions& options,
   options.Check();
   REGNET_CHECK(!out_path.empty()) << "training needs an output model path";
   at::set_num_threads(options.num_threads);
-  TuneMallocForTorch();
+  TuneMalloc();
   TrainerImpl trainer(data, options);
   const std::string ckpt = options.checkpoint_path.empty()
                                ? out_path + ".ckpt"

@@ -167,9 +167,4 @@ struct TrainSummary {
 TrainSummary Train(const PairSource& data, const TrainOptions& options,
                    const std::string& out_path);
 
-// The glibc malloc tuning of TOOLCHAIN.md (no mmap for large blocks, high trim
-// threshold): LibTorch's fresh activations otherwise page-fault on every step.
-// Process-wide; call at the start of training or inference.
-void TuneMallocForTorch();
-
 }  // namespace regnet

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "core/check.h"
+#include "core/malloc_tuning.h"
 #include "core/parallel.h"
 #include "core/progress_bar.h"
 #include "loaders/dataset.h"
@@ -72,6 +73,7 @@ int RunSynth(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress bar");
 
   return RunCommand(app, argc, argv, [&]() {
+    TuneMalloc();  // every view allocates images of a few hundred kB
     SynthOptions options;
     ParseSize(size, &options.width, &options.height);
     options.motion = SynthMotionPreset::ByName(motion);
