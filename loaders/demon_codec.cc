@@ -8,6 +8,11 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define REGNET_X86 1
+#endif
+
 #include "core/check.h"
 
 namespace regnet {
@@ -102,24 +107,136 @@ ImageF DecodeLz4HalfDepth(const void* data, size_t size, int width, int height,
   return depth;
 }
 
+namespace {
+
+inline uint16_t DepthToHalf(float z) {
+  return (std::isfinite(z) && z > 0.f) ? FloatToHalf(z) : 0;
+}
+
+}  // namespace
+
+namespace internal {
+
+#if defined(REGNET_X86) && (defined(__GNUC__) || defined(__clang__))
+bool HasF16c() {
+  // VEX-encoded instructions also need the OS to save the AVX state, which
+  // the "avx" test includes.
+  static const bool has =
+      __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
+  return has;
+}
+
+// Invalid depths are masked to +0 (half 0); vcvtps2ph with an explicit
+// round-to-nearest-even immediate (MXCSR ignored) is IEEE rounding, which is
+// what FloatToHalf computes, subnormal halves and overflow to inf included.
+__attribute__((target("avx,f16c"))) void DepthToHalvesF16c(const float* depth,
+                                                           size_t n,
+                                                           uint16_t* halves) {
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 z = _mm256_loadu_ps(depth + i);
+    // Ordered compares: NaN fails both.
+    const __m256 valid = _mm256_and_ps(_mm256_cmp_ps(z, zero, _CMP_GT_OQ),
+                                       _mm256_cmp_ps(z, inf, _CMP_LT_OQ));
+    _mm_storeu_si128(
+        reinterpret_cast<__m128i*>(halves + i),
+        _mm256_cvtps_ph(_mm256_and_ps(z, valid), _MM_FROUND_TO_NEAREST_INT));
+  }
+  for (; i < n; ++i) halves[i] = DepthToHalf(depth[i]);
+}
+#else
+bool HasF16c() { return false; }
+void DepthToHalvesF16c(const float* depth, size_t n, uint16_t* halves) {
+  DepthToHalvesPortable(depth, n, halves);
+}
+#endif
+
+#if defined(__SSE2__)
+namespace {
+
+// FloatToHalf of four lanes that are +0 or positive finite, branchless (after
+// F. Giesen's float_to_half_fast3_rtne); each lane is at most 0x7c00.
+inline __m128i PositiveToHalf4(__m128 z) {
+  const __m128i x = _mm_castps_si128(z);
+  // Subnormal halves and 0 (below 2^-14): adding 0.5 leaves the value in
+  // units of 2^-24 in the low mantissa bits, rounded to nearest even by the
+  // float addition itself.
+  const __m128i subnormal =
+      _mm_sub_epi32(_mm_castps_si128(_mm_add_ps(z, _mm_set1_ps(0.5f))),
+                    _mm_set1_epi32(0x3f000000));
+  // Normal halves: rebias the exponent and round the 13 dropped bits to
+  // nearest even; a carry out of the mantissa increments the exponent, and
+  // from [65520, 65536) reaches inf.
+  const __m128i odd = _mm_and_si128(_mm_srli_epi32(x, 13), _mm_set1_epi32(1));
+  const __m128i normal = _mm_srli_epi32(
+      _mm_add_epi32(_mm_add_epi32(x, _mm_set1_epi32(-0x37fff001)), odd), 13);
+  const __m128i is_normal = _mm_cmpgt_epi32(x, _mm_set1_epi32(0x387fffff));
+  const __m128i is_inf = _mm_cmpgt_epi32(x, _mm_set1_epi32(0x477fffff));
+  const __m128i h = _mm_or_si128(_mm_and_si128(is_normal, normal),
+                                 _mm_andnot_si128(is_normal, subnormal));
+  return _mm_or_si128(_mm_andnot_si128(is_inf, h),
+                      _mm_and_si128(is_inf, _mm_set1_epi32(0x7c00)));
+}
+
+inline __m128 ValidDepth4(const float* p) {
+  const __m128 z = _mm_loadu_ps(p);
+  const __m128 valid = _mm_and_ps(
+      _mm_cmpgt_ps(z, _mm_setzero_ps()),
+      _mm_cmplt_ps(z, _mm_set1_ps(std::numeric_limits<float>::infinity())));
+  return _mm_and_ps(z, valid);
+}
+
+}  // namespace
+#endif
+
+void DepthToHalvesPortable(const float* depth, size_t n, uint16_t* halves) {
+  size_t i = 0;
+#if defined(__SSE2__)
+  for (; i + 8 <= n; i += 8) {
+    // Lanes are at most 0x7c00, so the signed saturating pack is exact.
+    _mm_storeu_si128(
+        reinterpret_cast<__m128i*>(halves + i),
+        _mm_packs_epi32(PositiveToHalf4(ValidDepth4(depth + i)),
+                        PositiveToHalf4(ValidDepth4(depth + i + 4))));
+  }
+#endif
+  for (; i < n; ++i) halves[i] = DepthToHalf(depth[i]);
+}
+
+}  // namespace internal
+
+void DepthToHalves(const float* depth, size_t n, uint16_t* halves) {
+  if (internal::HasF16c()) {
+    internal::DepthToHalvesF16c(depth, n, halves);
+  } else {
+    internal::DepthToHalvesPortable(depth, n, halves);
+  }
+}
+
 std::vector<uint8_t> EncodeLz4HalfDepth(const ImageF& depth) {
   REGNET_CHECK(depth.channels() == 1 && !depth.empty())
       << "depth to encode must be a non-empty single-channel image";
-  std::vector<uint16_t> halves(depth.size());
-  for (size_t i = 0; i < depth.size(); ++i) {
-    const float z = depth.data()[i];
-    halves[i] = (std::isfinite(z) && z > 0.f) ? FloatToHalf(z) : 0;
-  }
-  const int src_size = static_cast<int>(halves.size() * 2);
-  std::vector<uint8_t> out(LZ4_compressBound(src_size));
+  const size_t count = depth.size();
+  REGNET_CHECK(count < static_cast<size_t>(LZ4_MAX_INPUT_SIZE) / 2)
+      << "depth map of " << depth.width() << " x " << depth.height()
+      << " is too large for one LZ4 block";
+  const int src_size = static_cast<int>(count * 2);
+  const int bound = LZ4_compressBound(src_size);
+  // Per-thread scratch reused across calls: the encoder runs once per view,
+  // and fresh buffers of this size cost a malloc, page faults and zeroing.
+  thread_local std::vector<uint16_t> halves;
+  thread_local std::vector<char> compressed;
+  if (halves.size() < count) halves.resize(count);
+  if (compressed.size() < static_cast<size_t>(bound)) compressed.resize(bound);
+  DepthToHalves(depth.data(), count, halves.data());
   const int n =
       LZ4_compress_default(reinterpret_cast<const char*>(halves.data()),
-                           reinterpret_cast<char*>(out.data()), src_size,
-                           static_cast<int>(out.size()));
+                           compressed.data(), src_size, bound);
   REGNET_CHECK(n > 0) << "LZ4 compression of a " << depth.width() << " x "
                       << depth.height() << " depth map failed";
-  out.resize(n);
-  return out;
+  return std::vector<uint8_t>(compressed.data(), compressed.data() + n);
 }
 
 ImageRgb8 DecodeWebp(const void* data, size_t size,

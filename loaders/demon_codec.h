@@ -19,6 +19,19 @@ namespace regnet {
 uint16_t FloatToHalf(float value);
 float HalfToFloat(uint16_t half);
 
+// The float16 EncodeLz4HalfDepth stores for each of `n` depths: FloatToHalf
+// of a valid depth (finite and > 0), 0 for an invalid one. Uses F16C where the
+// CPU has it; every path gives FloatToHalf's bits.
+void DepthToHalves(const float* depth, size_t n, uint16_t* halves);
+
+namespace internal {
+// The paths behind DepthToHalves, for tests. The F16C one may only be called
+// where HasF16c().
+bool HasF16c();
+void DepthToHalvesF16c(const float* depth, size_t n, uint16_t* halves);
+void DepthToHalvesPortable(const float* depth, size_t n, uint16_t* halves);
+}  // namespace internal
+
 // Decompresses a raw LZ4 block that must expand to exactly width * height * 2
 // bytes of float16 and converts to camera depth: 0, negative, NaN and inf
 // become 0 (invalid). Throws naming the expected and the actual decompressed

@@ -67,39 +67,44 @@ h5::Handle NoTimesCreationList(hid_t list_class, const std::string& context) {
   return plist;
 }
 
-void WriteBytesDataset(hid_t group, const char* name,
-                       const std::vector<uint8_t>& bytes,
-                       const std::string& context) {
+// The creation property lists every object of a pair uses, made once per
+// file rather than once per object.
+struct CreationLists {
+  h5::Handle group;
+  h5::Handle dataset;
+};
+
+// Creates and writes a 1-D int8 dataset; returns it open for its attributes.
+h5::Handle WriteBytesDataset(hid_t group, const char* name,
+                             const std::vector<uint8_t>& bytes, hid_t dcpl,
+                             const std::string& context) {
   const hsize_t n = bytes.size();
   h5::Handle space = h5::Check(H5Screate_simple(1, &n, nullptr), context,
                                "cannot create space");
-  h5::Handle dcpl = NoTimesCreationList(H5P_DATASET_CREATE, context);
   h5::Handle ds =
       h5::Check(H5Dcreate2(group, name, H5T_STD_I8LE, space.get(), H5P_DEFAULT,
-                           dcpl.get(), H5P_DEFAULT),
+                           dcpl, H5P_DEFAULT),
                 context, std::string("cannot create dataset ") + name);
   h5::CheckStatus(H5Dwrite(ds.get(), H5T_NATIVE_SCHAR, H5S_ALL, H5S_ALL,
                            H5P_DEFAULT, bytes.data()),
                   context, std::string("cannot write dataset ") + name);
+  return ds;
 }
 
 void WriteView(hid_t t0, const char* view_name, const EncodedView& view,
-               const std::string& context) {
+               const CreationLists& lists, const std::string& context) {
   const std::string where = context + "/" + view_name;
-  h5::Handle gcpl = NoTimesCreationList(H5P_GROUP_CREATE, where);
-  h5::Handle group =
-      h5::Check(H5Gcreate2(t0, view_name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
-                where, "cannot create the view group");
-  WriteBytesDataset(group.get(), "image", view.image, where);
+  h5::Handle group = h5::Check(
+      H5Gcreate2(t0, view_name, H5P_DEFAULT, lists.group.get(), H5P_DEFAULT),
+      where, "cannot create the view group");
   {
-    h5::Handle ds = h5::Check(H5Dopen2(group.get(), "image", H5P_DEFAULT),
-                              where, "cannot reopen image");
+    h5::Handle ds = WriteBytesDataset(group.get(), "image", view.image,
+                                      lists.dataset.get(), where);
     h5::WriteFixedStringAttribute(ds.get(), "format", "webp", H5T_STR_NULLPAD);
   }
-  WriteBytesDataset(group.get(), "depth", view.depth, where);
   {
-    h5::Handle ds = h5::Check(H5Dopen2(group.get(), "depth", H5P_DEFAULT),
-                              where, "cannot reopen depth");
+    h5::Handle ds = WriteBytesDataset(group.get(), "depth", view.depth,
+                                      lists.dataset.get(), where);
     h5::WriteFixedStringAttribute(ds.get(), "depth_metric", "camera_z",
                                   H5T_STR_NULLPAD);
     h5::WriteInt32Attribute(ds.get(), "extents", {view.height, view.width});
@@ -110,10 +115,9 @@ void WriteView(hid_t t0, const char* view_name, const EncodedView& view,
     const hsize_t n = 17;
     h5::Handle space = h5::Check(H5Screate_simple(1, &n, nullptr), where,
                                  "cannot create space");
-    h5::Handle dcpl = NoTimesCreationList(H5P_DATASET_CREATE, where);
     h5::Handle ds =
         h5::Check(H5Dcreate2(group.get(), "camera", H5T_IEEE_F64LE, space.get(),
-                             H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                             H5P_DEFAULT, lists.dataset.get(), H5P_DEFAULT),
                   where, "cannot create dataset camera");
     h5::CheckStatus(H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
                              H5P_DEFAULT, view.camera),
@@ -159,10 +163,13 @@ class DemonH5Writer : public PairWriter {
     file_ = h5::Check(H5Fcreate(output_.tmp_path().c_str(), H5F_ACC_EXCL,
                                 fcpl.get(), fapl.get()),
                       path, "cannot create the HDF5 file");
+    lists_.group = NoTimesCreationList(H5P_GROUP_CREATE, path);
+    lists_.dataset = NoTimesCreationList(H5P_DATASET_CREATE, path);
   }
 
   ~DemonH5Writer() override {
     auto lock = h5::Lock();
+    lists_ = {};
     file_.Reset();
     // output_ removes the temporary file unless committed.
   }
@@ -215,26 +222,27 @@ class DemonH5Writer : public PairWriter {
         << "' was already written";
     // Each level is created explicitly (not as intermediate groups) so that all
     // of them get the timestamp-free creation list.
-    h5::Handle gcpl = NoTimesCreationList(H5P_GROUP_CREATE, context);
+    const hid_t gcpl = lists_.group.get();
     const std::string group_path = "/" + group_name;
     h5::Handle top = h5::Check(H5Gcreate2(file_.get(), group_path.c_str(),
-                                          H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                                          H5P_DEFAULT, gcpl, H5P_DEFAULT),
                                context, "cannot create group " + group_path);
     h5::Handle frames = h5::Check(
-        H5Gcreate2(top.get(), "frames", H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+        H5Gcreate2(top.get(), "frames", H5P_DEFAULT, gcpl, H5P_DEFAULT),
         context, "cannot create group " + group_path + "/frames");
     const std::string t0_path = group_path + "/frames/t0";
     h5::Handle t0 = h5::Check(
-        H5Gcreate2(frames.get(), "t0", H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
-        context, "cannot create group " + t0_path);
+        H5Gcreate2(frames.get(), "t0", H5P_DEFAULT, gcpl, H5P_DEFAULT), context,
+        "cannot create group " + t0_path);
     h5::WriteInt32Attribute(t0.get(), "viewpoint_pairs", {0, 1});
-    WriteView(t0.get(), "v0", v0, context);
-    WriteView(t0.get(), "v1", v1, context);
+    WriteView(t0.get(), "v0", v0, lists_, context);
+    WriteView(t0.get(), "v1", v1, lists_, context);
   }
 
   WriteOptions options_;
   AtomicOutput output_;
   h5::Handle file_;
+  CreationLists lists_;  // under the HDF5 lock, like file_
   std::set<std::string> written_;
 };
 

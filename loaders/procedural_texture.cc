@@ -121,7 +121,10 @@ Texture::Texture(const ImageF& rgb) {
   REGNET_CHECK(rgb.width() <= 16384 && rgb.height() <= 16384)
       << "texture: sides must be at most 16384, got " << rgb.width() << "x"
       << rgb.height();
-  std::vector<float> current = rgb.vector();
+  // Level 0 is read in place; each coarser level's floats replace the
+  // previous ones (written in full, so left uninitialised).
+  const float* current = rgb.data();
+  std::unique_ptr<float[]> storage;
   int w = rgb.width();
   int h = rgb.height();
   while (true) {
@@ -130,39 +133,61 @@ Texture::Texture(const ImageF& rgb) {
     level.height = h;
     level.stride = w + 1;
     level.texels.resize(static_cast<size_t>(level.stride) * (h + 1));
-    for (int y = 0; y <= h; ++y) {
-      for (int x = 0; x <= w; ++x) {
-        const size_t i = (static_cast<size_t>(y % h) * w + x % w) * 3;
-        level.texels[static_cast<size_t>(y) * level.stride + x] =
-            static_cast<uint32_t>(ToByte(current[i])) |
-            (static_cast<uint32_t>(ToByte(current[i + 1])) << 8) |
-            (static_cast<uint32_t>(ToByte(current[i + 2])) << 16);
+    uint32_t* texels = level.texels.data();
+    for (int y = 0; y < h; ++y) {
+      const float* src = current + static_cast<size_t>(y) * w * 3;
+      uint32_t* row = texels + static_cast<size_t>(y) * level.stride;
+      for (int x = 0; x < w; ++x) {
+        row[x] = static_cast<uint32_t>(ToByte(src[3 * x])) |
+                 (static_cast<uint32_t>(ToByte(src[3 * x + 1])) << 8) |
+                 (static_cast<uint32_t>(ToByte(src[3 * x + 2])) << 16);
       }
+      row[w] = row[0];  // the padding column repeats column 0
     }
+    // The padding row repeats row 0.
+    std::copy(texels, texels + level.stride,
+              texels + static_cast<size_t>(h) * level.stride);
     levels_.push_back(std::move(level));
     if (w == 1 && h == 1) break;
-    // 2x2 box filter in float (a side of 1 stays 1).
+    // 2x2 box filter in float (a side of 1 stays 1): the taps summed from 0
+    // in row-major order, divided by their count.
     const int nw = std::max(1, w / 2);
     const int nh = std::max(1, h / 2);
-    std::vector<float> next(static_cast<size_t>(nw) * nh * 3, 0.0f);
+    std::unique_ptr<float[]> next(new float[static_cast<size_t>(nw) * nh * 3]);
+    const int taps_x = w > 1 ? 2 : 1;
+    const int taps_y = h > 1 ? 2 : 1;
     for (int y = 0; y < nh; ++y) {
+      float* dst = next.get() + static_cast<size_t>(y) * nw * 3;
+      const float* src0 = current + static_cast<size_t>(taps_y * y) * w * 3;
+      if (taps_x == 2 && taps_y == 2) {
+        const float* src1 = src0 + static_cast<size_t>(w) * 3;
+        for (int x = 0; x < nw; ++x) {
+          for (int c = 0; c < 3; ++c) {
+            float sum = 0.0f;
+            sum += src0[6 * x + c];
+            sum += src0[6 * x + 3 + c];
+            sum += src1[6 * x + c];
+            sum += src1[6 * x + 3 + c];
+            dst[3 * x + c] = sum / 4;
+          }
+        }
+        continue;
+      }
       for (int x = 0; x < nw; ++x) {
         for (int c = 0; c < 3; ++c) {
           float sum = 0.0f;
-          int n = 0;
-          for (int dy = 0; dy < (h > 1 ? 2 : 1); ++dy) {
-            for (int dx = 0; dx < (w > 1 ? 2 : 1); ++dx) {
-              const int sx = (w > 1 ? 2 * x : x) + dx;
-              const int sy = (h > 1 ? 2 * y : y) + dy;
-              sum += current[(static_cast<size_t>(sy) * w + sx) * 3 + c];
-              ++n;
+          for (int dy = 0; dy < taps_y; ++dy) {
+            for (int dx = 0; dx < taps_x; ++dx) {
+              sum +=
+                  src0[(static_cast<size_t>(dy) * w + taps_x * x + dx) * 3 + c];
             }
           }
-          next[(static_cast<size_t>(y) * nw + x) * 3 + c] = sum / n;
+          dst[3 * x + c] = sum / (taps_x * taps_y);
         }
       }
     }
-    current.swap(next);
+    storage = std::move(next);
+    current = storage.get();
     w = nw;
     h = nh;
   }
@@ -681,42 +706,57 @@ inline int Wrap(int i, int period) {
   return m < 0 ? m + period : m;
 }
 
-// Value noise of period `period` lattice cells over u, v in [0, period): in [0,
-// 1]. `lattice[j * period + i]` = Hash01(i, j, seed) of the octave's seed.
-float ValueNoise(float u, float v, int period, const float* lattice) {
+// What the noise functions need of one coordinate u in [0, period): its
+// lattice cell's two (wrapped) corner indices, the offset into the cell and
+// the offset's fade. Noise is only evaluated at texel centres, so these are
+// computed once per column (and row) rather than per texel.
+struct NoiseAxis {
+  int i0, i1;
+  float d;     // u - floor(u)
+  float d1;    // d - 1
+  float fade;  // Fade(d)
+};
+
+NoiseAxis MakeNoiseAxis(float u, int period) {
   const float fu = static_cast<float>(FloorToInt(u));
-  const float fv = static_cast<float>(FloorToInt(v));
-  const int i0 = Wrap(static_cast<int>(fu), period),
-            j0 = Wrap(static_cast<int>(fv), period);
-  const int i1 = Wrap(i0 + 1, period), j1 = Wrap(j0 + 1, period);
-  const float a = Fade(u - fu), b = Fade(v - fv);
-  const float n00 = lattice[j0 * period + i0], n10 = lattice[j0 * period + i1];
-  const float n01 = lattice[j1 * period + i0], n11 = lattice[j1 * period + i1];
-  const float top = n00 + a * (n10 - n00);
-  const float bottom = n01 + a * (n11 - n01);
-  return top + b * (bottom - top);
+  NoiseAxis a;
+  a.i0 = Wrap(static_cast<int>(fu), period);
+  a.i1 = Wrap(a.i0 + 1, period);
+  a.d = u - fu;
+  a.d1 = a.d - 1;
+  a.fade = Fade(a.d);
+  return a;
+}
+
+// Value noise of period `period` lattice cells at (u, v): in [0, 1].
+// `lattice[j * period + i]` = Hash01(i, j, seed) of the octave's seed.
+inline float ValueNoise(const NoiseAxis& u, const NoiseAxis& v, int period,
+                        const float* lattice) {
+  const float* row0 = lattice + v.i0 * period;
+  const float* row1 = lattice + v.i1 * period;
+  const float n00 = row0[u.i0], n10 = row0[u.i1];
+  const float n01 = row1[u.i0], n11 = row1[u.i1];
+  const float top = n00 + u.fade * (n10 - n00);
+  const float bottom = n01 + u.fade * (n11 - n01);
+  return top + v.fade * (bottom - top);
 }
 
 // Gradient noise of period `period`: roughly in [-0.7, 0.7]. `lattice` holds
 // (cos, sin) of each lattice point's gradient angle, 2 floats per point.
-float GradientNoise(float u, float v, int period, const float* lattice) {
-  const float fu = static_cast<float>(FloorToInt(u));
-  const float fv = static_cast<float>(FloorToInt(v));
-  const float du = u - fu, dv = v - fv;
-  const int i0 = Wrap(static_cast<int>(fu), period),
-            j0 = Wrap(static_cast<int>(fv), period);
-  const int i1 = Wrap(i0 + 1, period), j1 = Wrap(j0 + 1, period);
-  auto grad = [&](int i, int j, float x, float y) {
-    const float* g = lattice + 2 * (j * period + i);
+inline float GradientNoise(const NoiseAxis& u, const NoiseAxis& v, int period,
+                           const float* lattice) {
+  const float* row0 = lattice + 2 * (v.i0 * period);
+  const float* row1 = lattice + 2 * (v.i1 * period);
+  const auto grad = [](const float* g, float x, float y) {
     return g[0] * x + g[1] * y;
   };
-  const float a = Fade(du), b = Fade(dv);
-  const float n00 = grad(i0, j0, du, dv), n10 = grad(i1, j0, du - 1, dv);
-  const float n01 = grad(i0, j1, du, dv - 1),
-              n11 = grad(i1, j1, du - 1, dv - 1);
-  const float top = n00 + a * (n10 - n00);
-  const float bottom = n01 + a * (n11 - n01);
-  return top + b * (bottom - top);
+  const float n00 = grad(row0 + 2 * u.i0, u.d, v.d);
+  const float n10 = grad(row0 + 2 * u.i1, u.d1, v.d);
+  const float n01 = grad(row1 + 2 * u.i0, u.d, v.d1);
+  const float n11 = grad(row1 + 2 * u.i1, u.d1, v.d1);
+  const float top = n00 + u.fade * (n10 - n00);
+  const float bottom = n01 + u.fade * (n11 - n01);
+  return top + v.fade * (bottom - top);
 }
 
 struct Fractal {
@@ -766,29 +806,64 @@ void BuildLatticeTables(const Fractal& f, int table_kind) {
   f.table_kind = table_kind;
 }
 
-// x, y in [0, 1) tile coordinates. kind 0 = value, 1 = gradient, 2 =
-// turbulence.
-float FractalAt(const Fractal& f, float x, float y, int kind) {
+// The fractal at every texel centre ((x + 0.5) / n, (y + 0.5) / n) of an
+// n x n tile into out[y * n + x]: per texel the sum over octaves of amplitude
+// times noise (at tile coordinates times the octave's period), divided by the
+// sum of the amplitudes. kind 0 = value, 1 = gradient, 2 = turbulence.
+void FractalField(const Fractal& f, int n, int kind, float* out) {
   const int table_kind = kind == 0 ? 0 : 1;
   if (f.table_kind != table_kind) BuildLatticeTables(f, table_kind);
-  float sum = 0.0f, norm = 0.0f, amplitude = 1.0f;
+  const float inv = 1.0f / static_cast<float>(n);
+  // Columns and rows share the coordinates, so one table per octave serves
+  // both axes.
+  std::vector<NoiseAxis> axes(static_cast<size_t>(f.octaves) * n);
+  std::vector<float> amplitudes(f.octaves);
+  float norm = 0.0f, amplitude = 1.0f;
   int period = f.base_period;
   for (int o = 0; o < f.octaves; ++o) {
-    const float* lattice = f.tables[o].data();
-    float n;
-    if (kind == 0) {
-      n = ValueNoise(x * period, y * period, period, lattice);
-    } else if (kind == 1) {
-      n = GradientNoise(x * period, y * period, period, lattice);
-    } else {
-      n = std::fabs(GradientNoise(x * period, y * period, period, lattice));
+    for (int x = 0; x < n; ++x) {
+      const float u = (x + 0.5f) * inv;
+      axes[static_cast<size_t>(o) * n + x] = MakeNoiseAxis(u * period, period);
     }
-    sum += amplitude * n;
+    amplitudes[o] = amplitude;
     norm += amplitude;
     amplitude *= f.persistence;
     period *= 2;
   }
-  return sum / norm;
+  std::vector<float> sum(n);
+  for (int y = 0; y < n; ++y) {
+    std::fill(sum.begin(), sum.end(), 0.0f);
+    period = f.base_period;
+    for (int o = 0; o < f.octaves; ++o) {
+      const float* lattice = f.tables[o].data();
+      const NoiseAxis* columns = axes.data() + static_cast<size_t>(o) * n;
+      const NoiseAxis row = columns[y];
+      const float a = amplitudes[o];
+      if (kind == 0) {
+        for (int x = 0; x < n; ++x) {
+          sum[x] += a * ValueNoise(columns[x], row, period, lattice);
+        }
+      } else if (kind == 1) {
+        for (int x = 0; x < n; ++x) {
+          sum[x] += a * GradientNoise(columns[x], row, period, lattice);
+        }
+      } else {
+        for (int x = 0; x < n; ++x) {
+          sum[x] +=
+              a * std::fabs(GradientNoise(columns[x], row, period, lattice));
+        }
+      }
+      period *= 2;
+    }
+    float* dst = out + static_cast<size_t>(y) * n;
+    for (int x = 0; x < n; ++x) dst[x] = sum[x] / norm;
+  }
+}
+
+std::vector<float> FractalField(const Fractal& f, int n, int kind) {
+  std::vector<float> field(static_cast<size_t>(n) * n);
+  FractalField(f, n, kind, field.data());
+  return field;
 }
 
 Eigen::Vector3f RandomColor(SynthRandom& rng) {
@@ -899,9 +974,7 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
                        : pattern == ProceduralPattern::kGradientNoise ? 1
                                                                       : 2;
       const Fractal f = RandomFractal(rng, n, 1, 4);
-      for_each([&](int x, int y, float u, float v) {
-        field[static_cast<size_t>(y) * n + x] = FractalAt(f, u, v, kind);
-      });
+      FractalField(f, n, kind, field.data());
       write_palette(RandomPalette(rng), gamma);
       break;
     }
@@ -914,10 +987,12 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
       const Fractal warp = RandomFractal(rng, n, 1, 3);
       const float warp_amount = static_cast<float>(rng.Uniform(0.0, 1.5));
       const float sharpness = static_cast<float>(rng.Uniform(0.0, 0.45));
+      const std::vector<float> warp_field = FractalField(warp, n, 1);
       for_each([&](int x, int y, float u, float v) {
         const float phase =
             6.2831853f *
-            (kx * u + ky * v + warp_amount * FractalAt(warp, u, v, 1));
+            (kx * u + ky * v +
+             warp_amount * warp_field[static_cast<size_t>(y) * n + x]);
         const float s = 0.5f + 0.5f * std::sin(phase);
         field[static_cast<size_t>(y) * n + x] =
             Smoothstep(sharpness, 1 - sharpness, s);
@@ -933,13 +1008,15 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
       const Fractal mod = RandomFractal(rng, n, 2, 4);
       const float mod_amount = static_cast<float>(rng.Uniform(0.0, 0.4));
       const uint32_t cell_seed = static_cast<uint32_t>(rng.Next());
+      const std::vector<float> mod_field = FractalField(mod, n, 0);
       for_each([&](int x, int y, float u, float v) {
         const int i = static_cast<int>(u * cx), j = static_cast<int>(v * cy);
         const float base =
             per_cell ? Hash01(i, j, cell_seed) : ((i + j) & 1 ? 1.0f : 0.0f);
         const Eigen::Vector3f c =
             palette.At(base) *
-            (1.0f + mod_amount * (FractalAt(mod, u, v, 0) - 0.5f));
+            (1.0f +
+             mod_amount * (mod_field[static_cast<size_t>(y) * n + x] - 0.5f));
         for (int k = 0; k < 3; ++k) out.at(x, y, k) = c[k];
       });
       break;
@@ -953,6 +1030,7 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
       const float jitter = static_cast<float>(rng.Uniform(0.05, 0.4));
       const uint32_t cell_seed = static_cast<uint32_t>(rng.Next());
       const Fractal grain = RandomFractal(rng, n, 3, 5);
+      const std::vector<float> grain_field = FractalField(grain, n, 0);
       for_each([&](int x, int y, float u, float v) {
         const float row = v * rows;
         const int j = static_cast<int>(row);
@@ -963,7 +1041,7 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
         const float edge =
             std::min(std::min(fu, 1 - fu) * rows / cols, std::min(fv, 1 - fv));
         const float m = Smoothstep(mortar * 0.5f, mortar, edge);
-        const float g = FractalAt(grain, u, v, 0);
+        const float g = grain_field[static_cast<size_t>(y) * n + x];
         const Eigen::Vector3f b =
             brick * (1.0f + jitter * (Hash01(i, j, cell_seed) - 0.5f) * 2.0f) *
             (0.8f + 0.4f * g);
@@ -978,11 +1056,7 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
       for (auto& fi : f) fi = RandomFractal(rng, n, 0, 2);
       std::vector<float> channels[3];
       for (int k = 0; k < 3; ++k) {
-        channels[k].resize(field.size());
-        for_each([&](int x, int y, float u, float v) {
-          channels[k][static_cast<size_t>(y) * n + x] =
-              FractalAt(f[k], u, v, 1);
-        });
+        channels[k] = FractalField(f[k], n, 1);
         Normalize(channels[k]);
       }
       // A random colour basis: each field pulls towards its own colour.
@@ -999,9 +1073,7 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
     case ProceduralPattern::kSpots:
     default: {
       const Fractal f = RandomFractal(rng, n, 1, 3);
-      for_each([&](int x, int y, float u, float v) {
-        field[static_cast<size_t>(y) * n + x] = FractalAt(f, u, v, 0);
-      });
+      FractalField(f, n, 0, field.data());
       write_palette(RandomPalette(rng, 2, 3), gamma);
       const int spots = rng.UniformInt(8, 60);
       for (int s = 0; s < spots; ++s) {
@@ -1041,9 +1113,11 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
     detail.octaves = 2;
     detail.persistence = 0.5f;
     detail.seed = static_cast<uint32_t>(rng.Next());
+    const std::vector<float> detail_field = FractalField(detail, n, 0);
     for_each([&](int x, int y, float u, float v) {
       const float d =
-          1.0f + amount * 2.0f * (FractalAt(detail, u, v, 0) - 0.5f);
+          1.0f +
+          amount * 2.0f * (detail_field[static_cast<size_t>(y) * n + x] - 0.5f);
       for (int k = 0; k < 3; ++k) out.at(x, y, k) *= d;
     });
   }

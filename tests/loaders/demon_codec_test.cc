@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "core/check.h"
 
@@ -100,6 +103,117 @@ TEST(Float16, RandomFloatsRoundToNearestEven) {
   }
 }
 
+// What EncodeLz4HalfDepth must store for a depth.
+uint16_t ExpectedDepthHalf(float z) {
+  return (std::isfinite(z) && z > 0.f) ? FloatToHalf(z) : 0;
+}
+
+// Checks DepthToHalves and each of its paths against ExpectedDepthHalf, bit
+// for bit.
+void ExpectEveryPathMatches(const std::vector<float>& values) {
+  using Path = void (*)(const float*, size_t, uint16_t*);
+  std::vector<std::pair<const char*, Path>> paths = {
+      {"dispatched", DepthToHalves},
+      {"portable", internal::DepthToHalvesPortable}};
+  if (internal::HasF16c()) {
+    paths.emplace_back("f16c", internal::DepthToHalvesF16c);
+  }
+  std::vector<uint16_t> got(values.size());
+  for (const auto& [name, path] : paths) {
+    std::fill(got.begin(), got.end(), uint16_t{0xdead});
+    path(values.data(), values.size(), got.data());
+    for (size_t i = 0; i < values.size(); ++i) {
+      uint32_t bits;
+      std::memcpy(&bits, &values[i], 4);
+      ASSERT_EQ(got[i], ExpectedDepthHalf(values[i]))
+          << name << " path, float bits 0x" << std::hex << bits;
+    }
+  }
+}
+
+// Floats with bits within `radius` of `f`'s, with both signs.
+void AddNeighbourhood(float f, int radius, std::vector<float>* out) {
+  uint32_t bits;
+  std::memcpy(&bits, &f, 4);
+  for (int d = -radius; d <= radius; ++d) {
+    const uint32_t b = bits + static_cast<uint32_t>(d);
+    out->push_back(Bits(b));
+    out->push_back(Bits(b ^ 0x80000000u));
+  }
+}
+
+TEST(DepthToHalves, MatchesFloatToHalfAroundEveryHalfAndTie) {
+  std::vector<float> values;
+  // Every finite half, the midpoint (rounding tie) to the next one, including
+  // 65520 between the largest half and inf, and their neighbourhoods; this
+  // covers subnormal halves, the normal / subnormal boundary, mantissa carries
+  // into the exponent and overflow to inf.
+  for (uint32_t h = 0; h < 0x7c00; ++h) {
+    const double lo = HalfToFloat(static_cast<uint16_t>(h));
+    const double hi = h == 0x7bff ? 65536.0 : HalfToFloat(h + 1);
+    AddNeighbourhood(static_cast<float>(lo), 40, &values);
+    AddNeighbourhood(static_cast<float>((lo + hi) / 2), 40, &values);
+  }
+  // Float subnormals, far below the half range, and the invalid values.
+  AddNeighbourhood(std::numeric_limits<float>::denorm_min(), 40, &values);
+  AddNeighbourhood(std::numeric_limits<float>::min(), 40, &values);
+  AddNeighbourhood(std::numeric_limits<float>::max(), 40, &values);
+  AddNeighbourhood(std::numeric_limits<float>::infinity(), 40, &values);
+  values.push_back(std::nanf(""));
+  values.push_back(-std::nanf(""));
+  ExpectEveryPathMatches(values);
+}
+
+TEST(DepthToHalves, MatchesFloatToHalfOnASweepAndRandomFloats) {
+  std::vector<float> values;
+  // A sweep over every bit pattern at a stride prime to the mantissa.
+  for (uint64_t b = 0; b < (uint64_t{1} << 32); b += 4093) {
+    values.push_back(Bits(static_cast<uint32_t>(b)));
+  }
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<uint32_t> any;
+  std::uniform_int_distribution<uint32_t> in_range(0x33000000u, 0x47800000u);
+  for (int i = 0; i < 2000000; ++i) {
+    values.push_back(Bits(any(rng)));
+    values.push_back(Bits(in_range(rng)));
+  }
+  ExpectEveryPathMatches(values);
+}
+
+TEST(DepthToHalves, EveryLengthAndAlignment) {
+  // Vector bodies and scalar tails of every length up to a few vectors, from
+  // unaligned starts.
+  std::vector<float> values;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> depth(-1.f, 70000.f);
+  for (int i = 0; i < 64; ++i) values.push_back(depth(rng));
+  std::vector<uint16_t> got(values.size() + 1);  // + a guard
+  for (size_t start = 0; start < 8; ++start) {
+    for (size_t n = 0; start + n <= values.size(); ++n) {
+      std::fill(got.begin(), got.end(), uint16_t{0xdead});
+      DepthToHalves(values.data() + start, n, got.data());
+      for (size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(got[i], ExpectedDepthHalf(values[start + i]))
+            << "start " << start << " n " << n << " i " << i;
+      }
+      ASSERT_EQ(got[n], 0xdead) << "wrote past the end, n " << n;
+    }
+  }
+}
+
+// Every float bit pattern (a few seconds per path): run with
+// --gtest_also_run_disabled_tests after changing the conversion.
+TEST(DepthToHalves, DISABLED_MatchesFloatToHalfForEveryFloat) {
+  constexpr size_t kChunk = size_t{1} << 20;
+  std::vector<float> values(kChunk);
+  for (uint64_t base = 0; base < (uint64_t{1} << 32); base += kChunk) {
+    for (size_t i = 0; i < kChunk; ++i) {
+      values[i] = Bits(static_cast<uint32_t>(base + i));
+    }
+    ExpectEveryPathMatches(values);
+  }
+}
+
 ImageF MakeDepth(int w, int h) {
   ImageF depth(w, h, 1);
   for (int y = 0; y < h; ++y) {
@@ -126,6 +240,22 @@ TEST(Lz4HalfDepth, RoundTripsToHalfPrecision) {
       EXPECT_EQ(back.at(x, y), HalfToFloat(FloatToHalf(depth.at(x, y))));
       EXPECT_NEAR(back.at(x, y), depth.at(x, y), depth.at(x, y) * 1e-3);
     }
+  }
+}
+
+TEST(Lz4HalfDepth, SameBytesWhateverWasEncodedBefore) {
+  // The encoder reuses per-thread buffers: a larger map encoded in between
+  // must not change the bytes of a smaller one.
+  ImageF small = MakeDepth(13, 7);
+  small.at(2, 3) = -5.f;
+  const std::vector<uint8_t> first = EncodeLz4HalfDepth(small);
+  EncodeLz4HalfDepth(MakeDepth(300, 200));
+  EXPECT_EQ(EncodeLz4HalfDepth(small), first);
+  const ImageF back =
+      DecodeLz4HalfDepth(first.data(), first.size(), 13, 7, "t");
+  for (size_t i = 0; i < small.size(); ++i) {
+    const float z = HalfToFloat(ExpectedDepthHalf(small.data()[i]));
+    EXPECT_EQ(back.data()[i], std::isfinite(z) ? z : 0.f) << i;
   }
 }
 
