@@ -408,7 +408,25 @@ struct SynthRenderer::View {
     Eigen::Vector3d ddx, ddy;
     // First entry of this primitive's faces in `faces` (-1 for spheres).
     int first_face = -1;
+    // Spheres: entry in `spheres`.
+    int sphere = -1;
   };
+  // How one sphere is shaded, in float: the rotation from the camera frame to
+  // the sphere's frame, the camera centre, the light and the ray steps of one
+  // pixel (ddx, ddy) in that frame, and its material's texture mapping (s, t)
+  // = (cos_scale a - sin_scale b, sin_scale a + cos_scale b) + offset of the
+  // surface coordinates (a, b) = radius (longitude, colatitude).
+  struct Sphere {
+    float m[3][3];
+    float origin[3], light[3], ddx[3], ddy[3];
+    float radius = 1.0f, inv_radius = 1.0f;
+    float cos_scale = 1.0f, sin_scale = 0.0f, offset_s = 0.0f, offset_t = 0.0f;
+    float width = 1.0f, inv_width = 1.0f, height = 1.0f, inv_height = 1.0f;
+    float ambient = 0.0f, diffuse = 0.0f;
+    const Texture* texture = nullptr;
+    int material = 0;
+  };
+  std::vector<Sphere> spheres;
   // How one planar face (room / box face, rectangle) is shaded: with the hit
   // at depth z on the camera ray r = (a, b, 1), the texture coordinates are
   // s = z (S . r) + s0 and t = z (T . r) + t0, and a pixel step dr moves the
@@ -612,6 +630,34 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
       f.shading = static_cast<float>(scene_.ambient + scene_.diffuse * lambert);
       view.faces.push_back(f);
     }
+    if (p.shape == SynthShape::kSphere) {
+      View::Sphere sphere;
+      for (int k = 0; k < 3; ++k) {
+        for (int c = 0; c < 3; ++c) sphere.m[k][c] = shape.m[k][c];
+        sphere.origin[k] = shape.origin[k];
+        sphere.light[k] = static_cast<float>(local.light[k]);
+        sphere.ddx[k] = static_cast<float>(local.ddx[k]);
+        sphere.ddy[k] = static_cast<float>(local.ddy[k]);
+      }
+      const SynthMaterial& m = scene_.materials[p.material];
+      const MaterialCache& mc = materials_[p.material];
+      sphere.radius = static_cast<float>(p.radius);
+      sphere.inv_radius = static_cast<float>(1.0 / p.radius);
+      sphere.cos_scale = static_cast<float>(mc.cos_scale);
+      sphere.sin_scale = static_cast<float>(mc.sin_scale);
+      sphere.offset_s = m.offset.x();
+      sphere.offset_t = m.offset.y();
+      sphere.width = static_cast<float>(mc.width);
+      sphere.inv_width = static_cast<float>(mc.inv_width);
+      sphere.height = static_cast<float>(mc.height);
+      sphere.inv_height = static_cast<float>(mc.inv_height);
+      sphere.ambient = static_cast<float>(scene_.ambient);
+      sphere.diffuse = static_cast<float>(scene_.diffuse);
+      sphere.texture = mc.texture;
+      sphere.material = p.material;
+      local.sphere = static_cast<int>(view.spheres.size());
+      view.spheres.push_back(sphere);
+    }
     view.locals.push_back(local);
   }
 
@@ -806,11 +852,8 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
       material[j] = face[j]->material;
     }
   }
-  for (int j = 0; j < 4; ++j) {
-    if (spheres >> j & 1) {
-      ShadeSphere(view, packet.primitive[j], packet.t[j], ray_a[j], ray_b[j],
-                  quad, j, &factor[j], &material[j]);
-    }
+  if (spheres) {
+    ShadeSpheres(view, packet, spheres, ray_a, ray_b, quad, factor, material);
   }
   if (mask != 0xF) {
     int src = 0;
@@ -831,60 +874,143 @@ int SynthRenderer::ShadePacket(const View& view, const Packet& packet,
   return mask;
 }
 
-void SynthRenderer::ShadeSphere(const View& view, int primitive, float depth,
-                                float ray_a, float ray_b, Texture::Quad* quad,
-                                int lane, float* factor, int* material) const {
-  const SynthPrimitive& p = scene_.primitives[primitive];
-  const View::Local& l = view.locals[primitive];
-  const Eigen::Vector3d d =
-      l.local_from_cam * Eigen::Vector3d(ray_a, ray_b, 1.0);
-  const double z = depth;
-  const Eigen::Vector3d x = l.origin_d + z * d;
+namespace {
 
-  // Surface coordinates (a, b) in scene units (longitude / latitude arc
-  // lengths), their gradients on the surface, and the normal, all in the
-  // primitive's local frame.
-  const Eigen::Vector3d normal = x / p.radius;
-  const double rho = std::max(std::hypot(x.x(), x.y()), 1e-9 * p.radius);
-  const double phi = std::atan2(x.y(), x.x());
-  const double theta = std::acos(std::clamp(x.z() / p.radius, -1.0, 1.0));
-  const double a = p.radius * phi;
-  const double b = p.radius * theta;
-  const double sin_theta = rho / p.radius;
-  const Eigen::Vector3d grad_a =
-      Eigen::Vector3d(-x.y() / rho, x.x() / rho, 0.0) / sin_theta;
-  const Eigen::Vector3d grad_b =
-      Eigen::Vector3d(x.z() * x.x() / (p.radius * rho),
-                      x.z() * x.y() / (p.radius * rho), -rho / p.radius);
-  const double lambert = std::max(0.0, normal.dot(l.light));
-  const SynthMaterial& m = scene_.materials[p.material];
-  const MaterialCache& mc = materials_[p.material];
-  const double cs = mc.cos_scale, sn = mc.sin_scale;
-  const double s = cs * a - sn * b + m.offset.x();
-  const double t = sn * a + cs * b + m.offset.y();
-  const Eigen::Vector3d grad_s = cs * grad_a - sn * grad_b;
-  const Eigen::Vector3d grad_t = sn * grad_a + cs * grad_b;
+// atan2(y, x) in lanes to a few float ulps: the octant reduction to [0, 1],
+// then atan(t) = pi/4 + atan((t - 1) / (t + 1)) above tan(pi/8) and Cephes'
+// atanf polynomial on [0, tan(pi/8)].
+F4 Atan2(F4 y, F4 x) {
+  const F4 zero = F4::Set1(0.0f);
+  const F4 ax = Abs(x), ay = Abs(y);
+  const F4 big = Max(ax, ay), small = Min(ax, ay);
+  F4 t = Select(big > zero, small / big, zero);
+  const M4 upper = t > F4::Set1(0.41421356f);
+  const F4 base = Select(upper, F4::Set1(0.78539816f), zero);
+  t = Select(upper, (t - F4::Set1(1.0f)) / (t + F4::Set1(1.0f)), t);
+  const F4 z = t * t;
+  const F4 p =
+      (((F4::Set1(8.05374449538e-2f) * z - F4::Set1(1.38776856032e-1f)) * z +
+        F4::Set1(1.99777106478e-1f)) *
+           z -
+       F4::Set1(3.33329491539e-1f)) *
+      z;
+  F4 r = base + (t + p * t);
+  r = Select(ay > ax, F4::Set1(1.57079633f) - r, r);
+  r = Select(x < zero, F4::Set1(3.14159265f) - r, r);
+  return Select(y < zero, zero - r, r);
+}
 
+}  // namespace
+
+void SynthRenderer::ShadeSpheres(const View& view, const Packet& packet,
+                                 int spheres, const float* ray_a,
+                                 const float* ray_b, Texture::Quad* quad,
+                                 float factor[4], int material[4]) const {
+  // Lanes on no sphere compute with a sphere lane's values (discarded).
+  const View::Sphere* sphere[4] = {nullptr, nullptr, nullptr, nullptr};
+  int src = -1;
+  for (int j = 0; j < 4; ++j) {
+    if (!(spheres >> j & 1)) continue;
+    sphere[j] = &view.spheres[view.locals[packet.primitive[j]].sphere];
+    if (src < 0) src = j;
+  }
+  for (int j = 0; j < 4; ++j) {
+    if (!sphere[j]) sphere[j] = sphere[src];
+  }
+  const bool one_sphere = sphere[0] == sphere[1] && sphere[0] == sphere[2] &&
+                          sphere[0] == sphere[3];
+  const auto lanes = [&](float View::Sphere::*field) {
+    if (one_sphere) return F4::Set1(sphere[0]->*field);
+    alignas(16) float v[4];
+    for (int j = 0; j < 4; ++j) v[j] = sphere[j]->*field;
+    return F4::Load(v);
+  };
+  const auto vec = [&](float(View::Sphere::*field)[3], F4 out[3]) {
+    for (int c = 0; c < 3; ++c) {
+      alignas(16) float v[4];
+      for (int j = 0; j < 4; ++j) v[j] = (sphere[j]->*field)[c];
+      out[c] = one_sphere ? F4::Set1(v[0]) : F4::Load(v);
+    }
+  };
+  const F4 zero = F4::Set1(0.0f);
+  const F4 a = F4::Load(ray_a), b = F4::Load(ray_b), z = F4::Load(packet.t);
+  // The ray direction, hit point and normal in the sphere's frame.
+  F4 d[3], x[3], n[3], origin[3];
+  vec(&View::Sphere::origin, origin);
+  const F4 radius = lanes(&View::Sphere::radius);
+  const F4 inv_radius = lanes(&View::Sphere::inv_radius);
+  for (int k = 0; k < 3; ++k) {
+    alignas(16) float m0[4], m1[4], m2[4];
+    for (int j = 0; j < 4; ++j) {
+      m0[j] = sphere[j]->m[k][0];
+      m1[j] = sphere[j]->m[k][1];
+      m2[j] = sphere[j]->m[k][2];
+    }
+    d[k] = F4::Load(m0) * a + (F4::Load(m1) * b + F4::Load(m2));
+    x[k] = origin[k] + z * d[k];
+    n[k] = x[k] * inv_radius;
+  }
+  // Surface coordinates: longitude and colatitude arc lengths, and their
+  // gradients on the surface.
+  const F4 rho = Max(Sqrt(x[0] * x[0] + x[1] * x[1]), F4::Set1(1e-9f) * radius);
+  const F4 along = radius * Atan2(x[1], x[0]);
+  const F4 across = radius * Atan2(rho, x[2]);
+  const F4 ga = radius / (rho * rho);
+  const F4 gb = x[2] / (radius * rho);
+  const F4 grad_a[3] = {zero - x[1] * ga, x[0] * ga, zero};
+  const F4 grad_b[3] = {x[0] * gb, x[1] * gb, zero - rho * inv_radius};
+  const F4 cs = lanes(&View::Sphere::cos_scale);
+  const F4 sn = lanes(&View::Sphere::sin_scale);
+  const F4 s = cs * along - sn * across + lanes(&View::Sphere::offset_s);
+  const F4 t = sn * along + cs * across + lanes(&View::Sphere::offset_t);
+  F4 grad_s[3], grad_t[3];
+  for (int k = 0; k < 3; ++k) {
+    grad_s[k] = cs * grad_a[k] - sn * grad_b[k];
+    grad_t[k] = sn * grad_a[k] + cs * grad_b[k];
+  }
+  const auto dot = [](const F4 u[3], const F4 v[3]) {
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  };
+  F4 light[3], ddx[3], ddy[3];
+  vec(&View::Sphere::light, light);
+  vec(&View::Sphere::ddx, ddx);
+  vec(&View::Sphere::ddy, ddy);
   // Ray differentials: the hit point moves in the tangent plane by
-  // dX = t (dd - (n . dd) / (n . d) d) for a direction change dd.
-  const double nd = normal.dot(d);
-  const double inv_nd =
-      1.0 / (std::abs(nd) > 1e-6 ? nd : (nd < 0 ? -1e-6 : 1e-6));
-  const Eigen::Vector3d dxdp = z * (l.ddx - normal.dot(l.ddx) * inv_nd * d);
-  const Eigen::Vector3d dydp = z * (l.ddy - normal.dot(l.ddy) * inv_nd * d);
-
-  quad->texture[lane] = mc.texture;
-  // Wrap s, t into one period first so float texture coordinates stay exact.
-  quad->s[lane] =
-      static_cast<float>(s - std::floor(s * mc.inv_width) * mc.width);
-  quad->t[lane] =
-      static_cast<float>(t - std::floor(t * mc.inv_height) * mc.height);
-  quad->dsdx[lane] = static_cast<float>(grad_s.dot(dxdp));
-  quad->dtdx[lane] = static_cast<float>(grad_t.dot(dxdp));
-  quad->dsdy[lane] = static_cast<float>(grad_s.dot(dydp));
-  quad->dtdy[lane] = static_cast<float>(grad_t.dot(dydp));
-  *material = p.material;
-  *factor = static_cast<float>(scene_.ambient + scene_.diffuse * lambert);
+  // dX = z (dd - (n . dd) / (n . d) d) for a direction change dd.
+  F4 nd = dot(n, d);
+  nd = Select(Abs(nd) > F4::Set1(1e-6f), nd,
+              Select(nd < zero, F4::Set1(-1e-6f), F4::Set1(1e-6f)));
+  const F4 qx = dot(n, ddx) / nd, qy = dot(n, ddy) / nd;
+  F4 dxdp[3], dydp[3];
+  for (int k = 0; k < 3; ++k) {
+    dxdp[k] = z * (ddx[k] - qx * d[k]);
+    dydp[k] = z * (ddy[k] - qy * d[k]);
+  }
+  const F4 shading = lanes(&View::Sphere::ambient) +
+                     lanes(&View::Sphere::diffuse) * Max(dot(n, light), zero);
+  alignas(16) float out[7][4];
+  // Wrapped into one period so that float texture coordinates stay exact.
+  Store(out[0], s - Floor(s * lanes(&View::Sphere::inv_width)) *
+                        lanes(&View::Sphere::width));
+  Store(out[1], t - Floor(t * lanes(&View::Sphere::inv_height)) *
+                        lanes(&View::Sphere::height));
+  Store(out[2], dot(grad_s, dxdp));
+  Store(out[3], dot(grad_t, dxdp));
+  Store(out[4], dot(grad_s, dydp));
+  Store(out[5], dot(grad_t, dydp));
+  Store(out[6], shading);
+  for (int j = 0; j < 4; ++j) {
+    if (!(spheres >> j & 1)) continue;
+    quad->texture[j] = sphere[j]->texture;
+    quad->s[j] = out[0][j];
+    quad->t[j] = out[1][j];
+    quad->dsdx[j] = out[2][j];
+    quad->dtdx[j] = out[3][j];
+    quad->dsdy[j] = out[4][j];
+    quad->dtdy[j] = out[5][j];
+    factor[j] = out[6][j];
+    material[j] = sphere[j]->material;
+  }
 }
 
 void SynthRenderer::FinishQuad(const int material[4], const float factor[4],

@@ -124,10 +124,10 @@ class SynthRenderer {
   int ShadePacket(const View& view, const Packet& packet, const float* ray_a,
                   const float* ray_b, Texture::Quad* quad, float factor[4],
                   int material[4]) const;
-  // ShadePacket() for lane `lane` hitting sphere `primitive` at `depth`.
-  void ShadeSphere(const View& view, int primitive, float depth, float ray_a,
-                   float ray_b, Texture::Quad* quad, int lane, float* factor,
-                   int* material) const;
+  // ShadePacket() for the lanes in mask `spheres`, which hit spheres.
+  void ShadeSpheres(const View& view, const Packet& packet, int spheres,
+                    const float* ray_a, const float* ray_b, Texture::Quad* quad,
+                    float factor[4], int material[4]) const;
   // The colours of a packet from its texels (in place).
   void FinishQuad(const int material[4], const float factor[4],
                   Texture::QuadRgb* rgb) const;

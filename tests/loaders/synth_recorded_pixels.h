@@ -36,16 +36,16 @@ struct RecordedRun {
   uint64_t hash;
 };
 
-// Recorded with the float packet renderer (the last change of the pixels, when
-// samples/data was re-made). Covers 256x192 and 640x480, the small-motion
+// Recorded after spheres were shaded in float lanes (the last change of the
+// pixels, when samples/data was re-made). Covers 256x192 and 640x480, the small-motion
 // preset with 2 texture taps, and views without photometric changes. A mismatch
 // on another platform means it renders other pixels, so the bundled sample and
 // the shipped models' training data are not reproduced there either.
 inline constexpr RecordedRun kRecordedRuns[] = {
-    {7, 256, 192, "demon", 4, true, 6, 0xc689285384ecda50ull},
-    {8, 640, 480, "demon", 4, true, 2, 0xc079dcea37a3211cull},
-    {9, 256, 192, "small", 2, true, 6, 0x29238a48c70d6c41ull},
-    {10, 256, 192, "demon", 4, false, 4, 0x12d52e785487287aull},
+    {7, 256, 192, "demon", 4, true, 6, 0x630bdd763187ef36ull},
+    {8, 640, 480, "demon", 4, true, 2, 0xf63df3406bdd1db6ull},
+    {9, 256, 192, "small", 2, true, 6, 0x24b7151d71087b0aull},
+    {10, 256, 192, "demon", 4, false, 4, 0x009d158c4ba6e34full},
 };
 
 inline uint64_t HashOfRun(const RecordedRun& run) {
