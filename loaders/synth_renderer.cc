@@ -1140,16 +1140,17 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
       Texture::QuadRgb& rgb = batch.rgb[i];
       const Packet& packet = batch.packet[i];
       FinishQuad(batch.material[i], batch.factor[i], &rgb);
-      const int x0 = batch.x[i], y = batch.y[i];
+      float* depth_out = &depth.at(batch.x[i], batch.y[i]);
+      uint16_t* id_out = &ids.at(batch.x[i], batch.y[i]);
+      float* out = &radiance.at(batch.x[i], batch.y[i], 0);
       for (int j = 0; j < batch.lanes[i]; ++j) {
         if (!(batch.mask[i] >> j & 1)) continue;
-        depth.at(x0 + j, y) = packet.t[j];
-        ids.at(x0 + j, y) =
+        depth_out[j] = packet.t[j];
+        id_out[j] =
             static_cast<uint16_t>(8 * packet.primitive[j] + packet.face[j]);
-        float* out = &radiance.at(x0 + j, y, 0);
-        out[0] = rgb.r[j];
-        out[1] = rgb.g[j];
-        out[2] = rgb.b[j];
+        out[3 * j] = rgb.r[j];
+        out[3 * j + 1] = rgb.g[j];
+        out[3 * j + 2] = rgb.b[j];
       }
     }
     batch.size = 0;
@@ -1179,19 +1180,34 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
   if (options_.antialias_edges) {
     // Pixels on a primitive or face boundary get the mean of 4 rotated-grid
     // sub-pixel samples, traced as one packet; the centre-ray depth is kept.
+    // A pixel is an edge pixel when its id differs from a 4-neighbour's;
+    // their indices in row-major order (branch-free: compare rows, then
+    // compact).
     std::vector<uint8_t> edge(static_cast<size_t>(width) * height, 0);
+    const uint16_t* id = ids.data();
     for (int y = 0; y < height; ++y) {
-      for (int x = 0; x < width; ++x) {
-        const uint16_t id = ids.at(x, y);
-        if (x + 1 < width && ids.at(x + 1, y) != id) {
-          edge[static_cast<size_t>(y) * width + x] = 1;
-          edge[static_cast<size_t>(y) * width + x + 1] = 1;
-        }
-        if (y + 1 < height && ids.at(x, y + 1) != id) {
-          edge[static_cast<size_t>(y) * width + x] = 1;
-          edge[static_cast<size_t>(y + 1) * width + x] = 1;
+      const uint16_t* row = id + static_cast<size_t>(y) * width;
+      uint8_t* e = edge.data() + static_cast<size_t>(y) * width;
+      for (int x = 0; x + 1 < width; ++x) {
+        const uint8_t differs = row[x] != row[x + 1];
+        e[x] |= differs;
+        e[x + 1] |= differs;
+      }
+      if (y + 1 < height) {
+        const uint16_t* below = row + width;
+        uint8_t* e_below = e + width;
+        for (int x = 0; x < width; ++x) {
+          const uint8_t differs = row[x] != below[x];
+          e[x] |= differs;
+          e_below[x] |= differs;
         }
       }
+    }
+    std::vector<int> edge_pixels(edge.size());
+    size_t num_edge_pixels = 0;
+    for (size_t k = 0; k < edge.size(); ++k) {
+      edge_pixels[num_edge_pixels] = static_cast<int>(k);
+      num_edge_pixels += edge[k];
     }
     static const double kOffsets[4][2] = {
         {-0.125, -0.375}, {0.375, -0.125}, {0.125, 0.375}, {-0.375, 0.125}};
@@ -1214,30 +1230,28 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
       batch.size = 0;
     };
     alignas(16) float a[4], b[4];
-    for (int y = 0; y < height; ++y) {
-      for (int x = 0; x < width; ++x) {
-        if (!edge[static_cast<size_t>(y) * width + x]) continue;
-        for (int j = 0; j < 4; ++j) {
-          const double rb = view.RayB(y + 0.5 + kOffsets[j][1]);
-          b[j] = static_cast<float>(rb);
-          a[j] = static_cast<float>(view.RayA(x + 0.5 + kOffsets[j][0], rb));
-        }
-        int count;
-        const int* candidates = view.Candidates(view.TileOf(x, y, ts), &count);
-        const int i = batch.size;
-        Packet& packet = batch.packet[i];
-        TracePacket(view, candidates, count, a, b, &packet);
-        batch.mask[i] = ShadePacket(view, packet, a, b, &batch.quad[i],
-                                    batch.factor[i], batch.material[i]);
-        if (!batch.mask[i]) {  // nothing to filter: a black pixel
-          float* out = &radiance.at(x, y, 0);
-          for (int k = 0; k < 3; ++k) out[k] = 0.0f;
-          continue;
-        }
-        batch.x[i] = x;
-        batch.y[i] = y;
-        if (++batch.size == ShadeBatch::kCapacity) write_edge_pixels();
+    for (size_t e = 0; e < num_edge_pixels; ++e) {
+      const int x = edge_pixels[e] % width, y = edge_pixels[e] / width;
+      for (int j = 0; j < 4; ++j) {
+        const double rb = view.RayB(y + 0.5 + kOffsets[j][1]);
+        b[j] = static_cast<float>(rb);
+        a[j] = static_cast<float>(view.RayA(x + 0.5 + kOffsets[j][0], rb));
       }
+      int count;
+      const int* candidates = view.Candidates(view.TileOf(x, y, ts), &count);
+      const int i = batch.size;
+      Packet& packet = batch.packet[i];
+      TracePacket(view, candidates, count, a, b, &packet);
+      batch.mask[i] = ShadePacket(view, packet, a, b, &batch.quad[i],
+                                  batch.factor[i], batch.material[i]);
+      if (!batch.mask[i]) {  // nothing to filter: a black pixel
+        float* out = &radiance.at(x, y, 0);
+        for (int k = 0; k < 3; ++k) out[k] = 0.0f;
+        continue;
+      }
+      batch.x[i] = x;
+      batch.y[i] = y;
+      if (++batch.size == ShadeBatch::kCapacity) write_edge_pixels();
     }
     write_edge_pixels();
   }
