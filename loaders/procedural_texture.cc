@@ -7,6 +7,8 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+
+#include "loaders/texture_lanes.h"
 #endif
 
 #include <opencv2/core.hpp>
@@ -82,9 +84,9 @@ inline int FloorToInt(float x) {
 // grazing angle can spread its taps billions of texels apart, and wrapped
 // texture coordinates are no use that far out anyway. std::min / std::max in
 // this order keep a NaN, as _mm_min_ps / _mm_max_ps with the bound first do.
-constexpr float kMaxTexelCoordinate = 1073741824.0f;  // 2^30
 inline float BoundTexelCoordinate(float x) {
-  return std::min(std::max(x, -kMaxTexelCoordinate), kMaxTexelCoordinate);
+  return std::min(std::max(x, -Texture::kMaxTexelCoordinate),
+                  Texture::kMaxTexelCoordinate);
 }
 
 // log2 for x >= 1 to about 0.01: exponent bits plus a quadratic in the mantissa
@@ -355,42 +357,75 @@ Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
 #if defined(__SSE2__)
 namespace {
 
-// Lane-wise equivalents of the scalar helpers above. Every function performs,
-// per lane, the float operations of its scalar counterpart in the same order,
-// so a lane's result equals the scalar result bit for bit.
-inline __m128 Select(__m128 mask, __m128 a, __m128 b) {
-  return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
-}
-inline __m128i SelectInt(__m128i mask, __m128i a, __m128i b) {
-  return _mm_or_si128(_mm_and_si128(mask, a), _mm_andnot_si128(mask, b));
-}
-inline __m128i FloorToInt4(__m128 x) {
-  const __m128i i = _mm_cvttps_epi32(x);
-  // -1 (all bits) where x < i.
-  return _mm_add_epi32(i,
-                       _mm_castps_si128(_mm_cmplt_ps(x, _mm_cvtepi32_ps(i))));
-}
-inline __m128 FastLog24(__m128 x) {
-  const __m128i bits = _mm_castps_si128(x);
-  const __m128 exponent = _mm_cvtepi32_ps(
-      _mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(128)));
-  const __m128 m = _mm_castsi128_ps(
-      _mm_or_si128(_mm_and_si128(bits, _mm_set1_epi32(0x007FFFFF)),
-                   _mm_set1_epi32(0x3F800000)));
-  const __m128 p =
-      _mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(-0.34484843f), m),
-                            _mm_set1_ps(2.02466578f)),
-                 m);
-  return _mm_sub_ps(_mm_add_ps(exponent, p), _mm_set1_ps(0.67487759f));
-}
-// 2^-l as a float for 0 <= l < 127: the value of 1.0f / (1 << l).
-inline __m128 InversePowerOfTwo4(__m128i l) {
-  return _mm_castsi128_ps(
-      _mm_slli_epi32(_mm_sub_epi32(_mm_set1_epi32(127), l), 23));
-}
-// Planar RGB of four lanes.
-struct Rgb4 {
-  __m128 r, g, b;
+// SampleLanes' lane set for one quad in SSE2 registers (texture_lanes.h).
+struct Lanes4 {
+  using F = __m128;
+  using I = __m128i;
+  static constexpr int kQuads = 1;
+  static F Set1(float x) { return _mm_set1_ps(x); }
+  static I Set1I(int x) { return _mm_set1_epi32(x); }
+  static F Load(const Texture::Quad* const* q,
+                const float (Texture::Quad::*field)[4]) {
+    return _mm_load_ps(q[0]->*field);
+  }
+  static void Store(Texture::QuadRgb* const* out,
+                    float (Texture::QuadRgb::*field)[4], F v) {
+    _mm_store_ps(out[0]->*field, v);
+  }
+  static I LoadI(const int* p) {
+    return _mm_load_si128(reinterpret_cast<const __m128i*>(p));
+  }
+  static void StoreI(int* p, I v) {
+    _mm_store_si128(reinterpret_cast<__m128i*>(p), v);
+  }
+  static F Add(F a, F b) { return _mm_add_ps(a, b); }
+  static F Sub(F a, F b) { return _mm_sub_ps(a, b); }
+  static F Mul(F a, F b) { return _mm_mul_ps(a, b); }
+  static F Div(F a, F b) { return _mm_div_ps(a, b); }
+  static F Min(F a, F b) { return _mm_min_ps(a, b); }
+  static F Max(F a, F b) { return _mm_max_ps(a, b); }
+  static F Sqrt(F a) { return _mm_sqrt_ps(a); }
+  static F And(F a, F b) { return _mm_and_ps(a, b); }
+  static F AndNot(F a, F b) { return _mm_andnot_ps(a, b); }
+  static F Xor(F a, F b) { return _mm_xor_ps(a, b); }
+  static F Select(F m, F a, F b) {
+    return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b));
+  }
+  static F Lt(F a, F b) { return _mm_cmplt_ps(a, b); }
+  static F Gt(F a, F b) { return _mm_cmpgt_ps(a, b); }
+  static F Ge(F a, F b) { return _mm_cmpge_ps(a, b); }
+  static int MoveMask(F m) { return _mm_movemask_ps(m); }
+  static I AddI(I a, I b) { return _mm_add_epi32(a, b); }
+  static I SubI(I a, I b) { return _mm_sub_epi32(a, b); }
+  static I AndI(I a, I b) { return _mm_and_si128(a, b); }
+  static I OrI(I a, I b) { return _mm_or_si128(a, b); }
+  static I SelectI(I m, I a, I b) {
+    return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
+  }
+  static I SrlI(I v, int n) { return _mm_srli_epi32(v, n); }
+  static I SllI(I v, int n) { return _mm_slli_epi32(v, n); }
+  static I MulAdd16(I a, I b) { return _mm_madd_epi16(a, b); }
+  static I GtI(I a, I b) { return _mm_cmpgt_epi32(a, b); }
+  static I EqI(I a, I b) { return _mm_cmpeq_epi32(a, b); }
+  static F ToFloat(I v) { return _mm_cvtepi32_ps(v); }
+  static I Trunc(F v) { return _mm_cvttps_epi32(v); }
+  static I AsI(F v) { return _mm_castps_si128(v); }
+  static F AsF(I v) { return _mm_castsi128_ps(v); }
+  // Per lane one 64-bit load (texels x0 and x0 + 1); two lanes share a
+  // register, then the texels are sorted by position.
+  static void Texels(const uint32_t* const* texels, const int* index, I* left,
+                     I* right) {
+    const auto pair = [&](int j) {
+      return _mm_loadl_epi64(
+          reinterpret_cast<const __m128i*>(texels[j] + index[j]));
+    };
+    const F lanes01 = _mm_castsi128_ps(_mm_unpacklo_epi64(pair(0), pair(1)));
+    const F lanes23 = _mm_castsi128_ps(_mm_unpacklo_epi64(pair(2), pair(3)));
+    *left = _mm_castps_si128(
+        _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(2, 0, 2, 0)));
+    *right = _mm_castps_si128(
+        _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(3, 1, 3, 1)));
+  }
 };
 
 }  // namespace
@@ -398,216 +433,9 @@ struct Rgb4 {
 
 void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
 #if defined(__SSE2__)
-  // One mip level per lane: texel pointers, and the index masks and row
-  // length as lanes.
-  struct LaneLevels {
-    const uint32_t* texels[4];
-    __m128i width_mask, height_mask, stride;
-  };
-  const auto lane_levels = [](const LevelTable* const level[4]) {
-    LaneLevels l;
-    alignas(16) int wm[4], hm[4], stride[4];
-    for (int j = 0; j < 4; ++j) {
-      l.texels[j] = level[j]->texels;
-      stride[j] = level[j]->stride;
-      wm[j] = level[j]->width_mask;
-      hm[j] = level[j]->height_mask;
-    }
-    l.width_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(wm));
-    l.height_mask = _mm_load_si128(reinterpret_cast<const __m128i*>(hm));
-    l.stride = _mm_load_si128(reinterpret_cast<const __m128i*>(stride));
-    return l;
-  };
-  // Bilinear() for four lanes. Every lane loads its texels (indices are
-  // wrapped into the level whatever the coordinates), so lanes the caller
-  // discards need no branch.
-  // (Always inlined: as a call it would pass its registers through memory.)
-  const auto bilinear = [](const LaneLevels& level, __m128 s, __m128 t)
-                            __attribute__((always_inline))
-                                ->Rgb4 {
-    const auto bound = [](__m128 v) {  // BoundTexelCoordinate()
-      return _mm_min_ps(_mm_set1_ps(kMaxTexelCoordinate),
-                        _mm_max_ps(_mm_set1_ps(-kMaxTexelCoordinate), v));
-    };
-    const __m128 x = bound(_mm_sub_ps(s, _mm_set1_ps(0.5f)));
-    const __m128 y = bound(_mm_sub_ps(t, _mm_set1_ps(0.5f)));
-    const __m128i ix = FloorToInt4(x);
-    const __m128i iy = FloorToInt4(y);
-    const __m128 ax = _mm_sub_ps(x, _mm_cvtepi32_ps(ix));
-    const __m128 ay = _mm_sub_ps(y, _mm_cvtepi32_ps(iy));
-    const __m128i x0 = _mm_and_si128(ix, level.width_mask);
-    const __m128i y0 = _mm_and_si128(iy, level.height_mask);
-    // Row offsets y * stride: both below 2^15 (Texture's constructor checks),
-    // so the 16-bit multiply-add gives the exact product in each lane.
-    alignas(16) int i00[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(i00),
-                    _mm_add_epi32(_mm_madd_epi16(y0, level.stride), x0));
-    alignas(16) int stride[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(stride), level.stride);
-    // Per lane one 64-bit load per row gives the texels at x0 and x0 + 1;
-    // two lanes share a register, then the texels are sorted by position.
-    const uint32_t* const* p = level.texels;
-    const auto row = [&](int dy, __m128i* left, __m128i* right) {
-      const auto pair = [&](int j) {
-        return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(
-            p[j] + i00[j] + (dy ? stride[j] : 0)));
-      };
-      const __m128 lanes01 =
-          _mm_castsi128_ps(_mm_unpacklo_epi64(pair(0), pair(1)));
-      const __m128 lanes23 =
-          _mm_castsi128_ps(_mm_unpacklo_epi64(pair(2), pair(3)));
-      *left = _mm_castps_si128(
-          _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(2, 0, 2, 0)));
-      *right = _mm_castps_si128(
-          _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(3, 1, 3, 1)));
-    };
-    __m128i t00, t10, t01, t11;
-    row(0, &t00, &t10);
-    row(1, &t01, &t11);
-    const __m128 one = _mm_set1_ps(1.0f);
-    const __m128 inv255 = _mm_set1_ps(1.0f / 255.0f);
-    const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
-    const __m128 w00 = _mm_mul_ps(_mm_mul_ps(bx, by), inv255);
-    const __m128 w10 = _mm_mul_ps(_mm_mul_ps(ax, by), inv255);
-    const __m128 w01 = _mm_mul_ps(_mm_mul_ps(bx, ay), inv255);
-    const __m128 w11 = _mm_mul_ps(_mm_mul_ps(ax, ay), inv255);
-    const __m128i byte = _mm_set1_epi32(255);
-    auto channel = [&](int shift) {
-      auto c = [&](__m128i v) {
-        return _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(v, shift), byte));
-      };
-      __m128 sum = _mm_mul_ps(c(t00), w00);
-      sum = _mm_add_ps(sum, _mm_mul_ps(c(t10), w10));
-      sum = _mm_add_ps(sum, _mm_mul_ps(c(t01), w01));
-      return _mm_add_ps(sum, _mm_mul_ps(c(t11), w11));
-    };
-    return {channel(0), channel(8), channel(16)};
-  };
-
-  const __m128 zero = _mm_setzero_ps();
-  const __m128 one = _mm_set1_ps(1.0f);
-  const __m128 half = _mm_set1_ps(0.5f);
-  const __m128 sign = _mm_set1_ps(-0.0f);
-  {
-    const __m128 s = _mm_load_ps(quad.s), t = _mm_load_ps(quad.t);
-    const __m128 dsdx = _mm_load_ps(quad.dsdx), dtdx = _mm_load_ps(quad.dtdx);
-    const __m128 dsdy = _mm_load_ps(quad.dsdy), dtdy = _mm_load_ps(quad.dtdy);
-
-    // Sample(): footprint axes, tap count and level of detail.
-    const __m128 lx2 =
-        _mm_add_ps(_mm_mul_ps(dsdx, dsdx), _mm_mul_ps(dtdx, dtdx));
-    const __m128 ly2 =
-        _mm_add_ps(_mm_mul_ps(dsdy, dsdy), _mm_mul_ps(dtdy, dtdy));
-    const __m128 y_major = _mm_cmpgt_ps(ly2, lx2);
-    const __m128 major_s = Select(y_major, dsdy, dsdx);
-    const __m128 major_t = Select(y_major, dtdy, dtdx);
-    const __m128 major = _mm_sqrt_ps(Select(y_major, ly2, lx2));
-    __m128 minor = _mm_sqrt_ps(Select(y_major, lx2, ly2));
-    __m128i taps = _mm_set1_epi32(1);
-    if (max_taps > 1) {
-      const __m128 aniso =
-          _mm_and_ps(_mm_cmpgt_ps(major, one),
-                     _mm_cmpgt_ps(major, _mm_mul_ps(_mm_set1_ps(1.5f), minor)));
-      // std::max(a, b) is (a < b ? b : a): _mm_max_ps(b, a).
-      // Bounded as in Sample(): (-16 > ratio) ? -16 : ratio.
-      const __m128 ratio =
-          _mm_max_ps(_mm_set1_ps(-16.0f),
-                     _mm_div_ps(_mm_xor_ps(major, sign),
-                                _mm_max_ps(_mm_set1_ps(1e-6f), minor)));
-      const __m128i wanted =
-          _mm_sub_epi32(_mm_setzero_si128(), FloorToInt4(ratio));
-      const __m128i limit = _mm_set1_epi32(max_taps);
-      const __m128i capped =
-          SelectInt(_mm_cmplt_epi32(wanted, limit), wanted, limit);
-      taps = SelectInt(_mm_castps_si128(aniso), capped, taps);
-      const __m128 widened =
-          _mm_max_ps(_mm_div_ps(major, _mm_cvtepi32_ps(capped)), minor);
-      minor = Select(aniso, widened, major);
-    } else {
-      minor = major;
-    }
-    const __m128 lod = _mm_and_ps(_mm_cmpgt_ps(minor, one), FastLog24(minor));
-    const __m128 inv_taps = _mm_div_ps(one, _mm_cvtepi32_ps(taps));
-    alignas(16) int lane_taps[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(lane_taps), taps);
-    const int most_taps = std::max(std::max(lane_taps[0], lane_taps[1]),
-                                   std::max(lane_taps[2], lane_taps[3]));
-
-    // LookupRgb(): the level(s) and blend weight; the same for every tap.
-    alignas(16) int last[4];
-    for (int j = 0; j < 4; ++j) last[j] = quad.texture[j]->last_level_;
-    const __m128i last_i =
-        _mm_load_si128(reinterpret_cast<const __m128i*>(last));
-    const __m128 positive = _mm_cmpgt_ps(lod, zero);  // false for NaN
-    const __m128 beyond = _mm_cmpge_ps(lod, _mm_cvtepi32_ps(last_i));
-    __m128i l0 = _mm_cvttps_epi32(lod);
-    __m128 blend =
-        _mm_mul_ps(_mm_set1_ps(2.0f), _mm_sub_ps(lod, _mm_cvtepi32_ps(l0)));
-    blend = _mm_sub_ps(blend, half);
-    // std::clamp(v, 0, 1): v < 0 ? 0 : (1 < v ? 1 : v).
-    blend = Select(_mm_cmplt_ps(blend, zero), zero,
-                   Select(_mm_cmplt_ps(one, blend), one, blend));
-    l0 = _mm_sub_epi32(l0, _mm_castps_si128(_mm_cmpge_ps(blend, one)));
-    // Single-level lanes: lod <= 0 (level 0), lod >= last (last level), or a
-    // blend weight of exactly 0 or 1.
-    const __m128 middle = _mm_andnot_ps(beyond, positive);
-    l0 = SelectInt(
-        _mm_castps_si128(middle), l0,
-        SelectInt(_mm_castps_si128(beyond), last_i, _mm_setzero_si128()));
-    const __m128 two_levels = _mm_and_ps(
-        middle,
-        _mm_and_ps(_mm_cmpgt_ps(blend, zero), _mm_cmplt_ps(blend, one)));
-    const __m128 scale = InversePowerOfTwo4(l0);
-    alignas(16) int level_index[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(level_index), l0);
-    const LevelTable* fine_level[4];
-    const LevelTable* coarse_level[4];
-    const int two_mask = _mm_movemask_ps(two_levels);
-    for (int j = 0; j < 4; ++j) {
-      const LevelTable* table = quad.texture[j]->level_table_data_;
-      fine_level[j] = &table[level_index[j]];
-      // Lanes without a second level read their first one again (discarded).
-      coarse_level[j] = &table[level_index[j] + (two_mask >> j & 1)];
-    }
-    const LaneLevels fine = lane_levels(fine_level);
-    LaneLevels coarse = fine;
-    if (two_mask) coarse = lane_levels(coarse_level);
-
-    // A single tap is Sample()'s direct lookup at (s, t).
-    const __m128 single =
-        _mm_castsi128_ps(_mm_cmpeq_epi32(taps, _mm_set1_epi32(1)));
-    Rgb4 sum = {zero, zero, zero};
-    for (int k = 0; k < most_taps; ++k) {
-      const __m128i k_i = _mm_set1_epi32(k);
-      const __m128 active = _mm_castsi128_ps(_mm_cmpgt_epi32(taps, k_i));
-      const int active_mask = _mm_movemask_ps(active);
-      const __m128 a = _mm_sub_ps(
-          _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(k_i), half), inv_taps), half);
-      const __m128 sk =
-          Select(single, s, _mm_add_ps(s, _mm_mul_ps(a, major_s)));
-      const __m128 tk =
-          Select(single, t, _mm_add_ps(t, _mm_mul_ps(a, major_t)));
-      const __m128 ss = _mm_mul_ps(sk, scale), ts = _mm_mul_ps(tk, scale);
-      Rgb4 c = bilinear(fine, ss, ts);
-      if (active_mask & two_mask) {
-        const Rgb4 c1 =
-            bilinear(coarse, _mm_mul_ps(ss, half), _mm_mul_ps(ts, half));
-        const __m128 m = _mm_and_ps(active, two_levels);
-        c.r = Select(
-            m, _mm_add_ps(c.r, _mm_mul_ps(blend, _mm_sub_ps(c1.r, c.r))), c.r);
-        c.g = Select(
-            m, _mm_add_ps(c.g, _mm_mul_ps(blend, _mm_sub_ps(c1.g, c.g))), c.g);
-        c.b = Select(
-            m, _mm_add_ps(c.b, _mm_mul_ps(blend, _mm_sub_ps(c1.b, c.b))), c.b);
-      }
-      sum.r = Select(active, _mm_add_ps(sum.r, c.r), sum.r);
-      sum.g = Select(active, _mm_add_ps(sum.g, c.g), sum.g);
-      sum.b = Select(active, _mm_add_ps(sum.b, c.b), sum.b);
-    }
-    _mm_store_ps(out->r, _mm_mul_ps(inv_taps, sum.r));
-    _mm_store_ps(out->g, _mm_mul_ps(inv_taps, sum.g));
-    _mm_store_ps(out->b, _mm_mul_ps(inv_taps, sum.b));
-  }
+  const Quad* const quads[1] = {&quad};
+  QuadRgb* const outs[1] = {out};
+  SampleLanes<Lanes4>(quads, max_taps, outs);
 #else
   for (int j = 0; j < 4; ++j) {
     const Eigen::Vector3f c = quad.texture[j]->Sample(

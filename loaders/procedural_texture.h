@@ -55,6 +55,9 @@ class Texture {
   Texture(Texture&&) = default;
   Texture& operator=(Texture&&) = default;
 
+  // Texel coordinates are bounded to +-this before they become indices.
+  static constexpr float kMaxTexelCoordinate = 1073741824.0f;  // 2^30
+
   int width() const { return levels_.empty() ? 0 : levels_[0].width; }
   int height() const { return levels_.empty() ? 0 : levels_[0].height; }
   int num_levels() const { return static_cast<int>(levels_.size()); }
@@ -138,7 +141,13 @@ class Texture {
   Rgb LookupRgb(float s, float t, float lod) const;
   // Fills level_table_ once the levels are built.
   void IndexLevels();
-  // SampleQuad() of two quads in eight AVX2 lanes (procedural_texture_avx2.cc).
+  // SampleQuad() of L::kQuads quads at once over the lane set L
+  // (texture_lanes.h).
+  template <typename L>
+  static void SampleLanes(const Quad* const* quads, int max_taps,
+                          QuadRgb* const* out);
+  // SampleLanes() of two quads in eight AVX2 lanes
+  // (procedural_texture_avx2.cc).
   static void SampleQuadPairAvx2(const Quad& quad0, const Quad& quad1,
                                  int max_taps, QuadRgb* out0, QuadRgb* out1);
 

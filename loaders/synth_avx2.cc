@@ -93,11 +93,12 @@ int64_t CountCovisibleAvx2(const CovisibilityProblem& problem) {
       const __m256d front = _mm256_cmp_pd(p[2], splat(1e-9), _CMP_GT_OQ);
       const __m256d u = _mm256_add_pd(
           _mm256_add_pd(
-              _mm256_div_pd(_mm256_mul_pd(splat(c.fx), p[0]), p[2]),
-              _mm256_div_pd(_mm256_mul_pd(splat(c.skew), p[1]), p[2])),
-          splat(c.cx));
+              _mm256_div_pd(_mm256_mul_pd(splat(c.camera1.fx), p[0]), p[2]),
+              _mm256_div_pd(_mm256_mul_pd(splat(c.camera1.skew), p[1]), p[2])),
+          splat(c.camera1.cx));
       const __m256d v = _mm256_add_pd(
-          _mm256_div_pd(_mm256_mul_pd(splat(c.fy), p[1]), p[2]), splat(c.cy));
+          _mm256_div_pd(_mm256_mul_pd(splat(c.camera1.fy), p[1]), p[2]),
+          splat(c.camera1.cy));
       const __m256d inside =
           _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(u, zero, _CMP_GE_OQ),
                                       _mm256_cmp_pd(v, zero, _CMP_GE_OQ)),

@@ -96,11 +96,7 @@ double CovisibleFraction(const Frame& v0, const Frame& v1,
       for (int c = 0; c < 3; ++c) problem.m[k][c] = m(k, c);
       problem.t[k] = t[k];
     }
-    problem.fx = c1.fx;
-    problem.fy = c1.fy;
-    problem.cx = c1.cx;
-    problem.cy = c1.cy;
-    problem.skew = c1.skew;
+    problem.camera1 = c1;
     problem.tolerance = depth_tolerance;
     covisible = synth_internal::CountCovisibleAvx2(problem);
     first_x = d0.width() / 4 * 4;

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 
+#include "core/camera.h"
 #include "loaders/synth_scene.h"
 
 namespace regnet {
@@ -164,7 +165,7 @@ struct CovisibilityProblem {
   int width1 = 0, height1 = 0;
   double m[3][3];  // cam1_from_cam0 rotation times v0's inverse intrinsics
   double t[3];     // cam1_from_cam0 translation
-  double fx = 1.0, fy = 1.0, cx = 0.0, cy = 0.0, skew = 0.0;  // v1's camera
+  PinholeCamera camera1;  // v1's intrinsics
   double tolerance = 0.0;
 };
 // The number of co-visible pixels among columns [0, 4 * (width0 / 4)) of
