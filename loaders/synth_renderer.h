@@ -76,9 +76,10 @@ struct SynthRenderOptions {
 // centre (x + 0.5, y + 0.5) and a filtered texture lookup in the primitive's
 // own surface parametrisation (anisotropic trilinear mip-mapping driven by the
 // ray differentials). Shading is Lambertian under the scene's directional
-// light, hence view-independent. Rays are traced and shaded four at a time (a
-// row segment of a culling tile, one SIMD lane each) in single precision, so
-// depth is the analytic intersection to float rounding (about 1e-6 relative).
+// light, hence view-independent. Rays are traced in row segments of eight
+// pixels of a culling tile (eight AVX2 lanes, or two packets of four) and
+// shaded four at a time, one SIMD lane each, in single precision, so depth is
+// the analytic intersection to float rounding (about 1e-6 relative).
 // Thread-safe: Render may be called from several threads. The scene and bank
 // must outlive the renderer; construction builds the textures the scene uses.
 class SynthRenderer {
