@@ -411,14 +411,13 @@ struct SynthRenderer::View {
     // Spheres: entry in `spheres`.
     int sphere = -1;
   };
-  // How one sphere is shaded, in float: the rotation from the camera frame to
-  // the sphere's frame, the camera centre, the light and the ray steps of one
-  // pixel (ddx, ddy) in that frame, and its material's texture mapping (s, t)
+  // How one sphere is shaded, in float (its rotation and the camera centre in
+  // its frame are in `shapes`): the light and the ray steps of one pixel (ddx,
+  // ddy) in the sphere's frame, and its material's texture mapping (s, t)
   // = (cos_scale a - sin_scale b, sin_scale a + cos_scale b) + offset of the
   // surface coordinates (a, b) = radius (longitude, colatitude).
   struct Sphere {
-    float m[3][3];
-    float origin[3], light[3], ddx[3], ddy[3];
+    float light[3], ddx[3], ddy[3];
     float radius = 1.0f, inv_radius = 1.0f;
     float cos_scale = 1.0f, sin_scale = 0.0f, offset_s = 0.0f, offset_t = 0.0f;
     float width = 1.0f, inv_width = 1.0f, height = 1.0f, inv_height = 1.0f;
@@ -633,8 +632,6 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
     if (p.shape == SynthShape::kSphere) {
       View::Sphere sphere;
       for (int k = 0; k < 3; ++k) {
-        for (int c = 0; c < 3; ++c) sphere.m[k][c] = shape.m[k][c];
-        sphere.origin[k] = shape.origin[k];
         sphere.light[k] = static_cast<float>(local.light[k]);
         sphere.ddx[k] = static_cast<float>(local.ddx[k]);
         sphere.ddy[k] = static_cast<float>(local.ddy[k]);
@@ -908,14 +905,20 @@ void SynthRenderer::ShadeSpheres(const View& view, const Packet& packet,
                                  float factor[4], int material[4]) const {
   // Lanes on no sphere compute with a sphere lane's values (discarded).
   const View::Sphere* sphere[4] = {nullptr, nullptr, nullptr, nullptr};
+  const synth_internal::TraceShape* shape[4] = {nullptr, nullptr, nullptr,
+                                                nullptr};
   int src = -1;
   for (int j = 0; j < 4; ++j) {
     if (!(spheres >> j & 1)) continue;
     sphere[j] = &view.spheres[view.locals[packet.primitive[j]].sphere];
+    shape[j] = &view.shapes[packet.primitive[j]];
     if (src < 0) src = j;
   }
   for (int j = 0; j < 4; ++j) {
-    if (!sphere[j]) sphere[j] = sphere[src];
+    if (!sphere[j]) {
+      sphere[j] = sphere[src];
+      shape[j] = shape[src];
+    }
   }
   const bool one_sphere = sphere[0] == sphere[1] && sphere[0] == sphere[2] &&
                           sphere[0] == sphere[3];
@@ -935,19 +938,19 @@ void SynthRenderer::ShadeSpheres(const View& view, const Packet& packet,
   const F4 zero = F4::Set1(0.0f);
   const F4 a = F4::Load(ray_a), b = F4::Load(ray_b), z = F4::Load(packet.t);
   // The ray direction, hit point and normal in the sphere's frame.
-  F4 d[3], x[3], n[3], origin[3];
-  vec(&View::Sphere::origin, origin);
+  F4 d[3], x[3], n[3];
   const F4 radius = lanes(&View::Sphere::radius);
   const F4 inv_radius = lanes(&View::Sphere::inv_radius);
   for (int k = 0; k < 3; ++k) {
-    alignas(16) float m0[4], m1[4], m2[4];
+    alignas(16) float m0[4], m1[4], m2[4], origin[4];
     for (int j = 0; j < 4; ++j) {
-      m0[j] = sphere[j]->m[k][0];
-      m1[j] = sphere[j]->m[k][1];
-      m2[j] = sphere[j]->m[k][2];
+      m0[j] = shape[j]->m[k][0];
+      m1[j] = shape[j]->m[k][1];
+      m2[j] = shape[j]->m[k][2];
+      origin[j] = shape[j]->origin[k];
     }
     d[k] = F4::Load(m0) * a + (F4::Load(m1) * b + F4::Load(m2));
-    x[k] = origin[k] + z * d[k];
+    x[k] = F4::Load(origin) + z * d[k];
     n[k] = x[k] * inv_radius;
   }
   // Surface coordinates: longitude and colatitude arc lengths, and their
