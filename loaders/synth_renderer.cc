@@ -399,13 +399,8 @@ struct SynthRenderer::View {
   int height = 0;
   // Per primitive, what the packet tracer reads (float).
   std::vector<synth_internal::TraceShape> shapes;
-  // Per primitive, for shading: rotation from the camera frame to the
-  // primitive's local frame and the camera centre in local coordinates.
+  // Per primitive, where its shading constants are.
   struct Local {
-    Eigen::Matrix3d local_from_cam;
-    Eigen::Vector3d origin_d;
-    Eigen::Vector3d light;
-    Eigen::Vector3d ddx, ddy;
     // First entry of this primitive's faces in `faces` (-1 for spheres).
     int first_face = -1;
     // Spheres: entry in `spheres`.
@@ -543,17 +538,16 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
   for (const auto& p : scene_.primitives) {
     View::Local local;
     const Eigen::Matrix3d local_from_world = p.world_from_local.transpose();
-    local.local_from_cam = local_from_world * world_from_cam;
-    local.origin_d = local_from_world * (center - p.center);
-    local.light = local_from_world * scene_.light_direction;
-    local.ddx = local.local_from_cam * ddx_cam;
-    local.ddy = local.local_from_cam * ddy_cam;
-    const Eigen::Vector3d& o = local.origin_d;
+    // Rotation from the camera frame to the primitive's frame, the camera
+    // centre, the light and the pixel ray steps in that frame.
+    const Eigen::Matrix3d local_from_cam = local_from_world * world_from_cam;
+    const Eigen::Vector3d o = local_from_world * (center - p.center);
+    const Eigen::Vector3d light = local_from_world * scene_.light_direction;
     synth_internal::TraceShape shape;
     shape.shape = p.shape;
     for (int k = 0; k < 3; ++k) {
       for (int c = 0; c < 3; ++c) {
-        shape.m[k][c] = static_cast<float>(local.local_from_cam(k, c));
+        shape.m[k][c] = static_cast<float>(local_from_cam(k, c));
       }
       shape.origin[k] = static_cast<float>(o[k]);
       shape.slab_lo[k] = static_cast<float>(-p.half_size[k] - o[k]);
@@ -584,16 +578,16 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
         const double sign = (face & 1) ? 1.0 : -1.0;
         // Rooms are lit from inside (inward normal), boxes from outside.
         normal_sign = p.shape == SynthShape::kRoom ? -sign : sign;
-        lambert = std::max(0.0, normal_sign * local.light[k]);
+        lambert = std::max(0.0, normal_sign * light[k]);
         material = p.material + face;
       } else {
         // Two-sided and lit alike from both sides, so shading stays
         // view-independent.
-        lambert = std::abs(local.light[2]);
+        lambert = std::abs(light[2]);
       }
       const SynthMaterial& m = scene_.materials[material];
       const MaterialCache& mc = materials_[material];
-      const Eigen::Matrix3d& r = local.local_from_cam;
+      const Eigen::Matrix3d& r = local_from_cam;
       // s = cs a - sn b + offset, t = sn a + cs b + offset, with a = o[k1] +
       // z (row k1 of r) . ray and b likewise.
       const Eigen::Vector3d s_axis =
@@ -631,10 +625,12 @@ SynthRenderer::View SynthRenderer::MakeView(const PinholeCamera& camera,
     }
     if (p.shape == SynthShape::kSphere) {
       View::Sphere sphere;
+      const Eigen::Vector3d ddx = local_from_cam * ddx_cam;
+      const Eigen::Vector3d ddy = local_from_cam * ddy_cam;
       for (int k = 0; k < 3; ++k) {
-        sphere.light[k] = static_cast<float>(local.light[k]);
-        sphere.ddx[k] = static_cast<float>(local.ddx[k]);
-        sphere.ddy[k] = static_cast<float>(local.ddy[k]);
+        sphere.light[k] = static_cast<float>(light[k]);
+        sphere.ddx[k] = static_cast<float>(ddx[k]);
+        sphere.ddy[k] = static_cast<float>(ddy[k]);
       }
       const SynthMaterial& m = scene_.materials[p.material];
       const MaterialCache& mc = materials_[p.material];
