@@ -635,10 +635,12 @@ void BuildLatticeTables(const Fractal& f, int table_kind) {
 }
 
 // The fractal at every texel centre ((x + 0.5) / n, (y + 0.5) / n) of an
-// n x n tile into out[y * n + x]: per texel the sum over octaves of amplitude
-// times noise (at tile coordinates times the octave's period), divided by the
-// sum of the amplitudes. kind 0 = value, 1 = gradient, 2 = turbulence.
-void FractalField(const Fractal& f, int n, int kind, float* out) {
+// n x n tile, texel (x, y) at y * n + x: per texel the sum over octaves of
+// amplitude times noise (at tile coordinates times the octave's period),
+// divided by the sum of the amplitudes. kind 0 = value, 1 = gradient, 2 =
+// turbulence.
+std::vector<float> FractalField(const Fractal& f, int n, int kind) {
+  std::vector<float> out(static_cast<size_t>(n) * n);
   const int table_kind = kind == 0 ? 0 : 1;
   if (f.table_kind != table_kind) BuildLatticeTables(f, table_kind);
   const float inv = 1.0f / static_cast<float>(n);
@@ -683,15 +685,10 @@ void FractalField(const Fractal& f, int n, int kind, float* out) {
       }
       period *= 2;
     }
-    float* dst = out + static_cast<size_t>(y) * n;
+    float* dst = out.data() + static_cast<size_t>(y) * n;
     for (int x = 0; x < n; ++x) dst[x] = sum[x] / norm;
   }
-}
-
-std::vector<float> FractalField(const Fractal& f, int n, int kind) {
-  std::vector<float> field(static_cast<size_t>(n) * n);
-  FractalField(f, n, kind, field.data());
-  return field;
+  return out;
 }
 
 Eigen::Vector3f RandomColor(SynthRandom& rng) {
@@ -802,7 +799,7 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
                        : pattern == ProceduralPattern::kGradientNoise ? 1
                                                                       : 2;
       const Fractal f = RandomFractal(rng, n, 1, 4);
-      FractalField(f, n, kind, field.data());
+      field = FractalField(f, n, kind);
       write_palette(RandomPalette(rng), gamma);
       break;
     }
@@ -901,7 +898,7 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
     case ProceduralPattern::kSpots:
     default: {
       const Fractal f = RandomFractal(rng, n, 1, 3);
-      FractalField(f, n, 0, field.data());
+      field = FractalField(f, n, 0);
       write_palette(RandomPalette(rng, 2, 3), gamma);
       const int spots = rng.UniformInt(8, 60);
       for (int s = 0; s < spots; ++s) {
