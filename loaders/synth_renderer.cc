@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -1093,6 +1095,27 @@ void ForEachSegment(const View& view, int tile_size,
   }
 }
 
+#if defined(__SSE2__)
+// Writes the packet's four colours as 12 interleaved floats r g b r g b ...
+inline void InterleaveRgb(const Texture::QuadRgb& rgb, float* out) {
+  const __m128 r = _mm_load_ps(rgb.r), g = _mm_load_ps(rgb.g),
+               b = _mm_load_ps(rgb.b);
+  const __m128 rg01 = _mm_unpacklo_ps(r, g);  // r0 g0 r1 g1
+  const __m128 rg23 = _mm_unpackhi_ps(r, g);  // r2 g2 r3 g3
+  const __m128 b0r1 =
+      _mm_shuffle_ps(b, r, _MM_SHUFFLE(1, 1, 0, 0));  // b0 b0 r1 r1
+  const __m128 g1b1 =
+      _mm_shuffle_ps(g, b, _MM_SHUFFLE(1, 1, 1, 1));  // g1 g1 b1 b1
+  const __m128 b2r3 =
+      _mm_shuffle_ps(b, r, _MM_SHUFFLE(3, 3, 2, 2));  // b2 b2 r3 r3
+  const __m128 g3b3 =
+      _mm_shuffle_ps(g, b, _MM_SHUFFLE(3, 3, 3, 3));  // g3 g3 b3 b3
+  _mm_storeu_ps(out, _mm_shuffle_ps(rg01, b0r1, _MM_SHUFFLE(2, 0, 1, 0)));
+  _mm_storeu_ps(out + 4, _mm_shuffle_ps(g1b1, rg23, _MM_SHUFFLE(1, 0, 2, 0)));
+  _mm_storeu_ps(out + 8, _mm_shuffle_ps(b2r3, g3b3, _MM_SHUFFLE(2, 0, 2, 0)));
+}
+#endif
+
 }  // namespace
 
 ImageF SynthRenderer::RenderDepth(const PinholeCamera& camera,
@@ -1142,6 +1165,25 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
       float* depth_out = &depth.at(batch.x[i], batch.y[i]);
       uint16_t* id_out = &ids.at(batch.x[i], batch.y[i]);
       float* out = &radiance.at(batch.x[i], batch.y[i], 0);
+#if defined(__SSE2__)
+      if (batch.mask[i] == 0xF && batch.lanes[i] == 4) {  // four hits
+        _mm_storeu_ps(depth_out, _mm_load_ps(packet.t));
+        // 8 primitive + face to 16 bits (the offset keeps packs' signed
+        // saturation away).
+        const __m128i id = _mm_sub_epi32(
+            _mm_add_epi32(
+                _mm_slli_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(
+                                   packet.primitive)),
+                               3),
+                _mm_loadu_si128(reinterpret_cast<const __m128i*>(packet.face))),
+            _mm_set1_epi32(32768));
+        _mm_storel_epi64(
+            reinterpret_cast<__m128i*>(id_out),
+            _mm_xor_si128(_mm_packs_epi32(id, id), _mm_set1_epi16(-32768)));
+        InterleaveRgb(rgb, out);
+        continue;
+      }
+#endif
       for (int j = 0; j < batch.lanes[i]; ++j) {
         if (!(batch.mask[i] >> j & 1)) continue;
         depth_out[j] = packet.t[j];
@@ -1182,31 +1224,32 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
     // A pixel is an edge pixel when its id differs from a 4-neighbour's;
     // their indices in row-major order (branch-free: compare rows, then
     // compact).
-    std::vector<uint8_t> edge(static_cast<size_t>(width) * height, 0);
+    // (Written as loops over whole rows, which the compiler vectorises.)
+    std::vector<uint8_t> edge(static_cast<size_t>(width) * height + 8, 0);
     const uint16_t* id = ids.data();
     for (int y = 0; y < height; ++y) {
       const uint16_t* row = id + static_cast<size_t>(y) * width;
+      const uint16_t* above = y > 0 ? row - width : row;
+      const uint16_t* below = y + 1 < height ? row + width : row;
       uint8_t* e = edge.data() + static_cast<size_t>(y) * width;
-      for (int x = 0; x + 1 < width; ++x) {
-        const uint8_t differs = row[x] != row[x + 1];
-        e[x] |= differs;
-        e[x + 1] |= differs;
+      for (int x = 0; x < width; ++x) {
+        e[x] = (row[x] != above[x]) | (row[x] != below[x]);
       }
-      if (y + 1 < height) {
-        const uint16_t* below = row + width;
-        uint8_t* e_below = e + width;
-        for (int x = 0; x < width; ++x) {
-          const uint8_t differs = row[x] != below[x];
-          e[x] |= differs;
-          e_below[x] |= differs;
-        }
-      }
+      for (int x = 0; x + 1 < width; ++x) e[x] |= row[x] != row[x + 1];
+      for (int x = 1; x < width; ++x) e[x] |= row[x] != row[x - 1];
     }
-    std::vector<int> edge_pixels(edge.size());
+    // Eight flags at a time: most words hold none.
+    std::unique_ptr<int[]> edge_pixels(new int[edge.size()]);
     size_t num_edge_pixels = 0;
-    for (size_t k = 0; k < edge.size(); ++k) {
-      edge_pixels[num_edge_pixels] = static_cast<int>(k);
-      num_edge_pixels += edge[k];
+    const size_t num_pixels = static_cast<size_t>(width) * height;
+    for (size_t k = 0; k < num_pixels; k += 8) {
+      uint64_t word;
+      std::memcpy(&word, edge.data() + k, sizeof(word));
+      if (word == 0) continue;
+      for (size_t j = k; j < k + 8; ++j) {
+        edge_pixels[num_edge_pixels] = static_cast<int>(j);
+        num_edge_pixels += edge[j];
+      }
     }
     static const double kOffsets[4][2] = {
         {-0.125, -0.375}, {0.375, -0.125}, {0.125, 0.375}, {-0.375, 0.125}};

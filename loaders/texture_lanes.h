@@ -45,6 +45,14 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
     l.stride = L::LoadI(stride);
     return l;
   };
+  const auto uniform_levels = [](const LevelTable& level) {
+    LaneLevels l;
+    for (int j = 0; j < kLanes; ++j) l.texels[j] = level.texels;
+    l.width_mask = L::Set1I(level.width_mask);
+    l.height_mask = L::Set1I(level.height_mask);
+    l.stride = L::Set1I(level.stride);
+    return l;
+  };
   const auto floor_to_int = [](F x) {  // FloorToInt()
     const I i = L::Trunc(x);
     return L::AddI(i, L::AsI(L::Lt(x, L::ToFloat(i))));  // -1 where x < i
@@ -155,9 +163,19 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
   }
 
   // LookupRgb(): the level(s) and blend weight; the same for every tap.
-  alignas(32) int last[kLanes];
-  for (int j = 0; j < kLanes; ++j) last[j] = texture(j)->last_level_;
-  const I last_i = L::LoadI(last);
+  // Neighbouring pixels mostly see one texture (and one level): then the
+  // per-lane tables are broadcasts.
+  const Texture* const first_texture = texture(0);
+  bool one_texture = true;
+  for (int j = 1; j < kLanes; ++j) one_texture &= texture(j) == first_texture;
+  I last_i;
+  if (one_texture) {
+    last_i = L::Set1I(first_texture->last_level_);
+  } else {
+    alignas(32) int last[kLanes];
+    for (int j = 0; j < kLanes; ++j) last[j] = texture(j)->last_level_;
+    last_i = L::LoadI(last);
+  }
   const F positive = L::Gt(lod, zero);  // false for NaN
   const F beyond = L::Ge(lod, L::ToFloat(last_i));
   I l0 = L::Trunc(lod);
@@ -178,18 +196,27 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
   const F scale = L::AsF(L::SllI(L::SubI(L::Set1I(127), l0), 23));
   alignas(32) int level_index[kLanes];
   L::StoreI(level_index, l0);
-  const LevelTable* fine_level[kLanes];
-  const LevelTable* coarse_level[kLanes];
   const int two_mask = L::MoveMask(two_levels);
-  for (int j = 0; j < kLanes; ++j) {
-    const LevelTable* table = texture(j)->level_table_data_;
-    fine_level[j] = &table[level_index[j]];
-    // Lanes without a second level read their first one again (discarded).
-    coarse_level[j] = &table[level_index[j] + (two_mask >> j & 1)];
+  LaneLevels fine, coarse;
+  if (one_texture && L::MoveMask(L::AsF(L::EqI(
+                         l0, L::Set1I(level_index[0])))) == (1 << kLanes) - 1) {
+    // One level: a lane with a second level has l0 below the last level, so
+    // l0 + 1 exists; the other lanes' coarse lookups are discarded.
+    const LevelTable* table = first_texture->level_table_data_ + level_index[0];
+    fine = uniform_levels(table[0]);
+    coarse = two_mask ? uniform_levels(table[1]) : fine;
+  } else {
+    const LevelTable* fine_level[kLanes];
+    const LevelTable* coarse_level[kLanes];
+    for (int j = 0; j < kLanes; ++j) {
+      const LevelTable* table = texture(j)->level_table_data_;
+      fine_level[j] = &table[level_index[j]];
+      // Lanes without a second level read their first one again (discarded).
+      coarse_level[j] = &table[level_index[j] + (two_mask >> j & 1)];
+    }
+    fine = lane_levels(fine_level);
+    coarse = two_mask ? lane_levels(coarse_level) : fine;
   }
-  const LaneLevels fine = lane_levels(fine_level);
-  LaneLevels coarse = fine;
-  if (two_mask) coarse = lane_levels(coarse_level);
 
   // A single tap is Sample()'s direct lookup at (s, t).
   const F single = L::AsF(L::EqI(taps, L::Set1I(1)));
