@@ -934,7 +934,9 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
       static_cast<float>(options.detail_amplitude * rng.Uniform(0.5, 1.5));
   if (amount > 0.0f) {
     Fractal detail;
-    detail.base_period = n / (1 << rng.UniformInt(2, 4));
+    // At least one lattice cell: a tile of 8 texels would otherwise get
+    // 8 / 16 = 0 (sizes from 16 up are unchanged).
+    detail.base_period = std::max(1, n / (1 << rng.UniformInt(2, 4)));
     detail.octaves = 2;
     detail.persistence = 0.5f;
     detail.seed = static_cast<uint32_t>(rng.Next());

@@ -232,6 +232,28 @@ TEST(ProceduralTexture, EveryPatternIsDeterministicAndTextured) {
   }
 }
 
+TEST(ProceduralTexture, EveryPatternWorksAtTheSmallestSize) {
+  // Size 8, the smallest the options allow: the fine detail fractal of about
+  // a third of these seeds used to get a lattice period of 8 / 16 = 0 and
+  // crash.
+  ProceduralTextureOptions options;
+  options.size = 8;
+  options.Check();
+  for (uint64_t seed = 0; seed < 24; ++seed) {
+    for (int p = 0; p < static_cast<int>(ProceduralPattern::kNumPatterns);
+         ++p) {
+      const ImageF t = MakeProceduralTexture(
+          seed, static_cast<ProceduralPattern>(p), options);
+      ASSERT_EQ(t.width(), 8);
+      ASSERT_EQ(t.height(), 8);
+      for (float v : t.vector()) {
+        ASSERT_TRUE(v >= 0.0f && v <= 1.0f)
+            << "seed " << seed << " pattern " << p << ": texel " << v;
+      }
+    }
+  }
+}
+
 TEST(TextureBank, ImageTexturesAreRgbAndSeamless) {
   const std::string dir = test::MakeTempDir("synth_textures");
   // OpenCV writes BGR: a pure-red image in BGR order is (0, 0, 255).
