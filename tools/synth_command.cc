@@ -106,6 +106,14 @@ int RunSynth(int argc, char** argv) {
     ProgressBar progress("synth", pairs, quiet);
     const auto start = std::chrono::steady_clock::now();
 
+    // A long run uses every texture of the bank, so build them all first,
+    // one per worker at a time; built lazily inside the pairs, a worker can
+    // wait for a texture that the other is building. (Each scene draws about
+    // ten of the bank's textures; a short run builds only those it needs.)
+    if (pairs >= 64) {
+      ParallelFor(generator.bank().size(), jobs,
+                  [&](int k) { generator.bank().Get(k); });
+    }
     ParallelFor(static_cast<int>(pairs), jobs, [&](int i) {
       {
         std::unique_lock<std::mutex> lock(mutex);
