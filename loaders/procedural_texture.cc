@@ -403,6 +403,9 @@ struct Lanes4 {
     return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
   }
   static I SrlI(I v, int n) { return _mm_srli_epi32(v, n); }
+  static I Byte(I v, int k) {
+    return _mm_and_si128(_mm_srli_epi32(v, 8 * k), _mm_set1_epi32(255));
+  }
   static I SllI(I v, int n) { return _mm_slli_epi32(v, n); }
   static I MulAdd16(I a, I b) { return _mm_madd_epi16(a, b); }
   static I GtI(I a, I b) { return _mm_cmpgt_epi32(a, b); }

@@ -48,9 +48,9 @@ struct Lanes8 {
   static F And(F a, F b) { return _mm256_and_ps(a, b); }
   static F AndNot(F a, F b) { return _mm256_andnot_ps(a, b); }
   static F Xor(F a, F b) { return _mm256_xor_ps(a, b); }
-  static F Select(F m, F a, F b) {
-    return _mm256_or_ps(_mm256_and_ps(m, a), _mm256_andnot_ps(m, b));
-  }
+  // Masks are whole lanes of ones or zeros, so a blend by their sign bits
+  // picks what the and / or of the SSE2 set picks.
+  static F Select(F m, F a, F b) { return _mm256_blendv_ps(b, a, m); }
   // Ordered comparisons: false for NaN, as SSE's cmplt / cmpgt / cmpge.
   static F Lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
   static F Gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
@@ -60,10 +60,15 @@ struct Lanes8 {
   static I SubI(I a, I b) { return _mm256_sub_epi32(a, b); }
   static I AndI(I a, I b) { return _mm256_and_si256(a, b); }
   static I OrI(I a, I b) { return _mm256_or_si256(a, b); }
-  static I SelectI(I m, I a, I b) {
-    return _mm256_or_si256(_mm256_and_si256(m, a), _mm256_andnot_si256(m, b));
-  }
+  static I SelectI(I m, I a, I b) { return _mm256_blendv_epi8(b, a, m); }
   static I SrlI(I v, int n) { return _mm256_srli_epi32(v, n); }
+  // One byte shuffle (index -1 writes a zero byte).
+  static I Byte(I v, int k) {
+    return _mm256_shuffle_epi8(
+        v, _mm256_setr_epi8(k, -1, -1, -1, 4 + k, -1, -1, -1, 8 + k, -1, -1, -1,
+                            12 + k, -1, -1, -1, k, -1, -1, -1, 4 + k, -1, -1,
+                            -1, 8 + k, -1, -1, -1, 12 + k, -1, -1, -1));
+  }
   static I SllI(I v, int n) { return _mm256_slli_epi32(v, n); }
   static I MulAdd16(I a, I b) { return _mm256_madd_epi16(a, b); }
   static I GtI(I a, I b) { return _mm256_cmpgt_epi32(a, b); }

@@ -9,7 +9,8 @@
 // Set1 / Set1I, Load / Store of Quad / QuadRgb fields, LoadI / StoreI of int
 // arrays, Add Sub Mul Div Min Max Sqrt And AndNot Xor Select, the ordered
 // comparisons Lt Gt Ge (masks as F), MoveMask, AddI SubI AndI OrI SelectI SrlI
-// SllI MulAdd16 (16-bit multiply-add of the low halves) GtI EqI, ToFloat
+// SllI MulAdd16 (16-bit multiply-add of the low halves) GtI EqI, Byte (byte
+// k of each lane, zero-extended), ToFloat
 // (int to float), Trunc (float to int, toward 0), AsI / AsF (bit casts), and
 // Texels, which loads per lane the two texels at index[j] of texels[j] (its x0
 // and x0 + 1) as the lanes `left` and `right`.
@@ -95,17 +96,14 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
     const F w10 = L::Mul(L::Mul(ax, by), inv255);
     const F w01 = L::Mul(L::Mul(bx, ay), inv255);
     const F w11 = L::Mul(L::Mul(ax, ay), inv255);
-    const I byte = L::Set1I(255);
-    const auto channel = [&](int shift) {
-      const auto c = [&](I v) {
-        return L::ToFloat(L::AndI(L::SrlI(v, shift), byte));
-      };
+    const auto channel = [&](int k) {
+      const auto c = [&](I v) { return L::ToFloat(L::Byte(v, k)); };
       F sum = L::Mul(c(t00), w00);
       sum = L::Add(sum, L::Mul(c(t10), w10));
       sum = L::Add(sum, L::Mul(c(t01), w01));
       return L::Add(sum, L::Mul(c(t11), w11));
     };
-    return {channel(0), channel(8), channel(16)};
+    return {channel(0), channel(1), channel(2)};
   };
 
   const F zero = L::Set1(0.0f);
