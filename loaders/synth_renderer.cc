@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <memory>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -1116,6 +1115,30 @@ inline void InterleaveRgb(const Texture::QuadRgb& rgb, float* out) {
 }
 #endif
 
+// Render()'s per-view buffers, reused by each thread.
+struct RenderScratch {
+  ImageF radiance;
+  Image<uint16_t> ids;
+  std::vector<float> ray_a, ray_b;
+  // Edge flags (8 zero bytes past the last pixel) and edge pixel indices.
+  std::vector<uint8_t> edge;
+  std::vector<int> edge_pixels;
+
+  // Black radiance and no primitive ids for a width x height view.
+  void Reset(int width, int height) {
+    if (radiance.width() != width || radiance.height() != height) {
+      radiance = ImageF(width, height, 3, 0.0f);
+      ids = Image<uint16_t>(width, height, 1, 0xFFFF);
+      const size_t pixels = static_cast<size_t>(width) * height;
+      edge.assign(pixels + 8, 0);
+      edge_pixels.resize(pixels + 8);
+      return;
+    }
+    std::fill(radiance.vector().begin(), radiance.vector().end(), 0.0f);
+    std::fill(ids.vector().begin(), ids.vector().end(), uint16_t{0xFFFF});
+  }
+};
+
 }  // namespace
 
 ImageF SynthRenderer::RenderDepth(const PinholeCamera& camera,
@@ -1145,12 +1168,19 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
                             int height, const PhotometricParams& photometric,
                             Image<uint16_t>* primitive_ids) const {
   const View view = MakeView(camera, cam_from_world, width, height);
-  ImageF radiance(width, height, 3, 0.0f);
+  // The scratch images stay with the thread from view to view: allocated
+  // afresh, their megabyte or so would mostly land on pages never touched
+  // before (page faults), as the heap creeps up between the pairs waiting
+  // to be written.
+  thread_local RenderScratch scratch;
+  scratch.Reset(width, height);
+  ImageF& radiance = scratch.radiance;
+  Image<uint16_t>& ids = scratch.ids;
   ImageF depth(width, height, 1, 0.0f);
-  Image<uint16_t> ids(width, height, 1, 0xFFFF);
   const int ts = options_.tile_size;
   const int taps = options_.max_anisotropic_taps;
-  std::vector<float> ray_a, ray_b;
+  std::vector<float>& ray_a = scratch.ray_a;
+  std::vector<float>& ray_b = scratch.ray_b;
   RayTable(view, &ray_a, &ray_b);
   // Shaded packets wait in a batch so that the texture filter can take them
   // several at a time (Texture::SampleQuads); each pixel is written once, so
@@ -1225,7 +1255,7 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
     // their indices in row-major order (branch-free: compare rows, then
     // compact).
     // (Written as loops over whole rows, which the compiler vectorises.)
-    std::vector<uint8_t> edge(static_cast<size_t>(width) * height + 8, 0);
+    std::vector<uint8_t>& edge = scratch.edge;
     const uint16_t* id = ids.data();
     for (int y = 0; y < height; ++y) {
       const uint16_t* row = id + static_cast<size_t>(y) * width;
@@ -1239,7 +1269,7 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
       for (int x = 1; x < width; ++x) e[x] |= row[x] != row[x - 1];
     }
     // Eight flags at a time: most words hold none.
-    std::unique_ptr<int[]> edge_pixels(new int[edge.size()]);
+    std::vector<int>& edge_pixels = scratch.edge_pixels;
     size_t num_edge_pixels = 0;
     const size_t num_pixels = static_cast<size_t>(width) * height;
     for (size_t k = 0; k < num_pixels; k += 8) {
@@ -1303,7 +1333,7 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
   frame.depth = std::move(depth);
   frame.camera = camera;
   frame.cam_from_world = cam_from_world;
-  if (primitive_ids) *primitive_ids = std::move(ids);
+  if (primitive_ids) *primitive_ids = ids;
   return frame;
 }
 
