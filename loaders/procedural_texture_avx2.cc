@@ -9,6 +9,7 @@
 // that code on other CPUs calls.
 #include <immintrin.h>
 
+#include "loaders/avx2_pairs.h"
 #include "loaders/texture_lanes.h"
 
 namespace regnet {
@@ -77,26 +78,15 @@ struct Lanes8 {
   static I Trunc(F v) { return _mm256_cvttps_epi32(v); }
   static I AsI(F v) { return _mm256_castps_si256(v); }
   static F AsF(I v) { return _mm256_castsi256_ps(v); }
-  // Per lane one 64-bit load (texels x0 and x0 + 1); lanes 0, 1 and 4, 5
-  // share register `low`, 2, 3 and 6, 7 `high`, so the in-lane shuffles sort
-  // them as the SSE2 set does.
+  // Per lane one 64-bit load (texels x0 and x0 + 1), sorted into lanes as
+  // the SSE2 set does.
   static void Texels(const uint32_t* const* texels, const int* index, I* left,
                      I* right) {
-    const auto pair = [&](int j) {
-      return _mm_loadl_epi64(
-          reinterpret_cast<const __m128i*>(texels[j] + index[j]));
-    };
-    const auto two = [&](int j) {
-      return _mm_unpacklo_epi64(pair(j), pair(j + 1));
-    };
-    const F low = _mm256_castsi256_ps(
-        _mm256_inserti128_si256(_mm256_castsi128_si256(two(0)), two(4), 1));
-    const F high = _mm256_castsi256_ps(
-        _mm256_inserti128_si256(_mm256_castsi128_si256(two(2)), two(6), 1));
-    *left = _mm256_castps_si256(
-        _mm256_shuffle_ps(low, high, _MM_SHUFFLE(2, 0, 2, 0)));
-    *right = _mm256_castps_si256(
-        _mm256_shuffle_ps(low, high, _MM_SHUFFLE(3, 1, 3, 1)));
+    F l, r;
+    avx2_internal::LoadPairs8([&](int j) { return texels[j] + index[j]; }, &l,
+                              &r);
+    *left = _mm256_castps_si256(l);
+    *right = _mm256_castps_si256(r);
   }
 };
 

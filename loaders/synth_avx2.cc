@@ -6,6 +6,7 @@
 // here can stand in for one that code on other CPUs calls.
 #include <immintrin.h>
 
+#include "loaders/avx2_pairs.h"
 #include "loaders/synth_kernels.h"
 
 namespace regnet {
@@ -171,23 +172,12 @@ int PhotometricRowAvx2(const PhotometricRow& row) {
         const __m256 fl = _mm256_mul_ps(v, table_size);
         const __m256i i = _mm256_cvttps_epi32(fl);
         // lut[i] and lut[i + 1] by one 64-bit load per lane (AVX2 gathers
-        // are slower on some CPUs), sorted into lanes as in the texture
-        // filter's Texels.
+        // are slower on some CPUs).
         alignas(32) int32_t is[8];
         _mm256_store_si256(reinterpret_cast<__m256i*>(is), i);
-        const auto pair = [&](int j) {
-          return _mm_loadl_epi64(
-              reinterpret_cast<const __m128i*>(row.lut + is[j]));
-        };
-        const auto two = [&](int j) {
-          return _mm_unpacklo_epi64(pair(j), pair(j + 1));
-        };
-        const __m256 low = _mm256_castsi256_ps(
-            _mm256_inserti128_si256(_mm256_castsi128_si256(two(0)), two(4), 1));
-        const __m256 high = _mm256_castsi256_ps(
-            _mm256_inserti128_si256(_mm256_castsi128_si256(two(2)), two(6), 1));
-        const __m256 l0 = _mm256_shuffle_ps(low, high, _MM_SHUFFLE(2, 0, 2, 0));
-        const __m256 l1 = _mm256_shuffle_ps(low, high, _MM_SHUFFLE(3, 1, 3, 1));
+        __m256 l0, l1;
+        avx2_internal::LoadPairs8([&](int j) { return row.lut + is[j]; }, &l0,
+                                  &l1);
         v = _mm256_add_ps(
             l0, _mm256_mul_ps(_mm256_sub_ps(fl, _mm256_cvtepi32_ps(i)),
                               _mm256_sub_ps(l1, l0)));
