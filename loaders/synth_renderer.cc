@@ -1252,9 +1252,8 @@ Frame SynthRenderer::Render(const PinholeCamera& camera,
     // Pixels on a primitive or face boundary get the mean of 4 rotated-grid
     // sub-pixel samples, traced as one packet; the centre-ray depth is kept.
     // A pixel is an edge pixel when its id differs from a 4-neighbour's;
-    // their indices in row-major order (branch-free: compare rows, then
-    // compact).
-    // (Written as loops over whole rows, which the compiler vectorises.)
+    // their indices in row-major order (whole-row compares, which the compiler
+    // vectorises, then a branch-free compaction of the words holding flags).
     std::vector<uint8_t>& edge = scratch.edge;
     const uint16_t* id = ids.data();
     for (int y = 0; y < height; ++y) {
