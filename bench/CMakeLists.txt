@@ -1,13 +1,14 @@
 # Google Benchmark programs. Speed and memory targets are measured here, never in
 # unit tests. Each module adds its benchmarks below.
 
-# H5: synthetic pair generator throughput.
+# The synthetic pair generator throughput.
 add_executable(synth_bench synth_bench.cc)
-target_link_libraries(synth_bench PRIVATE regnet_loaders benchmark::benchmark)
+target_link_libraries(synth_bench PRIVATE regnet_synth regnet_io benchmark::benchmark)
 
-# H4: milliseconds per pair of conventional, opencv-rgbd and open3d (README).
+# Milliseconds per pair of conventional, opencv-rgbd and open3d
+# (docs/BENCHMARKS.md).
 add_executable(registration_bench registration_bench.cc)
-target_link_libraries(registration_bench PRIVATE regnet_core regnet_loaders
+target_link_libraries(registration_bench PRIVATE regnet_eval regnet_io
   benchmark::benchmark)
 if(NOT REGNET_SHARED_DIR)
   set(REGNET_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
@@ -15,8 +16,9 @@ endif()
 target_compile_definitions(registration_bench PRIVATE
   REGNET_SHARED_DIR="${REGNET_SHARED_DIR}")
 
-# H4: the conventional method's point budget against accuracy (README).
+# The conventional method's point budget against accuracy
+# (docs/BENCHMARKS.md).
 add_executable(point_budget_bench point_budget_bench.cc)
-target_link_libraries(point_budget_bench PRIVATE regnet_core regnet_loaders)
+target_link_libraries(point_budget_bench PRIVATE regnet_eval regnet_nn regnet_io)
 target_compile_definitions(point_budget_bench PRIVATE
   REGNET_SHARED_DIR="${REGNET_SHARED_DIR}")

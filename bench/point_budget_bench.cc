@@ -19,15 +19,15 @@
 #include <utility>
 #include <vector>
 
-#include "core/conventional_method.h"
-#include "core/malloc_tuning.h"
-#include "core/metrics.h"
-#include "core/photometric_host_solver.h"
-#include "core/photometric_pyramid.h"
-#include "core/pose_distortion.h"
-#include "core/registration_method.h"
-#include "core/trainer.h"
-#include "loaders/dataset.h"
+#include "core/eval/metrics.h"
+#include "core/geometry/pose_distortion.h"
+#include "core/methods/conventional_method.h"
+#include "core/methods/registration_method.h"
+#include "core/nn/trainer.h"
+#include "core/solver/photometric_host_solver.h"
+#include "core/solver/photometric_pyramid.h"
+#include "core/util/malloc_tuning.h"
+#include "loaders/io/dataset.h"
 
 namespace regnet {
 namespace {

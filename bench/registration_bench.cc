@@ -1,5 +1,5 @@
 // Milliseconds per pair of the direct RGB-D methods on the same DeMoN pairs, at
-// the same resolution and iteration budget (issue 3 item 8): `conventional`,
+// the same resolution and iteration budget: `conventional`,
 // `opencv-rgbd` and `open3d` at 320x240 and 640x480, 4 pyramid levels x 5
 // iterations, one thread each, every pair starting from trial 0 of the `paper`
 // distortion (seed 0). Reading and decoding the pairs is not timed; resizing to
@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "core/metrics.h"
-#include "core/pose_distortion.h"
-#include "core/registration_method.h"
-#include "loaders/dataset.h"
+#include "core/eval/metrics.h"
+#include "core/geometry/pose_distortion.h"
+#include "core/methods/registration_method.h"
+#include "loaders/io/dataset.h"
 
 namespace regnet {
 namespace {

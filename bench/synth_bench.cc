@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "core/malloc_tuning.h"
-#include "loaders/demon_codec.h"
-#include "loaders/synth_generator.h"
+#include "core/util/malloc_tuning.h"
+#include "loaders/io/demon_codec.h"
+#include "loaders/synth/synth_generator.h"
 
 namespace regnet {
 namespace {

@@ -12,10 +12,9 @@ add_library(regnet_tools
   synth_command.cc
   train_command.cc
 )
-target_include_directories(regnet_tools PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(regnet_tools PRIVATE REGNET_VERSION="${PROJECT_VERSION}")
 target_link_libraries(regnet_tools
-  PUBLIC regnet_core regnet_loaders regnet_viz
+  PUBLIC regnet_eval regnet_nn regnet_io regnet_synth regnet_viz
   PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
 )
 

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "core/check.h"
+#include "core/util/check.h"
 
 namespace regnet {
 

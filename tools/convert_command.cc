@@ -8,10 +8,10 @@
 #include <thread>
 #include <vector>
 
-#include "core/check.h"
-#include "core/parallel.h"
-#include "core/progress_bar.h"
-#include "loaders/dataset.h"
+#include "core/util/check.h"
+#include "core/util/parallel.h"
+#include "core/util/progress_bar.h"
+#include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 

@@ -1,6 +1,6 @@
 // `regnet eval` and `regnet eval-merge`: the command-line face of
-// core/evaluation.h (PROTOCOL.md). Opens the data files with loaders/, runs the
-// evaluation, and draws the charts with viz/.
+// core/evaluation.h (docs/PROTOCOL.md). Opens the data files with loaders/,
+// runs the evaluation, and draws the charts with viz/.
 #include "tools/eval_command.h"
 
 #include <algorithm>
@@ -11,8 +11,8 @@
 #include <sstream>
 #include <vector>
 
-#include "core/check.h"
-#include "loaders/dataset.h"
+#include "core/util/check.h"
+#include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 #include "viz/chart.h"
@@ -165,7 +165,7 @@ bool WriteEvaluationCharts(const EvaluationReport& report,
 
 int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
   CLI::App app(
-      "Evaluate registration methods (../shared/docs/PROTOCOL.md): DeMoN "
+      "Evaluate registration methods (docs/PROTOCOL.md): DeMoN "
       "motion "
       "errors from the identity start and the convergence study from N "
       "distorted "

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "core/evaluation.h"
+#include "core/eval/evaluation.h"
 
 namespace regnet {
 

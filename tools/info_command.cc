@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "core/check.h"
-#include "core/parallel.h"
-#include "loaders/dataset.h"
+#include "core/util/check.h"
+#include "core/util/parallel.h"
+#include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "core/check.h"
-#include "core/lm_solver.h"
-#include "core/metrics.h"
-#include "core/model_problem.h"
-#include "core/regnet_model.h"
-#include "loaders/dataset.h"
+#include "core/eval/metrics.h"
+#include "core/nn/model_problem.h"
+#include "core/nn/regnet_model.h"
+#include "core/solver/photometric_problem.h"
+#include "core/util/check.h"
+#include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 #include "viz/chart.h"

@@ -1,6 +1,6 @@
 // `regnet register DATA --method M ...`: registers pairs with one method and
 // prints the DeMoN errors and the reprojection error before and after
-// (PROTOCOL.md sections 1 and 3).
+// (docs/PROTOCOL.md sections 1 and 3).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "core/check.h"
-#include "core/metrics.h"
-#include "core/pose_distortion.h"
-#include "core/progress_bar.h"
-#include "core/registration_method.h"
-#include "loaders/dataset.h"
+#include "core/eval/metrics.h"
+#include "core/geometry/pose_distortion.h"
+#include "core/methods/registration_method.h"
+#include "core/util/check.h"
+#include "core/util/progress_bar.h"
+#include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 
@@ -159,7 +159,8 @@ void PrintTable(const std::vector<PairOutcome>& outcomes,
 
 int RunRegister(int argc, char** argv) {
   CLI::App app{
-      "Register image pairs of a dataset with one method (PROTOCOL.md section "
+      "Register image pairs of a dataset with one method (docs/PROTOCOL.md "
+      "section "
       "4) "
       "and print, per pair, the DeMoN rotation and translation-angle errors "
       "and "

@@ -15,23 +15,28 @@ struct Command {
 
 const Command kCommands[] = {
     {"info", RunInfo, "print the pairs, cameras and motion of a dataset"},
-    {"convert", RunConvert, "convert between DeMoN h5, TUM RGB-D and directories"},
+    {"convert", RunConvert,
+     "convert between DeMoN h5, TUM RGB-D and directories"},
     {"synth", RunSynth, "render synthetic DeMoN-format training pairs"},
     {"register", RunRegister, "register image pairs with one method"},
     {"train", RunTrain, "train RegNet's networks"},
-    {"eval", RunEval, "evaluate methods with DeMoN's metrics and the convergence study"},
+    {"eval", RunEval,
+     "evaluate methods with DeMoN's metrics and the convergence study"},
     {"eval-merge", RunEvalMerge, "merge sharded evaluation outputs"},
     {"render", RunRender, "render the qualitative registration figure"},
-    {"landscape", RunLandscape, "slice the energy landscape around the ground truth"},
+    {"landscape", RunLandscape,
+     "slice the energy landscape around the ground truth"},
     {"view", RunView, "interactive 3-D view of a registered pair"},
 };
 
 void PrintUsage(FILE* out) {
-  std::fprintf(out,
-               "usage: regnet <command> [options]\n\n"
-               "Direct image-to-image pose registration (RegNet) and its tools.\n\n"
-               "commands:\n");
-  for (const auto& c : kCommands) std::fprintf(out, "  %-11s %s\n", c.name, c.help);
+  std::fprintf(
+      out,
+      "usage: regnet <command> [options]\n\n"
+      "Direct image-to-image pose registration (RegNet) and its tools.\n\n"
+      "commands:\n");
+  for (const auto& c : kCommands)
+    std::fprintf(out, "  %-11s %s\n", c.name, c.help);
   std::fprintf(out,
                "  %-11s %s\n  %-11s %s\n\n"
                "`regnet <command> --help` describes a command.\n",

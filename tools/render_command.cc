@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "core/check.h"
-#include "core/evaluation.h"
-#include "core/file_util.h"
-#include "core/metrics.h"
-#include "core/registration_method.h"
-#include "loaders/dataset.h"
+#include "core/eval/evaluation.h"
+#include "core/eval/metrics.h"
+#include "core/methods/registration_method.h"
+#include "core/util/check.h"
+#include "core/util/file_util.h"
+#include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 #include "viz/display.h"

@@ -12,12 +12,12 @@
 #include <string>
 #include <thread>
 
-#include "core/check.h"
-#include "core/malloc_tuning.h"
-#include "core/parallel.h"
-#include "core/progress_bar.h"
-#include "loaders/dataset.h"
-#include "loaders/synth_generator.h"
+#include "core/util/check.h"
+#include "core/util/malloc_tuning.h"
+#include "core/util/parallel.h"
+#include "core/util/progress_bar.h"
+#include "loaders/io/dataset.h"
+#include "loaders/synth/synth_generator.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 
@@ -40,8 +40,8 @@ int RunSynth(int argc, char** argv) {
       static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool no_photometric = false, lossless = false, quiet = false;
   // At 256x192, method 0 encodes about 2.5x faster than libwebp's default 4 at
-  // the same PSNR (within 0.1 dB) and about 7 % more bytes (README, "Synthetic
-  // pairs").
+  // the same PSNR (within 0.1 dB) and about 7 % more bytes (docs/BENCHMARKS.md,
+  // "Synthetic pairs").
   int webp_method = 0;
   app.add_option("--out", out,
                  "output file (.h5: DeMoN HDF5; else a directory)")

@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "core/check.h"
-#include "core/network_config.h"
-#include "core/regnet_model.h"
-#include "core/trainer.h"
-#include "loaders/dataset.h"
-#include "loaders/synth_generator.h"
+#include "core/nn/network_config.h"
+#include "core/nn/regnet_model.h"
+#include "core/nn/trainer.h"
+#include "core/util/check.h"
+#include "loaders/io/dataset.h"
+#include "loaders/synth/synth_generator.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
 

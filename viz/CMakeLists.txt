@@ -12,9 +12,8 @@ add_library(regnet_viz
   surface.cc
   vtk_render.cc
 )
-target_include_directories(regnet_viz PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(regnet_viz
-  PUBLIC regnet_core
+  PUBLIC regnet_solver
   PRIVATE ${VTK_LIBRARIES} X11::X11
 )
 vtk_module_autoinit(TARGETS regnet_viz MODULES ${VTK_LIBRARIES})

@@ -17,7 +17,7 @@
 
 #include <cmath>
 
-#include "core/check.h"
+#include "core/util/check.h"
 #include "viz/png.h"
 #include "viz/vtk_render.h"
 

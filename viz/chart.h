@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/image.h"
+#include "core/geometry/image.h"
 #include "viz/color_map.h"
 
 namespace regnet {
@@ -28,7 +28,7 @@ struct LineSeries {
 
 // An XY line chart (vtkChartXY): e.g. the cumulative distribution of final
 // errors with the initial errors as the reference, or the success ratio per
-// initial-error bin with one series per method (PROTOCOL.md section 3).
+// initial-error bin with one series per method (docs/PROTOCOL.md section 3).
 struct LineChartSpec {
   std::string title;
   std::string x_label;

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <mutex>
 
-#include "core/check.h"
+#include "core/util/check.h"
 
 namespace regnet {
 

@@ -7,7 +7,7 @@ namespace regnet {
 // Debian's VTK renders through X11/GLX only: without a reachable X display,
 // creating a render window aborts the process. Everything in viz that renders
 // calls RequireDisplay first so the CLI fails with a message instead
-// (TOOLCHAIN.md).
+// (docs/ARCHITECTURE.md, decisions).
 
 // True when $DISPLAY is set and an X connection to it can be opened (checked
 // once; the connection stays open, see SharedDisplayHandle).

@@ -19,7 +19,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "core/check.h"
+#include "core/util/check.h"
 #include "viz/png.h"
 #include "viz/vtk_render.h"
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "core/image.h"
+#include "core/geometry/image.h"
 #include "viz/color_map.h"
 
 namespace regnet {

@@ -7,8 +7,8 @@
 #include <limits>
 #include <sstream>
 
-#include "core/check.h"
-#include "core/file_util.h"
+#include "core/util/check.h"
+#include "core/util/file_util.h"
 
 namespace regnet {
 namespace {

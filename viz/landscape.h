@@ -4,15 +4,15 @@
 #include <string>
 #include <vector>
 
-#include "core/lm_solver.h"
-#include "core/rigid3.h"
-#include "core/se3.h"
+#include "core/geometry/rigid3.h"
+#include "core/geometry/se3.h"
+#include "core/solver/photometric_problem.h"
 
 namespace regnet {
 
-// Slices of the registration energy around the ground-truth pose (issue 7, item
-// 3). A grid cell is the pose SE3Exp(delta) * T_gt, where delta = (rho, phi)
-// (core/se3.h) is zero except along the one or two sliced axes.
+// Slices of the registration energy around the ground-truth pose . A grid cell
+// is the pose SE3Exp(delta) * T_gt, where delta = (rho, phi) (core/se3.h) is
+// zero except along the one or two sliced axes.
 
 // The six axes of delta: translation first, then rotation (radians).
 enum PoseAxis { kTx = 0, kTy, kTz, kRx, kRy, kRz };
@@ -105,7 +105,8 @@ Vector6d DampedStep(const Matrix6d& hessian, const Vector6d& gradient,
 struct Basin {
   LandscapeGridSpec spec;
   std::vector<Rigid3d> final_pose;
-  // Per cell, reprojection error (% of width, PROTOCOL.md 3) before and after.
+  // Per cell, reprojection error (% of width, docs/PROTOCOL.md 3) before and
+  // after.
   std::vector<double> initial_error_pct;
   std::vector<double> final_error_pct;
   // Wall time of the LM iterations (evaluator calls and host solves), ms.

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/check.h"
-#include "core/warp.h"
+#include "core/geometry/warp.h"
+#include "core/util/check.h"
 
 namespace regnet {
 

@@ -1,8 +1,8 @@
 #pragma once
 
-#include "core/image.h"
-#include "core/image_pair.h"
-#include "core/rigid3.h"
+#include "core/geometry/image.h"
+#include "core/geometry/image_pair.h"
+#include "core/geometry/rigid3.h"
 
 namespace regnet {
 

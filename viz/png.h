@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "core/image.h"
+#include "core/geometry/image.h"
 
 namespace regnet {
 

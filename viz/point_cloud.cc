@@ -24,8 +24,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/check.h"
-#include "core/file_util.h"
+#include "core/util/check.h"
+#include "core/util/file_util.h"
 #include "viz/display.h"
 #include "viz/vtk_render.h"
 

@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/image.h"
-#include "core/rigid3.h"
+#include "core/geometry/camera.h"
+#include "core/geometry/image.h"
+#include "core/geometry/rigid3.h"
 #include "viz/color_map.h"
 
 namespace regnet {

@@ -22,7 +22,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/check.h"
+#include "core/util/check.h"
 #include "viz/vtk_render.h"
 
 namespace regnet {

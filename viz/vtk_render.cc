@@ -9,8 +9,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "core/check.h"
-#include "core/file_util.h"
+#include "core/util/check.h"
+#include "core/util/file_util.h"
 #include "viz/display.h"
 #include "viz/png.h"
 

@@ -10,7 +10,7 @@
 
 #include <string>
 
-#include "core/image.h"
+#include "core/geometry/image.h"
 #include "viz/color_map.h"
 
 namespace regnet {

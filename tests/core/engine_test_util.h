@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "core/image_pair.h"
-#include "core/se3.h"
+#include "core/geometry/image_pair.h"
+#include "core/geometry/se3.h"
 
 namespace regnet {
 namespace test {

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <set>
 
-#include "core/check.h"
-#include "loaders/dataset.h"
-#include "loaders/demon_codec.h"
+#include "core/util/check.h"
+#include "loaders/io/dataset.h"
+#include "loaders/io/demon_codec.h"
 #include "tests/test_util.h"
 #include "tools/commands.h"
 
@@ -74,14 +74,14 @@ std::vector<std::string> Names(const std::string& path) {
 TEST(ConvertCommand, H5ToDirectoryToH5RoundTrip) {
   const std::string dir = test::MakeTempDir();
   const std::vector<ImagePair> pairs = WriteInput(dir + "/in.h5", 3);
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/pairs",
-                             "--quiet", "--jobs", "2"}),
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to",
+                                 dir + "/pairs", "--quiet", "--jobs", "2"}),
             0);
   ASSERT_TRUE(fs::exists(dir + "/pairs/p1/cameras.json"));
   ASSERT_TRUE(fs::exists(dir + "/pairs/p1/v0.png"));
   ASSERT_TRUE(fs::exists(dir + "/pairs/p1/v1_depth.exr"));
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/pairs", "--to", dir + "/out.h5",
-                             "--lossless", "--quiet"}),
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/pairs", "--to",
+                                 dir + "/out.h5", "--lossless", "--quiet"}),
             0);
   auto out = OpenDataset(dir + "/out.h5");
   ASSERT_EQ(out->PairNames(), (std::vector<std::string>{"p0", "p1", "p2"}));
@@ -107,16 +107,17 @@ TEST(ConvertCommand, H5ToDirectoryToH5RoundTrip) {
 TEST(ConvertCommand, SelectByGlobAndRange) {
   const std::string dir = test::MakeTempDir();
   WriteInput(dir + "/in.h5", 5);
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/g.h5",
-                             "--select", "p[13]", "--quiet"}),
-            0);
+  ASSERT_EQ(
+      RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/g.h5",
+                           "--select", "p[13]", "--quiet"}),
+      0);
   EXPECT_EQ(Names(dir + "/g.h5"), (std::vector<std::string>{"p1", "p3"}));
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/r.h5",
-                             "--select", "2:4", "--quiet"}),
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to",
+                                 dir + "/r.h5", "--select", "2:4", "--quiet"}),
             0);
   EXPECT_EQ(Names(dir + "/r.h5"), (std::vector<std::string>{"p2", "p3"}));
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/t.h5",
-                             "--select", "3:", "--quiet"}),
+  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to",
+                                 dir + "/t.h5", "--select", "3:", "--quiet"}),
             0);
   EXPECT_EQ(Names(dir + "/t.h5"), (std::vector<std::string>{"p3", "p4"}));
 }
@@ -127,9 +128,10 @@ TEST(ConvertCommand, ShardsPartitionTheSelection) {
   std::multiset<std::string> all;
   for (int k = 1; k <= 3; ++k) {
     const std::string out = dir + "/s" + std::to_string(k) + ".h5";
-    ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", out,
-                               "--shard", std::to_string(k) + "/3", "--quiet"}),
-              0);
+    ASSERT_EQ(
+        RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", out, "--shard",
+                             std::to_string(k) + "/3", "--quiet"}),
+        0);
     for (const auto& n : Names(out)) all.insert(n);
   }
   EXPECT_EQ(all, (std::multiset<std::string>{"p0", "p1", "p2", "p3", "p4", "p5",

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "core/check.h"
-#include "core/file_util.h"
-#include "core/registration_method.h"
-#include "core/se3.h"
-#include "loaders/dataset.h"
+#include "core/geometry/se3.h"
+#include "core/methods/registration_method.h"
+#include "core/util/check.h"
+#include "core/util/file_util.h"
+#include "loaders/io/dataset.h"
 #include "tests/test_util.h"
 #include "tools/commands.h"
 

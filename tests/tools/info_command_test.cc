@@ -3,7 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "loaders/dataset.h"
+#include "loaders/io/dataset.h"
 #include "tests/test_util.h"
 #include "tools/commands.h"
 

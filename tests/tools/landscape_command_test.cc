@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "core/model_problem.h"
-#include "core/regnet_model_torch.h"
-#include "loaders/dataset.h"
-#include "loaders/synth_generator.h"
+#include "core/nn/model_problem.h"
+#include "core/nn/regnet_model_torch.h"
+#include "loaders/io/dataset.h"
+#include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
 #include "tests/tools/synthetic_file.h"
 #include "tests/viz/viz_test_util.h"

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "loaders/dataset.h"
-#include "loaders/synth_generator.h"
+#include "loaders/io/dataset.h"
+#include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
 #include "tests/tools/synthetic_file.h"
 #include "tests/viz/viz_test_util.h"

@@ -5,9 +5,9 @@
 #include <thread>
 #include <vector>
 
-#include "core/file_util.h"
-#include "loaders/dataset.h"
-#include "loaders/synth_generator.h"
+#include "core/util/file_util.h"
+#include "loaders/io/dataset.h"
+#include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
 #include "tools/commands.h"
 

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
-#include "loaders/dataset.h"
-#include "loaders/synth_generator.h"
+#include "loaders/io/dataset.h"
+#include "loaders/synth/synth_generator.h"
 
 namespace regnet {
 namespace test {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/regnet_model.h"
+#include "core/nn/regnet_model.h"
 #include "tests/test_util.h"
 #include "tools/commands.h"
 

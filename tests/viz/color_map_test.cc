@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "core/check.h"
+#include "core/util/check.h"
 
 namespace regnet {
 namespace {

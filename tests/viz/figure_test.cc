@@ -5,7 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "core/check.h"
+#include "core/util/check.h"
 #include "tests/test_util.h"
 #include "tests/viz/viz_test_util.h"
 #include "viz/png.h"

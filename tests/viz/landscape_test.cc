@@ -4,8 +4,8 @@
 
 #include <fstream>
 
-#include "core/check.h"
-#include "core/metrics.h"
+#include "core/eval/metrics.h"
+#include "core/util/check.h"
 #include "tests/test_util.h"
 #include "tests/viz/synthetic_pair.h"
 #include "tests/viz/viz_test_util.h"

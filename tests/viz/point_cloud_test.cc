@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/check.h"
+#include "core/util/check.h"
 #include "tests/test_util.h"
 #include "tests/viz/synthetic_pair.h"
 #include "tests/viz/viz_test_util.h"

@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "core/image_pair.h"
+#include "core/geometry/image_pair.h"
 
 namespace regnet {
 namespace test {

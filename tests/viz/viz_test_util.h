@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/image.h"
+#include "core/geometry/image.h"
 #include "viz/display.h"
 #include "viz/png.h"
 

@@ -1,0 +1,91 @@
+#pragma once
+
+// Evaluation metrics exactly as docs/PROTOCOL.md defines them:
+// section 1 (DeMoN motion errors), section 2 (DeMoN depth errors) and section 3
+// (reprojection error in % of the image width). Torch-free; Eigen only.
+
+#include <Eigen/Core>
+
+#include "core/geometry/image.h"
+#include "core/geometry/image_pair.h"
+#include "core/geometry/rigid3.h"
+
+namespace regnet {
+
+// PROTOCOL 1: the angle of R_gt^T * R_pred in degrees,
+// acos(clamp((trace - 1) / 2, -1, 1)); in [0, 180].
+double RotationErrorDeg(const Eigen::Matrix3d& r_gt,
+                        const Eigen::Matrix3d& r_pred);
+
+// PROTOCOL 1: the angle between the translation directions in degrees,
+// acos(clamp(t_gt/|t_gt| . t_pred/|t_pred|, -1, 1)). As in DeMoN's code, a
+// vector with norm < 1e-6 is not normalised (so a zero prediction scores 90
+// deg). DeMoN applies the rule to the prediction only; here it also guards a
+// zero ground truth (then the error is 90 deg instead of NaN).
+double TranslationErrorDeg(const Eigen::Vector3d& t_gt,
+                           const Eigen::Vector3d& t_pred);
+
+// Both DeMoN motion errors of one pair.
+struct MotionErrors {
+  double rotation_deg = 0.0;     // RotationErrorDeg
+  double translation_deg = 0.0;  // TranslationErrorDeg
+};
+// The errors of cam1_from_cam0_pred against cam1_from_cam0_gt.
+MotionErrors ComputeMotionErrors(const Rigid3d& cam1_from_cam0_gt,
+                                 const Rigid3d& cam1_from_cam0_pred);
+
+// PROTOCOL 2: DeMoN depth errors. NaN (and num_valid = 0) when no pixel is
+// valid.
+struct DepthErrors {
+  double l1_inv = 0.0;  // mean |1/z_pred - 1/z_gt|
+  double sc_inv =
+      0.0;  // sqrt(mean d^2 - (mean d)^2), d = log z_pred - log z_gt
+  double l1_rel = 0.0;  // mean |z_pred - z_gt| / z_gt
+  int num_valid = 0;    // pixels finite and > 0 in both maps
+};
+
+// PROTOCOL 2. depth_gt and depth_pred are camera-z maps of the same size
+// (throws regnet::Error otherwise). Both are first brought to the scale where
+// |t| = 1: depth_gt is divided by translation_norm_gt and depth_pred by
+// translation_norm_pred (pass 1 for a map that is already at that scale). Norms
+// must be > 0. sc-inv is scale invariant; L1-inv and L1-rel are not.
+DepthErrors ComputeDepthErrors(const ImageF& depth_gt, const ImageF& depth_pred,
+                               double translation_norm_gt,
+                               double translation_norm_pred);
+
+// PROTOCOL 3: reprojection error of a pose with a depth map.
+struct ReprojectionError {
+  // Mean |tau(x, T, D) - tau(x, T_gt, D0)| over the valid pixels, in pixels of
+  // v0's stored image; +inf when a valid pixel lies behind v1 under T (its
+  // projection is undefined, so the pose cannot be a success); NaN when
+  // num_valid = 0.
+  double mean_pixels = 0.0;
+  // mean_pixels / v0's image width * 100.
+  double percent = 0.0;
+  // Valid pixels: D0 finite and > 0, D finite and > 0, and the ground-truth
+  // point in front of v1 (z > 0; points behind v1 are not seen by it).
+  int num_valid = 0;
+  // Valid pixels whose point lies behind v1 (z <= 0) under T.
+  int num_behind = 0;
+};
+
+// PROTOCOL 3. tau(x, T, D) projects the centre of v0's pixel x (at continuous
+// (x + 0.5, y + 0.5)) with depth D(x) through v0's camera, moves it by T
+// (cam1_from_cam0) and projects it with v1's camera. The reference is the
+// pair's ground truth cam1_from_cam0() with D0 = pair.v0.depth. `depth0` is the
+// depth the method used (same size as v0's image, e.g.
+// RegistrationResult::depth0); empty = D0 (RGB-D mode). Throws regnet::Error
+// when v0 has no depth or depth0 has the wrong size.
+ReprojectionError ComputeReprojectionError(const ImagePair& pair,
+                                           const Rigid3d& cam1_from_cam0,
+                                           const ImageF& depth0 = ImageF());
+
+// ComputeReprojectionError(...).percent.
+double ReprojectionErrorPercent(const ImagePair& pair,
+                                const Rigid3d& cam1_from_cam0,
+                                const ImageF& depth0 = ImageF());
+
+// PROTOCOL 3: success means a final reprojection error < 5 % of the width.
+constexpr double kSuccessReprojectionPercent = 5.0;
+
+}  // namespace regnet

@@ -1,0 +1,9 @@
+# regnet_geometry: rigid motions, SE(3), cameras, images, pairs, warping and
+# pose distortions.
+add_library(regnet_geometry
+  camera.cc
+  pose_distortion.cc
+  se3.cc
+  warp.cc
+)
+target_link_libraries(regnet_geometry PUBLIC regnet_util Eigen3::Eigen)

@@ -1,0 +1,80 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/geometry/image.h"
+#include "core/geometry/image_pair.h"
+#include "core/geometry/rigid3.h"
+#include "core/solver/registration_summary.h"
+
+namespace regnet {
+
+// Input modes of docs/PROTOCOL.md section 4.
+enum class DepthMode {
+  kRgbd,  // v0's depth D0 is given to the method
+  kMono,  // no depth given: learned methods predict it, RGB-D ones cannot run
+};
+
+// What every registration method is configured with. Fields that a method does
+// not use are ignored by it.
+struct MethodOptions {
+  // Input mode; see DepthMode.
+  DepthMode mode = DepthMode::kRgbd;
+  // LM iterations per pyramid level (docs/PROTOCOL.md: 5 by default).
+  int iterations_per_level = 5;
+  // Working resolution; pairs are resized to it before registration. 0 = keep
+  // the stored resolution (learned methods always use their model's input
+  // size).
+  int width = 0;
+  int height = 0;
+  // Model file for the learned methods (regnet, regnet-nj, learned-feature).
+  std::string model_path;
+  // Number of CPU threads a method may use (LibTorch intra-op, OpenCV).
+  int num_threads = 1;
+  // conventional: at most about this many points per pyramid level, the pixel
+  // of largest gradient of each block (RegistrationOptions::
+  // max_points_per_level); 0 = every pixel with depth.
+  int conventional_max_points = 20000;
+
+  void Check() const;
+};
+
+// The outcome of registering one pair.
+struct RegistrationResult {
+  // The estimated motion of the pair, in the pair's own (stored) camera frames.
+  Rigid3d cam1_from_cam0;
+  // The depth of v0 the method used or refined, at the stored resolution of v0
+  // (camera z, 0 = invalid). Empty when the method uses no dense depth.
+  ImageF depth0;
+  RegistrationSummary summary;
+};
+
+// One registration method, named as in docs/PROTOCOL.md section 4. Instances
+// are not thread-safe; create one per thread.
+class RegistrationMethod {
+ public:
+  virtual ~RegistrationMethod() = default;
+
+  virtual std::string Name() const = 0;
+  // True when the method cannot run without v0's depth (the classical RGB-D
+  // ones).
+  virtual bool RequiresDepth() const = 0;
+  // Registers v0 to v1 starting from cam1_from_cam0_init. Never throws for a
+  // pair it cannot register: the summary says kFailure and the pose is the
+  // initial one.
+  virtual RegistrationResult Register(const ImagePair& pair,
+                                      const Rigid3d& cam1_from_cam0_init) = 0;
+};
+
+// The names CreateRegistrationMethod accepts, in docs/PROTOCOL.md order.
+std::vector<std::string> RegistrationMethodNames();
+
+// Creates the named method; throws regnet::Error for an unknown name or options
+// it cannot satisfy (a learned method without a model file, an RGB-D method in
+// mono mode).
+std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
+    const std::string& name, const MethodOptions& options);
+
+}  // namespace regnet

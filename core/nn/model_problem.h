@@ -1,0 +1,110 @@
+#pragma once
+
+// The feature-metric direct problem of a RegNet model on one RGB-D pair,
+// evaluated at arbitrary poses: the torch-free counterpart of
+// PhotometricProblem for energy landscapes of learned features and for the
+// learned Jacobian. Built once per pair (the networks run once), then the cost,
+// the Gauss-Newton quantities and the LM step at any batch of poses, with the
+// numerical Jacobian (Eq. 5 + 7) or the JPN's (Sec. 3.3) at level 0.
+//
+// The levels are exactly the ones the learned methods solve (RunPipeline in
+// core/regnet_model_torch.h): the pair resized to the model's input size
+// (MakePairBatch), FLN features of both images at level l = input / 2^(5 - l),
+// intrinsics scaled to each level, v0's depth resized to each level with
+// valid-weighted averaging (ResizeMap). RGB-D only: v0 must have depth.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/geometry/image_pair.h"
+#include "core/geometry/rigid3.h"
+#include "core/nn/regnet_model.h"
+#include "core/solver/lm_options.h"
+
+namespace regnet {
+
+// Which pose Jacobian ModelProblem::Evaluate uses.
+enum class ModelJacobianKind {
+  // Eq. 5 + 7 on the model's features (`regnet-nj`, `learned-feature`): the
+  // solver's fast path, as RunPipeline runs it.
+  kNumerical,
+  // The JPN's Jacobian (`regnet`); only at level 0, the JPN's level, and only
+  // for a model that has a JPN.
+  kLearned,
+};
+// "numerical" / "learned".
+const char* ModelJacobianKindName(ModelJacobianKind kind);
+
+struct ModelProblemOptions {
+  // LibTorch device the networks and the evaluation run on: "cpu", "cuda",
+  // "cuda:1", ...
+  std::string device = "cpu";
+  // LibTorch intra-op threads, set at construction and before every
+  // evaluation (0 = leave the current setting).
+  int num_threads = 0;
+  // Poses per batched solver call inside Evaluate (bounds memory: the level-3
+  // Jacobian of the cpu config is ~0.6 MB per pose).
+  int batch_size = 256;
+  // How the LM step is damped. The learned methods (and training) use the
+  // engine's default (RegistrationOptions::damping, Marquardt): keep it so
+  // unless you study damping.
+  DampingType damping = RegistrationOptions().damping;
+  // A pose with fewer valid residual pixels than this is not valid
+  // (CostAndStep::valid = false). 8 = what the learned methods use: level 0
+  // of the cpu config has only 8 x 6 pixels.
+  int min_valid_pixels = 8;
+  // A warped point counts only with camera z above this (depth units).
+  double min_z = RegistrationOptions().min_z;
+
+  void Check() const;
+};
+
+class ModelProblem {
+ public:
+  // Loads the model file at `model_path` (throws regnet::Error naming the path
+  // when it is missing or not a RegNet model), resizes `pair` to the model's
+  // input size and computes both views' features. Throws regnet::Error when v0
+  // has no depth or an image is empty.
+  ModelProblem(const std::string& model_path, const ImagePair& pair,
+               const ModelProblemOptions& options = ModelProblemOptions());
+  ~ModelProblem();
+  ModelProblem(const ModelProblem&) = delete;
+  ModelProblem& operator=(const ModelProblem&) = delete;
+
+  // The model file's config, metadata and hash (print Brief() when loading).
+  const ModelInfo& info() const;
+  const ModelProblemOptions& options() const;
+  // The model's feature levels: 4, 0 = coarsest (the JPN's level).
+  int NumLevels() const;
+  // Grid of a level (the model's LevelWidth / LevelHeight).
+  int LevelWidth(int level) const;
+  int LevelHeight(int level) const;
+  // Whether the model has a Jacobian Prediction Network (kLearned works).
+  bool HasLearnedJacobian() const;
+  // The level the JPN predicts the Jacobian at (0).
+  static constexpr int kLearnedLevel = 0;
+  // The fixed damping the model was trained with (metadata "lm_lambda"; 1e-2,
+  // the learned methods' fallback, when the file does not record it).
+  double FixedLambda() const;
+  // Whether the learned methods run levels >= 1 with adaptive lambda (metadata
+  // "lm_adaptive_fine_levels" = 1); level 0 always uses the fixed lambda.
+  bool AdaptiveFineLevels() const;
+
+  // Cost and LM step with damping lambda at each pose (batched in chunks of
+  // options.batch_size). Cost = mean over valid pixels of ||f1 - f2(tau)||^2
+  // over the level's feature channels (the model's feature-metric cost).
+  // Throws regnet::Error for a level out of range, or kLearned on a model
+  // without a JPN or at a level other than kLearnedLevel.
+  std::vector<CostAndStep> Evaluate(const std::vector<Rigid3d>& cam1_from_cam0,
+                                    int level, double lambda,
+                                    ModelJacobianKind kind) const;
+  CostAndStep Evaluate(const Rigid3d& cam1_from_cam0, int level, double lambda,
+                       ModelJacobianKind kind) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace regnet

@@ -1,0 +1,479 @@
+#include "core/nn/torch_lm_solver.h"
+
+#include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+#include <ATen/core/grad_mode.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "core/util/check.h"
+#include "core/nn/torch_geometry.h"
+
+namespace regnet {
+
+// ---------------------------------------------------------------------------
+// The batched LibTorch solver (paper Eq. 3-5): SolveLm and its helpers.
+
+namespace {
+
+at::Tensor LevelDepth(const LmLevel& level, const at::Tensor& weights) {
+  if (weights.defined()) {
+    REGNET_CHECK(level.depth_bases.defined())
+        << "depth weights given for a level without depth bases";
+    return DepthFromBasis(level.depth_bases, weights);
+  }
+  if (level.depth.defined()) return level.depth;
+  REGNET_CHECK(level.depth_bases.defined() && level.depth_weights.defined())
+      << "an LM level needs a depth map or depth bases with weights";
+  return DepthFromBasis(level.depth_bases, level.depth_weights);
+}
+
+void CheckLevel(const LmLevel& level) {
+  REGNET_CHECK(level.f1.defined() && level.f2.defined() &&
+               level.f1.dim() == 4 && level.f2.dim() == 4 &&
+               level.f1.size(0) == level.f2.size(0) &&
+               level.f1.size(1) == level.f2.size(1))
+      << "LM level features must be [B,C,H,W] with equal B and C, got f1 "
+      << (level.f1.defined() ? level.f1.sizes() : at::IntArrayRef{}) << ", f2 "
+      << (level.f2.defined() ? level.f2.sizes() : at::IntArrayRef{});
+  REGNET_CHECK(level.K0.defined() && level.K1.defined())
+      << "LM level needs intrinsics K0 and K1";
+}
+
+// -(H + lambda D)^-1 g, solved in double; zero where `ok` is false. The small
+// absolute regulariser keeps A invertible when H is rank deficient (no valid
+// pixels, a depth basis without support) so that no NaN appears, also in
+// autograd.
+at::Tensor DampedStep(const at::Tensor& hessian, const at::Tensor& gradient,
+                      const at::Tensor& lambda, const at::Tensor& ok,
+                      const RegistrationOptions& options) {
+  const at::Tensor h = hessian.to(at::kDouble);
+  const at::Tensor g = gradient.to(at::kDouble);
+  const int64_t p = h.size(1);
+  const at::Tensor eye = at::eye(p, h.options()).unsqueeze(0);
+  const at::Tensor diag = at::diagonal(h, 0, 1, 2);  // [B,P]
+  const at::Tensor lam = lambda.to(at::kDouble).view({-1, 1, 1});
+  at::Tensor damping;
+  if (options.damping == DampingType::kIdentity) {
+    damping = eye;
+  } else {
+    damping = at::diag_embed(diag);
+  }
+  const at::Tensor reg =
+      (diag.detach().sum(1) / p * 1e-9 + 1e-20).view({-1, 1, 1}) * eye;
+  const at::Tensor a = h + lam * damping + reg;
+  const at::Tensor x = at::linalg_solve(a, g.unsqueeze(-1)).squeeze(-1);
+  const at::Tensor step = at::where(ok.view({-1, 1}), -x, at::zeros_like(x));
+  return step.to(hessian.scalar_type());
+}
+
+struct Evaluation {
+  at::Tensor cost, num_valid, residual, valid;
+  at::Tensor df2_duv;  // [B,H,W,C,2] when asked for (numerical_gradient)
+  WarpState state;
+};
+
+// The warp, residual and cost at a pose. `numerical_gradient` also samples the
+// Eq. 7 gradient of f2 in the same grid_sample
+// (FeaturesWithCentralDifferences).
+Evaluation EvaluateResidual(const LmLevel& level, const at::Tensor& pose,
+                            const RegistrationOptions& options,
+                            const at::Tensor& weights, bool derivatives,
+                            bool numerical_gradient = false) {
+  CheckLevel(level);
+  const at::Tensor depth = LevelDepth(level, weights);
+  tg::WarpOptions wo;
+  wo.min_z = options.min_z;
+  wo.derivatives = derivatives;
+  const tg::WarpResult warp = tg::WarpDepthMap(
+      depth, pose.to(depth.scalar_type()), level.K0.to(depth.scalar_type()),
+      level.K1.to(depth.scalar_type()), level.f2.size(3), level.f2.size(2), wo);
+  const at::Tensor uv = warp.uv.to(level.f2.scalar_type());
+  Evaluation e;
+  at::Tensor f2w;
+  if (numerical_gradient) {
+    const int64_t c = level.f2.size(1);
+    const at::Tensor s =
+        tg::SampleBilinear(FeaturesWithCentralDifferences(level.f2), uv);
+    f2w = s.narrow(1, 0, c);
+    e.df2_duv = at::stack({s.narrow(1, c, c), s.narrow(1, 2 * c, c)}, -1)
+                    .permute({0, 2, 3, 1, 4});
+  } else {
+    f2w = tg::SampleBilinear(level.f2, uv);
+  }
+  e.valid = warp.valid;
+  const at::Tensor validf = warp.valid.to(level.f1.scalar_type());
+  e.residual = (level.f1 - f2w) * validf;
+  e.num_valid = warp.valid.sum({1, 2, 3});
+  const at::Tensor n = at::clamp_min(e.num_valid, 1).to(level.f1.scalar_type());
+  e.cost = (e.residual * e.residual).sum({1, 2, 3}) / n;
+  WarpState& s = e.state;
+  s.f1 = level.f1;
+  s.f2 = level.f2;
+  s.f2_warped = f2w;
+  s.valid = warp.valid;
+  s.uv = warp.uv;
+  s.duv_ddelta = warp.duv_ddelta;
+  s.duv_ddepth = warp.duv_ddepth;
+  s.depth = depth;
+  s.K0 = level.K0;
+  s.K1 = level.K1;
+  s.cam1_from_cam0 = pose;
+  return e;
+}
+
+}  // namespace
+
+void EvaluateCost(const LmLevel& level, const at::Tensor& pose,
+                  const RegistrationOptions& options, at::Tensor* cost,
+                  at::Tensor* num_valid, const at::Tensor& weights) {
+  Evaluation e = EvaluateResidual(level, pose, options, weights, false);
+  *cost = e.cost;
+  *num_valid = e.num_valid;
+}
+
+LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
+                      const at::Tensor& lambda,
+                      const RegistrationOptions& options,
+                      bool with_depth_weights, const at::Tensor& weights_in) {
+  at::Tensor weights = weights_in;
+  if (with_depth_weights && !weights.defined()) weights = level.depth_weights;
+  REGNET_CHECK(!with_depth_weights ||
+               (weights.defined() && level.depth_bases.defined()))
+      << "joint depth-weight refinement needs depth bases and weights";
+  // nullptr = the numerical Jacobian through the one-sample fast path; the
+  // depth Jacobian (Eq. 6) always uses the numerical f2 gradient.
+  const bool numerical_gradient =
+      level.jacobian == nullptr || with_depth_weights;
+  Evaluation e =
+      EvaluateResidual(level, pose, options, weights, true, numerical_gradient);
+  LmStep out;
+  out.state = e.state;
+  out.state.level = level.index;
+  out.cost = e.cost;
+  out.num_valid = e.num_valid;
+  out.residual = e.residual;
+
+  const WarpState& s = out.state;
+  const at::Tensor df2_duv = e.df2_duv;
+  at::Tensor j = level.jacobian != nullptr
+                     ? level.jacobian->PoseJacobian(s)
+                     : ChainPoseJacobian(df2_duv, s.duv_ddelta);
+  const int64_t b = level.f1.size(0), c = level.f1.size(1),
+                h = level.f1.size(2), w = level.f1.size(3);
+  REGNET_CHECK(j.dim() == 5 && j.size(0) == b && j.size(1) == h &&
+               j.size(2) == w && j.size(3) == c && j.size(4) == 6)
+      << "Jacobian source '"
+      << (level.jacobian ? level.jacobian->Name() : std::string("numerical"))
+      << "' returned " << j.sizes() << ", expected [" << b << "," << h << ","
+      << w << "," << c << ",6]";
+  if (with_depth_weights) {
+    j = at::cat(
+        {j.to(df2_duv.scalar_type()),
+         DepthBasisJacobian(df2_duv, s.duv_ddepth, level.depth_bases, weights)},
+        -1);
+  }
+  const int64_t p = j.size(4);
+  const at::Tensor mask = e.valid.permute({0, 2, 3, 1})
+                              .unsqueeze(-1)
+                              .to(j.scalar_type());  // [B,H,W,1,1]
+  j = j * mask;
+  // A finite Jacobian on invalid pixels is the source's contract; where() also
+  // removes non-finite entries there.
+  out.jacobian = j;
+  const at::Tensor jf = j.reshape({b, -1, p});
+  const at::Tensor rf =
+      e.residual.permute({0, 2, 3, 1}).reshape({b, -1, 1}).to(j.scalar_type());
+  const at::Tensor n =
+      at::clamp_min(e.num_valid, 1).to(j.scalar_type()).view({b, 1, 1});
+  out.hessian = at::matmul(jf.transpose(1, 2), jf) / n;
+  out.gradient = (at::matmul(jf.transpose(1, 2), rf) / n).squeeze(-1);
+  const at::Tensor ok = e.num_valid >= options.min_valid_pixels;
+  out.step = DampedStep(out.hessian, out.gradient, lambda, ok, options);
+  return out;
+}
+
+LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
+                      double lambda, const RegistrationOptions& options,
+                      bool with_depth_weights, const at::Tensor& weights) {
+  const at::Tensor lam = at::full({level.f1.size(0)}, lambda,
+                                  level.f1.options().dtype(at::kDouble));
+  return EvaluateLmStep(level, pose, lam, options, with_depth_weights, weights);
+}
+
+namespace {
+
+std::vector<double> ToHost(const at::Tensor& t) {
+  const at::Tensor c =
+      t.detach().to(at::kCPU, at::kDouble).contiguous().view({-1});
+  return std::vector<double>(c.data_ptr<double>(),
+                             c.data_ptr<double>() + c.numel());
+}
+
+at::Tensor HostBool(std::vector<char> v, const at::TensorOptions& like) {
+  static_assert(sizeof(bool) == sizeof(char), "bool must be one byte");
+  return at::from_blob(v.data(), {static_cast<int64_t>(v.size())}, at::kBool)
+      .clone()
+      .to(like.device());
+}
+
+at::Tensor SelectRows(const at::Tensor& cond, const at::Tensor& a,
+                      const at::Tensor& b) {
+  std::vector<int64_t> shape(a.dim(), 1);
+  shape[0] = -1;
+  return at::where(cond.view(shape), a, b);
+}
+
+}  // namespace
+
+LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
+                 const RegistrationOptions& options) {
+  options.Check();
+  REGNET_CHECK(!levels.empty()) << "SolveLm needs at least one level";
+  REGNET_CHECK(init.dim() == 3 && init.size(1) == 4 && init.size(2) == 4 &&
+               init.size(0) == levels[0].f1.size(0))
+      << "SolveLm: init must be [B,4,4] with B = " << levels[0].f1.size(0)
+      << ", got " << init.sizes();
+  if (options.num_threads > 0) at::set_num_threads(options.num_threads);
+  at::AutoGradMode grad_mode(options.differentiable &&
+                             at::GradMode::is_enabled());
+  const int64_t batch = init.size(0);
+  const at::TensorOptions dev = levels[0].f1.options();
+
+  LmOutput out;
+  out.summaries.resize(batch);
+  std::vector<char> active(batch, 1);     // not stopped by too few pixels
+  std::vector<char> converged(batch, 0);  // at the current level
+  at::Tensor pose = init;
+  at::Tensor weights;  // depth weights being refined (last level)
+
+  // Initial cost at the finest level, for the summary.
+  {
+    at::NoGradGuard no_grad;
+    at::Tensor c, n;
+    EvaluateCost(levels.back(), init, options, &c, &n);
+    const std::vector<double> ch = ToHost(c);
+    for (int64_t b = 0; b < batch; ++b) out.summaries[b].initial_cost = ch[b];
+  }
+
+  for (size_t li = 0; li < levels.size(); ++li) {
+    LmLevel level = levels[li];
+    level.index = static_cast<int>(li);
+    const bool last = li + 1 == levels.size();
+    const bool with_w = last && options.refine_depth_weights &&
+                        level.depth_bases.defined() &&
+                        level.depth_weights.defined();
+    if (with_w) weights = level.depth_weights;
+    const int iterations =
+        level.iterations >= 0 ? level.iterations : options.iterations_per_level;
+    std::fill(converged.begin(), converged.end(), 0);
+    at::Tensor lambda =
+        at::full({batch}, options.initial_lambda, dev.dtype(at::kDouble));
+
+    LmStep cur = EvaluateLmStep(level, pose, lambda, options, with_w, weights);
+    auto mark_too_few = [&](const at::Tensor& num_valid, int iteration) {
+      const std::vector<double> n = ToHost(num_valid);
+      for (int64_t b = 0; b < batch; ++b) {
+        if (active[b] && n[b] < options.min_valid_pixels) {
+          active[b] = 0;
+          RegistrationSummary& s = out.summaries[b];
+          s.termination = TerminationType::kTooFewValidPixels;
+          char msg[160];
+          std::snprintf(
+              msg, sizeof(msg), "level %zu iteration %d: %d valid pixels < %d",
+              li, iteration, static_cast<int>(n[b]), options.min_valid_pixels);
+          s.message = msg;
+        }
+      }
+    };
+    mark_too_few(cur.num_valid, 0);
+
+    for (int it = 0; it < iterations; ++it) {
+      std::vector<char> go(batch);
+      bool any = false;
+      for (int64_t b = 0; b < batch; ++b) {
+        go[b] = active[b] && !converged[b];
+        any = any || go[b];
+      }
+      if (!any) break;
+      const at::Tensor go_t = HostBool(go, dev);
+      const at::Tensor step =
+          SelectRows(go_t, cur.step, at::zeros_like(cur.step));
+      const at::Tensor delta = step.narrow(1, 0, 6);
+      const at::Tensor new_pose =
+          tg::PerturbLeft(delta.to(pose.scalar_type()), pose);
+      at::Tensor new_weights;
+      if (with_w) {
+        new_weights =
+            weights +
+            step.narrow(1, 6, step.size(1) - 6).to(weights.scalar_type());
+      }
+      // The last iteration of a level needs only the candidate's cost.
+      const bool need_step = it + 1 < iterations;
+      LmStep cand;
+      if (need_step) {
+        cand = EvaluateLmStep(level, new_pose, lambda, options, with_w,
+                              new_weights);
+      } else {
+        EvaluateCost(level, new_pose, options, &cand.cost, &cand.num_valid,
+                     with_w ? new_weights : at::Tensor());
+      }
+      const at::Tensor enough = cand.num_valid >= options.min_valid_pixels;
+      at::Tensor accept;
+      if (options.adaptive_lambda) {
+        accept = go_t & enough & (cand.cost < cur.cost);
+      } else {
+        accept = go_t & enough;
+      }
+      const at::Tensor step_norm =
+          at::norm(step.detach().to(at::kDouble), 2, {1});
+      // Trace before the state moves on.
+      const std::vector<double> h_cost = ToHost(cur.cost),
+                                h_new = ToHost(cand.cost),
+                                h_lambda = ToHost(lambda),
+                                h_norm = ToHost(step_norm),
+                                h_n = ToHost(cand.num_valid),
+                                h_acc = ToHost(accept);
+      for (int64_t b = 0; b < batch; ++b) {
+        if (!go[b]) continue;
+        RegistrationSummary& s = out.summaries[b];
+        ++s.num_iterations;
+        if (options.record_iterations) {
+          IterationRecord r;
+          r.level = static_cast<int>(li);
+          r.iteration = it;
+          r.cost = h_cost[b];
+          r.new_cost = h_acc[b] > 0.5 ? h_new[b] : h_cost[b];
+          r.lambda = h_lambda[b];
+          r.step_norm = h_norm[b];
+          r.num_valid = static_cast<int>(h_n[b]);
+          r.accepted = h_acc[b] > 0.5;
+          s.iterations.push_back(r);
+        }
+      }
+      // Move accepted elements to the candidate.
+      pose = SelectRows(accept, new_pose, pose);
+      if (with_w) weights = SelectRows(accept, new_weights, weights);
+      const at::Tensor old_cost = cur.cost;
+      cur.cost = SelectRows(accept, cand.cost, cur.cost);
+      cur.num_valid = SelectRows(accept, cand.num_valid, cur.num_valid);
+      if (need_step) {
+        cur.hessian = SelectRows(accept, cand.hessian, cur.hessian);
+        cur.gradient = SelectRows(accept, cand.gradient, cur.gradient);
+      }
+      if (options.adaptive_lambda) {
+        lambda =
+            at::where(accept, lambda * options.lambda_down,
+                      lambda * options.lambda_up)
+                .clamp(options.min_lambda,
+                       std::max(options.max_lambda * 10.0, options.min_lambda));
+      }
+      // Fixed mode: a step into too few valid pixels ends that pair (pose
+      // kept).
+      if (!options.adaptive_lambda) {
+        const at::Tensor stopped = go_t & ~enough;
+        const std::vector<double> hs = ToHost(stopped);
+        for (int64_t b = 0; b < batch; ++b) {
+          if (hs[b] > 0.5) {
+            active[b] = 0;
+            RegistrationSummary& s = out.summaries[b];
+            s.termination = TerminationType::kTooFewValidPixels;
+            char msg[160];
+            std::snprintf(msg, sizeof(msg),
+                          "level %zu iteration %d: the step leaves %d valid "
+                          "pixels < %d",
+                          li, it, static_cast<int>(h_n[b]),
+                          options.min_valid_pixels);
+            s.message = msg;
+          }
+        }
+      }
+      if (need_step) {
+        cur.step =
+            DampedStep(cur.hessian, cur.gradient, lambda,
+                       cur.num_valid >= options.min_valid_pixels, options);
+      }
+      // Convergence (adaptive mode only; the fixed mode runs its budget).
+      if (options.adaptive_lambda) {
+        const std::vector<double> h_lam = ToHost(lambda),
+                                  h_c = ToHost(cur.cost),
+                                  h_old = ToHost(old_cost);
+        for (int64_t b = 0; b < batch; ++b) {
+          if (!go[b]) continue;
+          const bool acc = h_acc[b] > 0.5;
+          if (h_norm[b] < options.step_tolerance ||
+              (acc && h_old[b] - h_c[b] < options.cost_tolerance * h_old[b]) ||
+              h_lam[b] > options.max_lambda) {
+            converged[b] = 1;
+          }
+        }
+      }
+    }
+    out.level_poses.push_back(pose);
+    if (last) {
+      const std::vector<double> fc = ToHost(cur.cost);
+      for (int64_t b = 0; b < batch; ++b) {
+        RegistrationSummary& s = out.summaries[b];
+        if (active[b]) {
+          s.final_cost = fc[b];
+          s.termination = converged[b] ? TerminationType::kConverged
+                                       : TerminationType::kMaxIterations;
+        }
+      }
+      out.depth = LevelDepth(level, with_w ? weights : at::Tensor());
+    }
+  }
+  // Pairs stopped early: their final cost at the finest level at the kept pose.
+  if (std::find(active.begin(), active.end(), 0) != active.end()) {
+    at::NoGradGuard no_grad;
+    at::Tensor c, n;
+    EvaluateCost(levels.back(), pose, options, &c, &n,
+                 weights.defined() ? weights : at::Tensor());
+    const std::vector<double> ch = ToHost(c);
+    for (int64_t b = 0; b < batch; ++b)
+      if (!active[b]) out.summaries[b].final_cost = ch[b];
+  }
+  out.cam1_from_cam0 = pose;
+  out.depth_weights = weights;
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// The conventional photometric problem (torch-free API).
+
+LmLevel RepeatLevel(const LmLevel& level, int64_t batch) {
+  LmLevel out = level;
+  out.f1 = level.f1.expand({batch, -1, -1, -1});
+  out.f2 = level.f2.expand({batch, -1, -1, -1});
+  out.depth = level.depth.expand({batch, -1, -1, -1});
+  out.K0 = level.K0.expand({batch, -1, -1});
+  out.K1 = level.K1.expand({batch, -1, -1});
+  return out;
+}
+
+std::vector<CostAndStep> ToCostAndSteps(const LmStep& step,
+                                        int min_valid_pixels) {
+  const std::vector<double> cost = ToHost(step.cost),
+                            n = ToHost(step.num_valid), st = ToHost(step.step),
+                            h = ToHost(step.hessian), g = ToHost(step.gradient);
+  std::vector<CostAndStep> out(cost.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    CostAndStep& c = out[i];
+    c.num_valid = static_cast<int>(n[i]);
+    c.valid = c.num_valid >= min_valid_pixels;
+    if (!c.valid) continue;
+    c.cost = cost[i];
+    for (int r = 0; r < 6; ++r) {
+      c.step(r) = st[i * 6 + r];
+      c.gradient(r) = g[i * 6 + r];
+      for (int k = 0; k < 6; ++k) c.hessian(r, k) = h[i * 36 + r * 6 + k];
+    }
+  }
+  return out;
+}
+
+}  // namespace regnet

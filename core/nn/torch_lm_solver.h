@@ -1,0 +1,110 @@
+#pragma once
+
+// Internal (LibTorch) API of the LM solver (paper Eq. 3), batched, coarse to
+// fine, one implementation for inference (adaptive lambda, no grad) and
+// training (fixed iterations, differentiable). Options: RegistrationOptions in
+// core/lm_solver.h.
+//
+// Sign convention. With r = f1 - f2(tau(x, T, D)) and J = dr/d delta, the
+// linearisation r(delta) ~ r + J delta gives ||r + J delta||^2, minimised (with
+// damping) by
+//
+//   delta = -(J^T J + lambda D)^-1 J^T r,     T <- exp(delta) * T.
+//
+// The paper's Eq. 3 writes delta = (J^T J + lambda I)^-1 (J^T r) without the
+// minus: that is the same step when J is read as df2/d delta = -dr/d delta (or
+// the update as T <- exp(-delta) T). We keep J = dr/d delta (Eq. 4-6 define it
+// so, including their minus signs) and put the minus in the step.
+
+#include <ATen/core/Tensor.h>
+
+#include <vector>
+
+#include "core/nn/jacobian_source.h"
+#include "core/solver/lm_options.h"
+#include "core/solver/registration_summary.h"
+
+namespace regnet {
+
+// One pyramid level given by the caller. Shapes: B batch, C channels.
+struct LmLevel {
+  at::Tensor f1;  // [B,C,H,W] source features (v0)
+  at::Tensor f2;  // [B,C,H2,W2] target features (v1)
+  at::Tensor K0;  // [B,3,3] v0 intrinsics at this level's H x W
+  at::Tensor K1;  // [B,3,3] v1 intrinsics at H2 x W2
+  // [B,1,H,W] v0 depth (0 = invalid). May be undefined when depth_bases are
+  // given (then D = ReLU(w^T B)).
+  at::Tensor depth;
+  // Optional depth basis [B,N,H,W] and weights [B,N]; refined with the pose
+  // when this is the last level and options.refine_depth_weights.
+  at::Tensor depth_bases;
+  at::Tensor depth_weights;
+  // Pose Jacobian; nullptr = the numerical Jacobian (Eq. 5 + 7) through a fast
+  // path that samples f2 and its central differences in one grid_sample (equal
+  // to NumericalJacobian except within 1.5 pixels of f2's border). Not owned.
+  JacobianSource* jacobian = nullptr;
+  // Iterations at this level; -1 = options.iterations_per_level.
+  int iterations = -1;
+  // Pyramid index passed to the Jacobian source as WarpState::level (SolveLm
+  // sets it to the level's position, 0 = coarsest).
+  int index = 0;
+};
+
+struct LmOutput {
+  at::Tensor cam1_from_cam0;  // [B,4,4] final pose
+  std::vector<at::Tensor>
+      level_poses;           // [B,4,4] after each level, coarse first
+  at::Tensor depth_weights;  // [B,N] refined (undefined without bases)
+  at::Tensor depth;          // [B,1,H,W] last level's depth used
+  std::vector<RegistrationSummary> summaries;  // one per batch element
+};
+
+// Coarse-to-fine LM over `levels` (coarsest first) from init [B,4,4]. In
+// differentiable mode the outputs carry autograd history to the features,
+// depth, depth bases / weights, init and whatever the Jacobian sources depend
+// on. Pairs whose level has fewer than options.min_valid_pixels valid pixels
+// stop there (kTooFewValidPixels) keeping their pose; no NaN is produced.
+LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
+                 const RegistrationOptions& options);
+
+// The residual, Jacobian and LM step of one level at a pose.
+struct LmStep {
+  at::Tensor cost;       // [B] mean over valid pixels of ||r_i||^2 (0 if none)
+  at::Tensor num_valid;  // [B] int64
+  at::Tensor residual;   // [B,C,H,W] f1 - f2_warped, zero where not valid
+  at::Tensor jacobian;   // [B,H,W,C,P] dr/d(delta, w), P = 6 (+ N)
+  at::Tensor hessian;    // [B,P,P] J^T J / n over valid pixels
+  at::Tensor gradient;   // [B,P]   J^T r / n
+  at::Tensor step;       // [B,P] -(H + lambda D)^-1 g; 0 where too few valid
+  WarpState state;       // the warp at this pose
+};
+
+// Evaluates one level at pose [B,4,4] with damping lambda [B] (or a scalar).
+// `with_depth_weights` adds the N depth-basis unknowns (the level needs bases
+// and weights; `weights` overrides level.depth_weights when defined).
+LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
+                      const at::Tensor& lambda,
+                      const RegistrationOptions& options,
+                      bool with_depth_weights = false,
+                      const at::Tensor& weights = at::Tensor());
+LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
+                      double lambda, const RegistrationOptions& options,
+                      bool with_depth_weights = false,
+                      const at::Tensor& weights = at::Tensor());
+
+// A one-pair level (batch 1) repeated along a batch of `batch` poses: f1, f2,
+// depth, K0 and K1 expanded (no copy); everything else as in `level`.
+LmLevel RepeatLevel(const LmLevel& level, int64_t batch);
+
+// The host view of a batched step, one entry per pose: valid when at least
+// min_valid_pixels pixels are valid (invalid entries keep cost 0, step 0).
+std::vector<CostAndStep> ToCostAndSteps(const LmStep& step,
+                                        int min_valid_pixels);
+
+// Cost only (no Jacobian): mean ||r_i||^2 [B] and valid counts [B].
+void EvaluateCost(const LmLevel& level, const at::Tensor& pose,
+                  const RegistrationOptions& options, at::Tensor* cost,
+                  at::Tensor* num_valid,
+                  const at::Tensor& weights = at::Tensor());
+
+}  // namespace regnet

@@ -1,0 +1,562 @@
+#include "core/nn/trainer.h"
+
+#include <torch/optim/adam.h>
+#include <torch/serialize.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "core/geometry/pose_distortion.h"
+#include "core/nn/regnet_model_torch.h"
+#include "core/nn/torch_geometry.h"
+#include "core/util/check.h"
+#include "core/util/file_util.h"
+#include "core/util/malloc_tuning.h"
+#include "core/util/progress_bar.h"
+
+namespace regnet {
+
+ConcatPairSource::ConcatPairSource(
+    std::vector<std::unique_ptr<PairSource>> sources)
+    : sources_(std::move(sources)) {}
+
+size_t ConcatPairSource::NumPairs() const {
+  size_t n = 0;
+  for (const auto& s : sources_) n += s->NumPairs();
+  return n;
+}
+
+ImagePair ConcatPairSource::Read(size_t index) const {
+  for (const auto& s : sources_) {
+    if (index < s->NumPairs()) return s->Read(index);
+    index -= s->NumPairs();
+  }
+  REGNET_THROW() << "pair index out of range";
+}
+
+int64_t TrainOptions::TotalSteps() const {
+  return stage_steps[0] + stage_steps[1] + stage_steps[2] + stage_steps[3];
+}
+
+void TrainOptions::Check() const {
+  NetworkConfig::Preset(config);
+  for (int64_t s : stage_steps)
+    REGNET_CHECK(s >= 0) << "stage steps must be >= 0";
+  REGNET_CHECK(TotalSteps() > 0) << "training needs at least one step";
+  REGNET_CHECK(batch_size >= 1)
+      << "batch size must be >= 1, got " << batch_size;
+  REGNET_CHECK(learning_rate > 0) << "learning rate must be > 0";
+  REGNET_CHECK(lm_iterations >= 1) << "lm_iterations must be >= 1";
+  REGNET_CHECK(lm_lambda >= 0) << "lm_lambda must be >= 0";
+  REGNET_CHECK(bootstrap_fraction >= 0 && bootstrap_fraction <= 1)
+      << "bootstrap_fraction must be in [0, 1]";
+  REGNET_CHECK(depth_stage_lambda >= 0) << "depth_stage_lambda must be >= 0";
+  REGNET_CHECK(max_pixel_error_percent > 0)
+      << "max_pixel_error_percent must be > 0";
+  REGNET_CHECK(max_rotation_deg >= 0 && max_translation_ratio >= 0)
+      << "distortion bounds must be >= 0";
+  REGNET_CHECK(val_fraction >= 0 && val_fraction < 1)
+      << "val fraction must be in [0, 1), got " << val_fraction;
+  REGNET_CHECK(max_val_pairs >= 0 && val_every >= 0 && checkpoint_every >= 0)
+      << "val / checkpoint intervals must be >= 0";
+  REGNET_CHECK(num_threads >= 1) << "threads must be >= 1";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+uint64_t Mix(uint64_t x) {  // SplitMix64
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// Fisher-Yates with the platform-independent uniform of pose_distortion.h.
+std::vector<size_t> Permutation(size_t n, uint64_t seed) {
+  std::vector<size_t> p(n);
+  std::iota(p.begin(), p.end(), 0);
+  std::mt19937_64 rng(seed);
+  for (size_t i = n; i > 1; --i) {
+    const size_t j = std::min(i - 1, static_cast<size_t>(UniformUnit(rng) * i));
+    std::swap(p[i - 1], p[j]);
+  }
+  return p;
+}
+
+// Per-pair Eq. 8 on the level-3 grid: squared error in % of the width
+// (clamped), and the plain mean error in % (for reports, no gradient).
+struct ReprojectionTerms {
+  torch::Tensor squared;  // [B]
+  torch::Tensor percent;  // [B] detached
+};
+
+ReprojectionTerms ReprojectionLoss(
+    const torch::Tensor& pose, const torch::Tensor& depth,
+    const torch::Tensor& pose_gt, const torch::Tensor& depth_gt,
+    const torch::Tensor& K0, const torch::Tensor& K1, double max_percent) {
+  const int64_t h = depth.size(2), w = depth.size(3);
+  const auto opts = depth.options();
+  const torch::Tensor grid = tg::PixelGrid(h, w, opts);  // [h,w,2]
+  const torch::Tensor pix =
+      torch::cat({grid, torch::ones({h, w, 1}, opts)}, -1);
+  const torch::Tensor rays =
+      torch::einsum("bij,hwj->bhwi", {torch::inverse(K0), pix});  // [B,h,w,3]
+  auto project = [&](const torch::Tensor& p, torch::Tensor* z) {
+    const torch::Tensor q = torch::einsum("bij,bhwj->bhwi", {K1, p});
+    *z = q.select(-1, 2);
+    return q.slice(-1, 0, 2) / z->clamp_min(1e-6).unsqueeze(-1);
+  };
+  const torch::Tensor d = depth.squeeze(1).unsqueeze(-1);
+  const torch::Tensor dg = depth_gt.squeeze(1).unsqueeze(-1);
+  torch::Tensor z, zg;
+  const torch::Tensor uv = project(tg::TransformPoints(pose, rays * d), &z);
+  const torch::Tensor uvg =
+      project(tg::TransformPoints(pose_gt, rays * dg), &zg);
+  const double scale = 100.0 / w;
+  const double max2 = max_percent * max_percent;
+  torch::Tensor e2 = (uv - uvg).square().sum(-1) * (scale * scale);  // [B,h,w]
+  const torch::Tensor front = z > 1e-3;
+  // Quadratic up to e_max, linear beyond (keeps a gradient for far-off poses);
+  // points behind v1 cost e_max^2 (no gradient: their projection is undefined).
+  const torch::Tensor far = 2 * max_percent * e2.clamp_min(max2).sqrt() - max2;
+  e2 = torch::where(e2 <= max2, e2, far);
+  e2 = torch::where(front, e2, torch::full_like(e2, max2));
+  const torch::Tensor valid =
+      ((depth_gt.squeeze(1) > 0) & (depth.squeeze(1) > 0) & (zg > 1e-6))
+          .to(e2.dtype());
+  const torch::Tensor count = valid.sum({1, 2}).clamp_min(1.0);
+  ReprojectionTerms t;
+  t.squared = (e2 * valid).sum({1, 2}) / count;
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor e = torch::where(front, e2.detach().sqrt(),
+                                         torch::full_like(e2, max_percent));
+    t.percent = (e * valid).sum({1, 2}) / count;
+  }
+  return t;
+}
+
+// BerHu (reverse Huber) of D against D* over D*'s valid pixels, per pair [B];
+// the threshold c = 0.2 max |D - D*| per pair (Laina et al.).
+torch::Tensor BerHu(const torch::Tensor& depth, const torch::Tensor& depth_gt) {
+  const torch::Tensor valid = (depth_gt > 0).to(depth.dtype());
+  const torch::Tensor diff = (depth - depth_gt).abs() * valid;
+  const torch::Tensor c =
+      (0.2 * std::get<0>(diff.flatten(1).max(1))).detach().clamp_min(1e-6);
+  const torch::Tensor cc = c.view({-1, 1, 1, 1});
+  const torch::Tensor l2 = (diff.square() + cc.square()) / (2 * cc);
+  const torch::Tensor berhu = torch::where(diff <= cc, diff, l2) * valid;
+  return berhu.sum({1, 2, 3}) / valid.sum({1, 2, 3}).clamp_min(1.0);
+}
+
+int StageOf(const TrainOptions& o, int64_t step, int64_t* step_in_stage) {
+  int64_t begin = 0;
+  for (int s = 0; s < 4; ++s) {
+    if (step < begin + o.stage_steps[s]) {
+      *step_in_stage = step - begin;
+      return s;
+    }
+    begin += o.stage_steps[s];
+  }
+  *step_in_stage = 0;
+  return 3;
+}
+
+struct StepResult {
+  torch::Tensor loss;             // scalar, as optimised
+  torch::Tensor final_percent;    // [B] mean reprojection error % after the LM
+  torch::Tensor initial_percent;  // [B] before
+};
+
+class TrainerImpl {
+ public:
+  TrainerImpl(const PairSource& data, const TrainOptions& options)
+      : data_(data),
+        options_(options),
+        device_(options.device),
+        config_(NetworkConfig::Preset(options.config)) {
+    config_.jacobian_mode = options.jacobian_mode;
+    torch::manual_seed(options.seed);
+    model_ = RegNetModel(config_);
+    model_->to(device_);
+    optimizer_ = std::make_unique<torch::optim::Adam>(
+        model_->parameters(), torch::optim::AdamOptions(options.learning_rate));
+    // The split: a seeded permutation; the first n_val pairs are held out.
+    const size_t n = data.NumPairs();
+    size_t n_val = static_cast<size_t>(std::floor(options.val_fraction * n));
+    n_val = std::min<size_t>(n_val, options.max_val_pairs);
+    if (options.val_fraction > 0 && n_val == 0 && n >= 2) n_val = 1;
+    REGNET_CHECK(n > n_val) << "training needs pairs: " << n << " pairs, "
+                            << n_val << " held out for validation";
+    const std::vector<size_t> perm = Permutation(n, Mix(options.seed ^ 0x5eed));
+    val_.assign(perm.begin(), perm.begin() + n_val);
+    train_.assign(perm.begin() + n_val, perm.end());
+  }
+
+  RegNetModel& model() { return model_; }
+  torch::optim::Adam& optimizer() { return *optimizer_; }
+  const std::vector<size_t>& train_indices() const { return train_; }
+  const std::vector<size_t>& val_indices() const { return val_; }
+
+  // Training pair j of step `step` (epoch-wise seeded shuffles).
+  size_t TrainPair(int64_t step, int j) {
+    const int64_t k = step * options_.batch_size + j;
+    const int64_t epoch = k / static_cast<int64_t>(train_.size());
+    if (epoch != perm_epoch_) {
+      perm_ = Permutation(train_.size(),
+                          Mix(options_.seed + 1000003ull * (epoch + 1)));
+      perm_epoch_ = epoch;
+    }
+    return train_[perm_[k % train_.size()]];
+  }
+
+  RegistrationOptions SolverOptions(bool train, bool depth_stage) const {
+    RegistrationOptions ro;
+    ro.iterations_per_level = options_.lm_iterations;
+    ro.initial_lambda = options_.lm_lambda;
+    ro.adaptive_lambda = false;
+    ro.differentiable = train;
+    ro.refine_depth_weights = depth_stage;
+    ro.min_valid_pixels = 6;
+    ro.record_iterations = false;
+    return ro;
+  }
+
+  // Runs the pipeline of `stage` on pairs and returns the loss terms.
+  StepResult Forward(const std::vector<ImagePair>& pairs, int stage,
+                     bool bootstrap, bool train, int64_t trial) {
+    std::vector<const ImagePair*> ptrs;
+    for (const auto& p : pairs) ptrs.push_back(&p);
+    const PairBatch batch =
+        MakePairBatch(ptrs, config_.input_width, config_.input_height, device_);
+    std::vector<Rigid3d> init;
+    DistortionOptions dist;
+    dist.max_rotation_deg = options_.max_rotation_deg;
+    dist.max_translation_ratio = options_.max_translation_ratio;
+    dist.seed = options_.seed;
+    for (const auto& p : pairs) {
+      REGNET_CHECK(!p.v0.depth.empty())
+          << "pair '" << p.name << "': training needs v0's ground-truth depth";
+      init.push_back(DistortedPose(p.cam1_from_cam0(),
+                                   MeanValidDepth(p.v0.depth), dist, p.name,
+                                   static_cast<int>(trial)));
+    }
+    const torch::Tensor init_t =
+        tg::PosesToTensor(init, batch.pose_gt.options());
+    const bool depth_stage = stage == 3;
+    PipelineOptions po;
+    po.num_levels = stage + 1;
+    po.mono = depth_stage;
+    po.learned_jacobian = config_.has_jpn();
+    po.solver = SolverOptions(train, depth_stage);
+    po.adaptive_fine_levels = options_.adaptive_fine_levels;
+    po.detach_between_levels = options_.detach_between_levels && train;
+    const PipelineOutput out = RunPipeline(model_, batch, init_t, po);
+    const int h3 = config_.LevelHeight(3), w3 = config_.LevelWidth(3);
+    const double sx = double(w3) / config_.input_width;
+    const double sy = double(h3) / config_.input_height;
+    const torch::Tensor K0 = tg::ScaleIntrinsics(batch.K0, sx, sy);
+    const torch::Tensor K1 = tg::ScaleIntrinsics(batch.K1, sx, sy);
+    const torch::Tensor dgt = ResizeMap(batch.depth0, h3, w3, true);
+    const double emax = options_.max_pixel_error_percent;
+    auto transform = [&](const torch::Tensor& l) {
+      return bootstrap ? torch::log1p(l) : l;
+    };
+    StepResult r;
+    const int num = static_cast<int>(out.lm.level_poses.size());
+    torch::Tensor loss;
+    torch::Tensor earlier;
+    for (int l = 0; l < num; ++l) {
+      const bool last = l == num - 1;
+      const torch::Tensor& d =
+          depth_stage ? (last ? out.depth_final : out.depth_init) : dgt;
+      ReprojectionTerms t = ReprojectionLoss(out.lm.level_poses[l], d,
+                                             batch.pose_gt, dgt, K0, K1, emax);
+      if (last) {
+        loss = transform(t.squared);
+        r.final_percent = t.percent;
+      } else {
+        earlier = earlier.defined() ? earlier + transform(t.squared)
+                                    : transform(t.squared);
+      }
+    }
+    if (earlier.defined()) loss = loss + 0.5 * earlier / (num - 1);
+    if (depth_stage) {
+      // Eq. 9: C = lambda L + BerHu(D1, D*) + BerHu(D0, D*).
+      loss = options_.depth_stage_lambda * loss + BerHu(out.depth_final, dgt) +
+             BerHu(out.depth_init, dgt);
+    }
+    r.loss = loss.mean();
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor d0 = depth_stage ? out.depth_init : dgt;
+      r.initial_percent =
+          ReprojectionLoss(init_t, d0, batch.pose_gt, dgt, K0, K1, emax)
+              .percent;
+    }
+    return r;
+  }
+
+  ValidationRecord Validate(int64_t step, int stage) {
+    ValidationRecord rec;
+    rec.step = step;
+    rec.stage = stage;
+    if (val_.empty()) return rec;
+    torch::NoGradGuard no_grad;
+    model_->eval();
+    double init_sum = 0, final_sum = 0, success = 0;
+    for (size_t i = 0; i < val_.size(); i += options_.batch_size) {
+      std::vector<ImagePair> pairs;
+      for (size_t j = i; j < std::min(val_.size(), i + options_.batch_size);
+           ++j) {
+        pairs.push_back(data_.Read(val_[j]));
+      }
+      // Fixed distortions (trial -1) so that validations compare.
+      const StepResult r = Forward(pairs, stage, false, false, -1);
+      const auto fin = r.final_percent.to(torch::kCPU).to(torch::kFloat64);
+      const auto ini = r.initial_percent.to(torch::kCPU).to(torch::kFloat64);
+      for (int64_t k = 0; k < fin.size(0); ++k) {
+        const double f = fin[k].item<double>();
+        init_sum += ini[k].item<double>();
+        final_sum += f;
+        success += f < 5.0 ? 1 : 0;
+      }
+    }
+    model_->train();
+    rec.num_pairs = static_cast<int>(val_.size());
+    rec.initial_error_percent = init_sum / val_.size();
+    rec.final_error_percent = final_sum / val_.size();
+    rec.success_ratio = success / val_.size();
+    return rec;
+  }
+
+ private:
+  const PairSource& data_;
+  TrainOptions options_;
+  torch::Device device_;
+  NetworkConfig config_;
+  RegNetModel model_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::vector<size_t> train_, val_;
+  std::vector<size_t> perm_;
+  int64_t perm_epoch_ = -1;
+};
+
+std::string Metadata(const TrainOptions& o, int64_t step, double wall,
+                     const ValidationRecord* val) {
+  std::ostringstream s;
+  s << std::setprecision(10);
+  s << "trainer=regnet train\n"
+    << "config=" << o.config << "\n"
+    << "jacobian=" << JacobianModeName(o.jacobian_mode) << "\n"
+    << "data=" << o.data_description << "\n"
+    << "seed=" << o.seed << "\n"
+    << "step=" << step << "\n"
+    << "stage_steps=" << o.stage_steps[0] << "," << o.stage_steps[1] << ","
+    << o.stage_steps[2] << "," << o.stage_steps[3] << "\n"
+    << "batch_size=" << o.batch_size << "\n"
+    << "learning_rate=" << o.learning_rate << "\n"
+    << "lm_iterations=" << o.lm_iterations << "\n"
+    << "lm_lambda=" << o.lm_lambda << "\n"
+    << "lm_adaptive_fine_levels=" << (o.adaptive_fine_levels ? 1 : 0) << "\n"
+    << "detach_between_levels=" << (o.detach_between_levels ? 1 : 0) << "\n"
+    << "max_pixel_error_percent=" << o.max_pixel_error_percent << "\n"
+    << "distortion=" << o.max_rotation_deg << "deg," << o.max_translation_ratio
+    << "\n"
+    << "wall_seconds=" << wall << "\n";
+  if (val) {
+    s << "val_pairs=" << val->num_pairs << "\n"
+      << "val_error_percent=" << val->final_error_percent << "\n"
+      << "val_success_ratio=" << val->success_ratio << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace
+
+TrainSummary Train(const PairSource& data, const TrainOptions& options,
+                   const std::string& out_path) {
+  options.Check();
+  REGNET_CHECK(!out_path.empty()) << "training needs an output model path";
+  at::set_num_threads(options.num_threads);
+  TuneMalloc();
+  TrainerImpl trainer(data, options);
+  const std::string ckpt = options.checkpoint_path.empty()
+                               ? out_path + ".ckpt"
+                               : options.checkpoint_path;
+
+  int64_t start_step = 0;
+  double resumed_wall = 0;
+  if (!options.resume_path.empty()) {
+    ModelInfo info;
+    RegNetModel loaded =
+        LoadModel(options.resume_path, torch::Device(options.device), &info);
+    REGNET_CHECK(info.config.jacobian_mode == options.jacobian_mode &&
+                 info.config.name == options.config)
+        << options.resume_path << ": checkpoint was trained with config '"
+        << info.config.name << "', jacobian "
+        << JacobianModeName(info.config.jacobian_mode)
+        << "; this run asks for '" << options.config << "', "
+        << JacobianModeName(options.jacobian_mode);
+    {
+      torch::NoGradGuard no_grad;
+      auto dst = trainer.model()->named_parameters(true);
+      for (auto& item : loaded->named_parameters(true))
+        dst[item.key()].copy_(item.value());
+    }
+    const std::string adam = options.resume_path + ".adam";
+    torch::load(trainer.optimizer(), adam);
+    start_step = std::stoll(info.MetadataValue("step"));
+    const std::string wall = info.MetadataValue("wall_seconds");
+    if (!wall.empty()) resumed_wall = std::stod(wall);
+    if (!options.quiet) {
+      std::fprintf(stderr, "resuming %s at step %lld\n", info.Brief().c_str(),
+                   static_cast<long long>(start_step));
+    }
+  }
+
+  std::unique_ptr<std::ofstream> log;
+  if (!options.log_path.empty()) {
+    const bool append = start_step > 0;
+    log = std::make_unique<std::ofstream>(
+        options.log_path, append ? std::ios::app : std::ios::trunc);
+    REGNET_CHECK(log->good())
+        << "cannot write the training log " << options.log_path;
+    if (!append) {
+      *log << "step,stage,pairs,loss,bootstrap,train_initial_error_pct,"
+              "train_final_error_pct,val_initial_error_pct,val_final_error_pct,"
+              "val_success_ratio,pairs_per_s,elapsed_s\n";
+    }
+  }
+
+  TrainSummary summary;
+  const int64_t total = options.TotalSteps();
+  ProgressBar bar("train", total - start_step, options.quiet);
+  const auto t0 = Clock::now();
+  std::vector<std::vector<double>> stage_losses(4);
+  ValidationRecord last_val;
+  bool have_val = false;
+  auto write_log = [&](int64_t step, int stage, double loss, bool boot,
+                       double ti, double tf, const ValidationRecord* v) {
+    if (!log) return;
+    const double el = Seconds(t0, Clock::now());
+    *log << step << "," << stage << "," << (step + 1) * options.batch_size
+         << "," << loss << "," << (boot ? 1 : 0) << "," << ti << "," << tf
+         << ",";
+    if (v) {
+      *log << v->initial_error_percent << "," << v->final_error_percent << ","
+           << v->success_ratio;
+    } else {
+      *log << ",,";
+    }
+    *log << "," << (summary.pairs / std::max(el, 1e-9)) << ","
+         << el + resumed_wall << "\n";
+    log->flush();
+  };
+
+  for (int64_t step = start_step; step < total; ++step) {
+    int64_t in_stage = 0;
+    const int stage = StageOf(options, step, &in_stage);
+    const bool bootstrap =
+        in_stage < static_cast<int64_t>(options.bootstrap_fraction *
+                                        options.stage_steps[stage]);
+    std::vector<ImagePair> pairs;
+    for (int j = 0; j < options.batch_size; ++j) {
+      pairs.push_back(data.Read(trainer.TrainPair(step, j)));
+    }
+    const int64_t trial = options.vary_distortion ? step : 0;
+    StepResult r = trainer.Forward(pairs, stage, bootstrap, true, trial);
+    trainer.optimizer().zero_grad();
+    // No graph when every pair of the batch stopped before its first step (too
+    // few valid pixels): nothing to learn from this batch.
+    if (r.loss.requires_grad()) {
+      r.loss.backward();
+      trainer.optimizer().step();
+    }
+    const double loss = r.loss.item<double>();
+    REGNET_CHECK(std::isfinite(loss))
+        << "training diverged at step " << step << " (stage " << stage
+        << "): loss " << loss;
+    summary.losses.push_back(loss);
+    stage_losses[stage].push_back(loss);
+    summary.steps++;
+    summary.pairs += options.batch_size;
+    const double ti = r.initial_percent.mean().item<double>();
+    const double tf = r.final_percent.mean().item<double>();
+
+    const bool stage_end = in_stage == options.stage_steps[stage] - 1;
+    const bool last = step == total - 1;
+    const ValidationRecord* v = nullptr;
+    if ((options.val_every > 0 && (step + 1) % options.val_every == 0) ||
+        stage_end || last) {
+      last_val = trainer.Validate(step + 1, stage);
+      summary.validations.push_back(last_val);
+      have_val = !trainer.val_indices().empty();
+      v = &summary.validations.back();
+      if (!options.quiet && have_val) {
+        std::fprintf(
+            stderr,
+            "\nvalidation step %lld stage %d: %d pairs, reprojection error "
+            "%.2f%% -> %.2f%%, success (<5%%) %.1f%%\n",
+            static_cast<long long>(step + 1), stage, v->num_pairs,
+            v->initial_error_percent, v->final_error_percent,
+            100 * v->success_ratio);
+      }
+    }
+    write_log(step, stage, loss, bootstrap, ti, tf, v);
+    if (options.checkpoint_every > 0 &&
+        (step + 1) % options.checkpoint_every == 0 && !last) {
+      SaveModel(
+          trainer.model(), ckpt,
+          Metadata(options, step + 1, resumed_wall + Seconds(t0, Clock::now()),
+                   have_val ? &last_val : nullptr));
+      torch::save(trainer.optimizer(), ckpt + ".adam");
+    }
+    {
+      const double el = Seconds(t0, Clock::now());
+      std::ostringstream msg;
+      msg << std::fixed << std::setprecision(3) << "stage " << stage << " loss "
+          << loss << (bootstrap ? " (log)" : "") << " err "
+          << std::setprecision(2) << ti << "->" << tf << "% "
+          << std::setprecision(1) << summary.pairs / std::max(el, 1e-9)
+          << " pairs/s";
+      bar.SetMessage(msg.str());
+      bar.Increment();
+    }
+  }
+  bar.Finish();
+  summary.wall_seconds = Seconds(t0, Clock::now());
+  summary.pairs_per_second =
+      summary.pairs / std::max(summary.wall_seconds, 1e-9);
+  for (int s = 0; s < 4; ++s) {
+    const auto& l = stage_losses[s];
+    if (l.empty()) continue;
+    const size_t k = std::max<size_t>(1, l.size() / 10);
+    summary.stage_first_loss.push_back(
+        std::accumulate(l.begin(), l.begin() + k, 0.0) / k);
+    summary.stage_last_loss.push_back(
+        std::accumulate(l.end() - k, l.end(), 0.0) / k);
+  }
+  const ModelInfo info =
+      SaveModel(trainer.model(), out_path,
+                Metadata(options, total, resumed_wall + summary.wall_seconds,
+                         have_val ? &last_val : nullptr));
+  summary.model_path = out_path;
+  summary.model_hash = info.hash;
+  return summary;
+}
+
+}  // namespace regnet

@@ -1,0 +1,11 @@
+# regnet_util: errors, files, hashing, parallel-for, progress bars, malloc tuning.
+add_library(regnet_util
+  file_util.cc
+  fnv1a.cc
+  malloc_tuning.cc
+  parallel.cc
+  progress_bar.cc
+)
+target_include_directories(regnet_util PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(regnet_util PUBLIC Threads::Threads)

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <string>
+
+namespace regnet {
+
+// Output that appears under its final name only when complete: write to
+// tmp_path(), then Commit() renames it to path(). Destroying an uncommitted
+// AtomicOutput removes the temporary file or directory, so a failed run leaves
+// nothing half-written.
+class AtomicOutput {
+ public:
+  explicit AtomicOutput(std::string path);
+  ~AtomicOutput();
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+
+  const std::string& path() const { return path_; }
+  const std::string& tmp_path() const { return tmp_path_; }
+  // Renames tmp_path() to path(), replacing an existing file (a directory
+  // target must not exist). Throws regnet::Error on failure.
+  void Commit();
+
+ private:
+  std::string path_;
+  std::string tmp_path_;
+  bool committed_ = false;
+};
+
+// Writes `content` to `path` atomically (through AtomicOutput).
+void WriteFileAtomic(const std::string& path, const std::string& content);
+// Reads a whole file; throws regnet::Error naming the path when it cannot.
+std::string ReadFile(const std::string& path);
+
+}  // namespace regnet

@@ -1,0 +1,188 @@
+#include "core/eval/metrics.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+#include "core/util/check.h"
+
+namespace regnet {
+namespace {
+
+Eigen::Matrix3d Rz(double deg) {
+  return Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ())
+      .toRotationMatrix();
+}
+
+TEST(RotationErrorTest, HandComputedAngles) {
+  EXPECT_NEAR(RotationErrorDeg(Eigen::Matrix3d::Identity(), Rz(30)), 30.0,
+              1e-9);
+  EXPECT_NEAR(RotationErrorDeg(Rz(30), Eigen::Matrix3d::Identity()), 30.0,
+              1e-9);
+  EXPECT_NEAR(RotationErrorDeg(Rz(10), Rz(-15)), 25.0, 1e-9);
+  EXPECT_NEAR(RotationErrorDeg(Eigen::Matrix3d::Identity(), Rz(180)), 180.0,
+              1e-6);
+  EXPECT_EQ(RotationErrorDeg(Rz(42), Rz(42)), 0.0);
+  // Rounding past trace = 3 must clamp, never NaN.
+  Eigen::Matrix3d almost = Eigen::Matrix3d::Identity() * (1.0 + 1e-15);
+  EXPECT_TRUE(
+      std::isfinite(RotationErrorDeg(Eigen::Matrix3d::Identity(), almost)));
+  // The error is of R_gt^T R_pred: a common left rotation does not change it.
+  const Eigen::Matrix3d rx =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_NEAR(RotationErrorDeg(rx * Rz(5), rx * Rz(25)), 20.0, 1e-9);
+}
+
+TEST(TranslationErrorTest, AnglesBetweenDirections) {
+  const Eigen::Vector3d x(1, 0, 0);
+  EXPECT_NEAR(TranslationErrorDeg(x, Eigen::Vector3d(0, 2, 0)), 90.0, 1e-9);
+  EXPECT_NEAR(TranslationErrorDeg(x, Eigen::Vector3d(3, 3, 0)), 45.0, 1e-9);
+  EXPECT_NEAR(TranslationErrorDeg(x, Eigen::Vector3d(-0.5, 0, 0)), 180.0, 1e-6);
+  // Scale of either vector does not matter.
+  EXPECT_NEAR(TranslationErrorDeg(5 * x, Eigen::Vector3d(1e-3, 0, 0)), 0.0,
+              1e-6);
+}
+
+TEST(TranslationErrorTest, TinyPredictionIsNotNormalised) {
+  const Eigen::Vector3d x(1, 0, 0);
+  EXPECT_NEAR(TranslationErrorDeg(x, Eigen::Vector3d::Zero()), 90.0, 1e-12);
+  // Parallel but below 1e-6: DeMoN keeps it unnormalised, so about 90 deg.
+  EXPECT_NEAR(TranslationErrorDeg(x, Eigen::Vector3d(5e-7, 0, 0)), 90.0, 1e-4);
+  // Just above the threshold it is normalised again.
+  EXPECT_NEAR(TranslationErrorDeg(x, Eigen::Vector3d(2e-6, 0, 0)), 0.0, 1e-6);
+  // A zero ground truth gives 90 deg, not NaN.
+  EXPECT_NEAR(TranslationErrorDeg(Eigen::Vector3d::Zero(), x), 90.0, 1e-12);
+}
+
+TEST(MotionErrorsTest, CombinesBoth) {
+  const Rigid3d gt(Rz(0), Eigen::Vector3d(1, 0, 0));
+  const Rigid3d pred(Rz(12), Eigen::Vector3d(1, 1, 0));
+  const MotionErrors e = ComputeMotionErrors(gt, pred);
+  EXPECT_NEAR(e.rotation_deg, 12.0, 1e-9);
+  EXPECT_NEAR(e.translation_deg, 45.0, 1e-9);
+}
+
+ImageF Row(std::initializer_list<float> values) {
+  ImageF img(static_cast<int>(values.size()), 1, 1);
+  int i = 0;
+  for (float v : values) img.at(i++, 0) = v;
+  return img;
+}
+
+TEST(DepthErrorsTest, HandComputedCase) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  // The last three pixels are invalid in one map or the other.
+  const ImageF gt = Row({1, 2, 4, 0, nan, 3});
+  const ImageF pred = Row({2, 2, 2, 1, 1, inf});
+  const DepthErrors e = ComputeDepthErrors(gt, pred, 1.0, 1.0);
+  EXPECT_EQ(e.num_valid, 3);
+  // |1/2 - 1| + 0 + |1/2 - 1/4| = 0.75.
+  EXPECT_NEAR(e.l1_inv, 0.25, 1e-12);
+  // d = (ln 2, 0, -ln 2): mean 0, mean d^2 = 2 ln^2 2 / 3.
+  EXPECT_NEAR(e.sc_inv, std::log(2.0) * std::sqrt(2.0 / 3.0), 1e-12);
+  // 1/1 + 0 + 2/4 = 1.5.
+  EXPECT_NEAR(e.l1_rel, 0.5, 1e-12);
+}
+
+TEST(DepthErrorsTest, ScalesToUnitTranslation) {
+  const ImageF gt = Row({2, 4, 8});
+  const ImageF pred = Row({3, 6, 12});
+  // gt / 2 = (1, 2, 4) and pred / 3 = (1, 2, 4): a perfect prediction.
+  const DepthErrors e = ComputeDepthErrors(gt, pred, 2.0, 3.0);
+  EXPECT_NEAR(e.l1_inv, 0.0, 1e-12);
+  EXPECT_NEAR(e.sc_inv, 0.0, 1e-7);
+  EXPECT_NEAR(e.l1_rel, 0.0, 1e-12);
+  // Without the scaling the L1 errors are not zero but sc-inv still is.
+  const DepthErrors raw = ComputeDepthErrors(gt, pred, 1.0, 1.0);
+  EXPECT_NEAR(raw.l1_rel, 0.5, 1e-12);
+  EXPECT_NEAR(
+      raw.l1_inv,
+      (1.0 / 2 - 1.0 / 3 + 1.0 / 4 - 1.0 / 6 + 1.0 / 8 - 1.0 / 12) / 3.0,
+      1e-12);
+  EXPECT_NEAR(raw.sc_inv, 0.0, 1e-7);
+}
+
+TEST(DepthErrorsTest, NoValidPixelsAndBadInput) {
+  const DepthErrors e = ComputeDepthErrors(Row({0, 0}), Row({1, 1}), 1.0, 1.0);
+  EXPECT_EQ(e.num_valid, 0);
+  EXPECT_TRUE(std::isnan(e.l1_inv));
+  EXPECT_THROW(ComputeDepthErrors(Row({1, 1}), Row({1}), 1.0, 1.0), Error);
+  EXPECT_THROW(ComputeDepthErrors(Row({1}), Row({1}), 0.0, 1.0), Error);
+}
+
+// A 100x50 fronto-parallel pair at depth 2; v1 is moved by (0.2, 0, 0) in
+// camera coordinates, so every pixel moves by fx * 0.2 / 2 = 10 px.
+ImagePair ShiftedPair() {
+  ImagePair pair;
+  pair.name = "shifted";
+  for (Frame* f : {&pair.v0, &pair.v1}) {
+    f->image = ImageRgb8(100, 50, 3, 128);
+    f->depth = ImageF(100, 50, 1, 2.0f);
+    f->camera.fx = f->camera.fy = 100.0;
+    f->camera.cx = 50.0;
+    f->camera.cy = 25.0;
+  }
+  // cam_from_world of v1: X1 = X0 + (0.2, 0, 0).
+  pair.v1.cam_from_world.translation = Eigen::Vector3d(0.2, 0, 0);
+  return pair;
+}
+
+TEST(ReprojectionErrorTest, HandComputedShift) {
+  const ImagePair pair = ShiftedPair();
+  const ReprojectionError at_gt =
+      ComputeReprojectionError(pair, pair.cam1_from_cam0());
+  EXPECT_EQ(at_gt.num_valid, 100 * 50);
+  EXPECT_NEAR(at_gt.percent, 0.0, 1e-9);
+  const ReprojectionError at_identity =
+      ComputeReprojectionError(pair, Rigid3d::Identity());
+  EXPECT_NEAR(at_identity.mean_pixels, 10.0, 1e-9);
+  EXPECT_NEAR(at_identity.percent, 10.0, 1e-9);  // 10 px of 100
+  EXPECT_NEAR(ReprojectionErrorPercent(pair, Rigid3d::Identity()), 10.0, 1e-9);
+}
+
+TEST(ReprojectionErrorTest, UsesTheMethodsDepth) {
+  const ImagePair pair = ShiftedPair();
+  // With D = 4 at the true pose, the predicted shift is 5 px instead of 10.
+  const ImageF depth(100, 50, 1, 4.0f);
+  EXPECT_NEAR(ReprojectionErrorPercent(pair, pair.cam1_from_cam0(), depth), 5.0,
+              1e-9);
+  // Pixels invalid in the method's depth are left out.
+  ImageF half = depth;
+  for (int y = 0; y < 50; ++y)
+    for (int x = 0; x < 50; ++x) half.at(x, y) = 0.0f;
+  const ReprojectionError e =
+      ComputeReprojectionError(pair, pair.cam1_from_cam0(), half);
+  EXPECT_EQ(e.num_valid, 50 * 50);
+  EXPECT_NEAR(e.percent, 5.0, 1e-9);
+  EXPECT_THROW(ComputeReprojectionError(pair, Rigid3d::Identity(),
+                                        ImageF(10, 10, 1, 1.0f)),
+               Error);
+}
+
+TEST(ReprojectionErrorTest, InvalidGroundTruthAndPointsBehind) {
+  ImagePair pair = ShiftedPair();
+  for (int x = 0; x < 100; ++x) pair.v0.depth.at(x, 0) = 0.0f;
+  EXPECT_EQ(ComputeReprojectionError(pair, Rigid3d::Identity()).num_valid,
+            100 * 49);
+  // Moving v1 3 units forward puts every point (z = 2) behind it.
+  const Rigid3d forward(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -3));
+  const ReprojectionError e = ComputeReprojectionError(pair, forward);
+  EXPECT_EQ(e.num_behind, e.num_valid);
+  EXPECT_TRUE(std::isinf(e.percent));
+  // No valid pixel at all: NaN, and no depth at all: an error naming the pair.
+  pair.v0.depth = ImageF(100, 50, 1, 0.0f);
+  EXPECT_TRUE(std::isnan(ReprojectionErrorPercent(pair, Rigid3d::Identity())));
+  pair.v0.depth = ImageF();
+  try {
+    ReprojectionErrorPercent(pair, Rigid3d::Identity());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("shifted"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace regnet

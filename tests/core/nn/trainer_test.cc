@@ -1,0 +1,328 @@
+#include "core/nn/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "core/geometry/pose_distortion.h"
+#include "core/methods/learned_methods.h"
+#include "core/methods/registration_method.h"
+#include "core/nn/jacobian_network.h"
+#include "core/nn/regnet_model.h"
+#include "core/nn/regnet_model_torch.h"
+#include "core/nn/torch_geometry.h"
+#include "core/nn/torch_lm_solver.h"
+#include "core/util/check.h"
+#include "loaders/synth/synth_generator.h"
+#include "tests/test_util.h"
+
+namespace regnet {
+namespace {
+
+// Synthetic pairs at the tiny config's 128x96, small motion.
+std::vector<ImagePair> TinyPairs(int n, uint64_t seed = 7) {
+  SynthOptions so;
+  so.width = 128;
+  so.height = 96;
+  so.motion = SynthMotionPreset::Small();
+  SynthGenerator gen(seed, so);
+  std::vector<ImagePair> pairs;
+  for (int i = 0; i < n; ++i) pairs.push_back(gen.Generate(i));
+  return pairs;
+}
+
+// s(theta) = sum(W * pose after two differentiable LM iterations with the JPN's
+// Jacobian), in double. Returns s and fills the analytic gradients of the
+// chosen inputs.
+struct TinyLmProblem {
+  JacobianNetwork jpn{nullptr};
+  torch::Tensor f1, f2, depth, K, init, weights;
+  bool residual = true;
+
+  explicit TinyLmProblem(bool residual_jacobian) : residual(residual_jacobian) {
+    torch::manual_seed(11);
+    NetworkConfig c = NetworkConfig::Preset("tiny");
+    c.jpn_residual = residual;
+    jpn = JacobianNetwork(c);
+    jpn->to(torch::kDouble);
+    const int64_t ch = c.feature_channels[0];
+    const auto d = torch::kDouble;
+    // Smooth random features: upsampled noise.
+    f2 = torch::nn::functional::interpolate(
+        torch::rand({1, ch, 4, 5}, d),
+        torch::nn::functional::InterpolateFuncOptions()
+            .size(std::vector<int64_t>{6, 8})
+            .mode(torch::kBilinear)
+            .align_corners(false));
+    f1 = (f2 + 0.05 * torch::rand({1, ch, 6, 8}, d)).set_requires_grad(true);
+    depth = torch::full({1, 1, 6, 8}, 2.0, d);
+    K = torch::tensor({6.0, 0.0, 4.0, 0.0, 6.0, 3.0, 0.0, 0.0, 1.0}, d)
+            .view({1, 3, 3});
+    Rigid3d pose;
+    pose.rotation =
+        Eigen::AngleAxisd(0.03, Eigen::Vector3d(0.2, 1, 0.1).normalized())
+            .toRotationMatrix();
+    pose.translation = Eigen::Vector3d(0.04, -0.02, 0.03);
+    init = tg::PosesToTensor({pose}, torch::TensorOptions().dtype(d));
+    weights = torch::rand({1, 4, 4}, d);
+  }
+
+  torch::Tensor Evaluate() {
+    LearnedJacobian source(jpn, JacobianMode::kLearnedPose, residual);
+    LmLevel level;
+    level.f1 = f1;
+    level.f2 = f2;
+    level.K0 = K;
+    level.K1 = K;
+    level.depth = depth;
+    level.jacobian = &source;
+    RegistrationOptions ro;
+    ro.adaptive_lambda = false;
+    ro.differentiable = true;
+    ro.iterations_per_level = 2;
+    // Heavy damping keeps both steps inside the 8x6 image (small, smooth
+    // steps).
+    ro.initial_lambda = 100.0;
+    ro.min_valid_pixels = 4;
+    ro.record_iterations = false;
+    const LmOutput out = SolveLm({level}, init, ro);
+    EXPECT_EQ(out.summaries[0].termination, TerminationType::kMaxIterations)
+        << out.summaries[0].message;
+    return (out.cam1_from_cam0 * weights).sum();
+  }
+};
+
+class LearnedJacobianGradient : public ::testing::TestWithParam<bool> {};
+
+TEST_P(LearnedJacobianGradient, ThroughLmMatchesFiniteDifferences) {
+  TinyLmProblem p(GetParam());
+  torch::Tensor bias = p.jpn->named_parameters(true)["output.bias"];
+  torch::Tensor w_in = p.jpn->named_parameters(true)["input.weight"];
+  const torch::Tensor s = p.Evaluate();
+  s.backward();
+  ASSERT_TRUE(bias.grad().defined());
+  ASSERT_TRUE(p.f1.grad().defined());
+  EXPECT_GT(bias.grad().abs().sum().item<double>(), 0.0);
+  const double eps = 1e-6;
+  auto check = [&](torch::Tensor param, std::vector<int64_t> index) {
+    torch::NoGradGuard no_grad;
+    torch::Tensor flat = param.view(-1);
+    int64_t i = 0;
+    for (size_t k = 0; k < index.size(); ++k) i = i * param.size(k) + index[k];
+    const double analytic = param.grad().view(-1)[i].item<double>();
+    const double old = flat[i].item<double>();
+    flat[i] = old + eps;
+    const double plus = p.Evaluate().item<double>();
+    flat[i] = old - eps;
+    const double minus = p.Evaluate().item<double>();
+    flat[i] = old;
+    const double numeric = (plus - minus) / (2 * eps);
+    EXPECT_NEAR(analytic, numeric, 1e-5 + 1e-4 * std::abs(numeric))
+        << "entry " << i << " of a tensor of shape " << param.sizes();
+  };
+  check(bias, {0});
+  check(bias, {17});
+  check(bias, {40});
+  check(w_in, {3, 2, 1, 1});
+  check(p.f1, {0, 2, 3, 4});
+  check(p.f1, {0, 5, 1, 6});
+}
+
+INSTANTIATE_TEST_SUITE_P(ResidualAndWhole, LearnedJacobianGradient,
+                         ::testing::Bool());
+
+TEST(Trainer, TwentyStepsLowerTheLossOnAFixedBatch) {
+  TrainOptions o;
+  o.config = "tiny";
+  o.stage_steps = {20, 0, 0, 0};
+  o.batch_size = 2;
+  o.learning_rate = 1e-3;
+  o.lm_iterations = 3;
+  o.val_fraction = 0;
+  o.checkpoint_every = 0;
+  o.vary_distortion = false;
+  o.bootstrap_fraction = 1.0;
+  o.quiet = true;
+  o.seed = 5;
+  VectorPairSource data(TinyPairs(2));
+  const std::string dir = test::MakeTempDir("regnet_train");
+  const TrainSummary s = Train(data, o, dir + "/m.pt");
+  ASSERT_EQ(s.losses.size(), 20u);
+  const double first =
+      std::accumulate(s.losses.begin(), s.losses.begin() + 5, 0.0);
+  const double last = std::accumulate(s.losses.end() - 5, s.losses.end(), 0.0);
+  // Deterministic (seeded, fixed batch and distortion); the JPN's correction
+  // starts at zero, so 20 steps lower the loss by a few percent.
+  EXPECT_LT(last, 0.99 * first)
+      << "first " << first / 5 << " last " << last / 5;
+  EXPECT_EQ(ReadModelInfo(dir + "/m.pt").hash, s.model_hash);
+}
+
+TEST(Trainer, AllStagesCheckpointResumeAndLearnedMethods) {
+  const std::string dir = test::MakeTempDir("regnet_train");
+  std::vector<ImagePair> pairs = TinyPairs(5, 9);
+  VectorPairSource data(pairs);
+  TrainOptions o;
+  o.config = "tiny";
+  o.jacobian_mode = JacobianMode::kNumerical;
+  o.stage_steps = {1, 1, 1, 1};
+  o.batch_size = 2;
+  o.lm_iterations = 2;
+  o.val_fraction = 0.2;
+  o.val_every = 2;
+  o.checkpoint_every = 2;
+  o.quiet = true;
+  o.log_path = dir + "/log.csv";
+  const TrainSummary s = Train(data, o, dir + "/lf.pt");
+  EXPECT_EQ(s.steps, 4);
+  for (double l : s.losses) EXPECT_TRUE(std::isfinite(l));
+  ASSERT_FALSE(s.validations.empty());
+  EXPECT_EQ(s.validations.back().num_pairs, 1);
+  EXPECT_EQ(ReadModelInfo(dir + "/lf.pt").config.jacobian_mode,
+            JacobianMode::kNumerical);
+  EXPECT_EQ(ReadModelInfo(dir + "/lf.pt").MetadataValue("step"), "4");
+
+  // Resume from the step-2 checkpoint: two steps remain.
+  TrainOptions r = o;
+  r.resume_path = dir + "/lf.pt.ckpt";
+  EXPECT_EQ(ReadModelInfo(r.resume_path).MetadataValue("step"), "2");
+  EXPECT_EQ(Train(data, r, dir + "/lf2.pt").steps, 2);
+  r.jacobian_mode = JacobianMode::kLearnedPose;
+  EXPECT_THROW(Train(data, r, dir + "/bad.pt"), Error);
+
+  MethodOptions mo;
+  mo.model_path = dir + "/lf.pt";
+  mo.iterations_per_level = 2;
+  auto lf = CreateRegistrationMethod("learned-feature", mo);
+  EXPECT_EQ(lf->Name(), "learned-feature");
+  const ImagePair& pair = pairs[0];
+  RegistrationResult res = lf->Register(pair, Rigid3d());
+  EXPECT_TRUE(res.summary.usable()) << res.summary.message;
+  EXPECT_TRUE(res.cam1_from_cam0.ToMatrix().allFinite());
+  mo.mode = DepthMode::kMono;
+  res = CreateRegistrationMethod("learned-feature", mo)
+            ->Register(pair, Rigid3d());
+  EXPECT_TRUE(res.summary.usable()) << res.summary.message;
+  EXPECT_EQ(res.depth0.width(), pair.v0.image.width());
+  try {
+    CreateRegistrationMethod("regnet", mo);
+    ADD_FAILURE() << "regnet accepted a numerical-Jacobian model";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("learned-feature"), std::string::npos);
+  }
+
+  // A JPN model: regnet and regnet-nj run, learned-feature refuses.
+  o.jacobian_mode = JacobianMode::kLearnedPose;
+  o.stage_steps = {1, 0, 0, 0};
+  o.log_path.clear();
+  Train(data, o, dir + "/rn.pt");
+  mo.model_path = dir + "/rn.pt";
+  mo.mode = DepthMode::kRgbd;
+  for (const std::string name : {"regnet", "regnet-nj"}) {
+    res = CreateRegistrationMethod(name, mo)->Register(pair, Rigid3d());
+    EXPECT_TRUE(res.summary.usable()) << name << ": " << res.summary.message;
+  }
+  EXPECT_THROW(CreateRegistrationMethod("learned-feature", mo), Error);
+}
+
+// RunPipeline on two tiny pairs with an untrained model, from a distorted
+// start.
+struct TinyPipeline {
+  RegNetModel model{nullptr};
+  std::vector<ImagePair> pairs = TinyPairs(2, 13);
+  PairBatch batch;
+  torch::Tensor init;
+
+  TinyPipeline() {
+    torch::manual_seed(3);
+    model = RegNetModel(NetworkConfig::Preset("tiny"));
+    model->eval();
+    std::vector<const ImagePair*> ptrs = {&pairs[0], &pairs[1]};
+    batch = MakePairBatch(ptrs, 128, 96, torch::kCPU);
+    std::vector<Rigid3d> starts;
+    DistortionOptions d;
+    for (const ImagePair& p : pairs) {
+      starts.push_back(DistortedPose(p.cam1_from_cam0(),
+                                     MeanValidDepth(p.v0.depth), d, p.name, 0));
+    }
+    init = tg::PosesToTensor(starts, batch.pose_gt.options());
+  }
+
+  PipelineOptions Options() const {
+    PipelineOptions po;
+    po.learned_jacobian = false;
+    po.solver.adaptive_lambda = false;
+    po.solver.initial_lambda = 1e-2;
+    po.solver.iterations_per_level = 3;
+    po.solver.min_valid_pixels = 4;
+    po.solver.record_iterations = true;
+    return po;
+  }
+};
+
+TEST(RunPipeline, AdaptiveFineLevelsTakeOnlyCostLoweringSteps) {
+  TinyPipeline t;
+  torch::NoGradGuard no_grad;
+  for (const bool adaptive : {false, true}) {
+    PipelineOptions po = t.Options();
+    po.adaptive_fine_levels = adaptive;
+    const PipelineOutput out = RunPipeline(t.model, t.batch, t.init, po);
+    ASSERT_EQ(out.lm.level_poses.size(), 4u);
+    ASSERT_EQ(out.lm.summaries.size(), 2u);
+    int fine_records = 0, rejected = 0;
+    for (const RegistrationSummary& s : out.lm.summaries) {
+      int last_level = 0;
+      for (const IterationRecord& r : s.iterations) {
+        // Levels are numbered 0..3 in order across the per-level solves.
+        EXPECT_GE(r.level, last_level);
+        last_level = r.level;
+        if (r.level == 0 || !adaptive) {
+          // Fixed damping takes every step that keeps enough valid pixels.
+          EXPECT_EQ(r.accepted, r.num_valid >= 4)
+              << "level " << r.level << " valid " << r.num_valid;
+          continue;
+        }
+        ++fine_records;
+        if (r.accepted) {
+          EXPECT_LT(r.new_cost, r.cost) << "level " << r.level;
+        } else {
+          ++rejected;
+          EXPECT_EQ(r.new_cost, r.cost);
+        }
+      }
+      EXPECT_EQ(last_level, 3);
+      EXPECT_EQ(s.num_iterations, static_cast<int>(s.iterations.size()));
+    }
+    if (adaptive) {
+      EXPECT_GT(fine_records, 0);
+    }
+  }
+}
+
+TEST(RunPipeline, DetachBetweenLevelsCutsTheGradientToTheStart) {
+  TinyPipeline t;
+  for (const bool detach : {false, true}) {
+    PipelineOptions po = t.Options();
+    po.solver.differentiable = true;
+    po.solver.record_iterations = false;
+    po.solver.initial_lambda = 10.0;  // small, smooth steps
+    po.detach_between_levels = detach;
+    const torch::Tensor init = t.init.clone().set_requires_grad(true);
+    const PipelineOutput out = RunPipeline(t.model, t.batch, init, po);
+    out.lm.cam1_from_cam0.sum().backward();
+    const torch::Tensor g = init.grad();
+    const double norm = g.defined() ? g.abs().sum().item<double>() : 0.0;
+    // Cut: the final pose no longer depends on the start (only on the
+    // level-0 pose's value); not cut: it does, through all four levels.
+    if (detach) {
+      EXPECT_EQ(norm, 0.0);
+    } else {
+      EXPECT_GT(norm, 0.0);
+      EXPECT_TRUE(std::isfinite(norm));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace regnet
