@@ -11,15 +11,13 @@
 //   PinholeCamera::Scaled. The returned pose is metric and frame-independent of
 //   the resize (cam1_from_cam0 of the stored views).
 // - The libraries put pixel centres at integer coordinates; our cameras put
-// them
-//   at +0.5 (camera.h), so their principal point is (cx - 0.5, cy - 0.5).
+//   them at +0.5 (camera.h), so their principal point is (cx - 0.5, cy - 0.5).
 // - A pair a method cannot register (missing depth, too few matches, the
-// library
-//   reporting failure) gives TerminationType::kFailure with a message and the
-//   initial pose; Register never throws for such a pair. A returned pose is
-//   reported as kConverged (the libraries do not say whether their iteration
-//   budget ran out). opencv-rgbd and open3d with iterations_per_level = 0
-//   return the initial pose as kMaxIterations (the libraries refuse a zero
+//   library reporting failure) gives TerminationType::kFailure with a message
+//   and the initial pose; Register never throws for such a pair. A returned
+//   pose is reported as kConverged (the libraries do not say whether their
+//   iteration budget ran out). opencv-rgbd and open3d with iterations_per_level
+//   = 0 return the initial pose as kMaxIterations (the libraries refuse a zero
 //   budget).
 // - summary.time_ms is the wall time of the whole Register call (resize,
 //   conversion and the library call).

@@ -2,15 +2,12 @@
 
 // The learned registration methods of docs/PROTOCOL.md section 4 (torch-free
 // header):
-//   regnet          learned features + the JPN's Jacobian at level 0, numerical
-//   at
-//                   levels 1-3 (needs a model trained with the JPN);
-//   regnet-nj       the same model's features with the numerical Jacobian at
-//   every
-//                   level (needs a JPN model: it is RegNet's ablation);
-//   learned-feature a model trained with the numerical Jacobian (no JPN),
-//   numerical
-//                   Jacobian at test time.
+// - regnet: learned features + the JPN's Jacobian at level 0, numerical at
+//   levels 1-3 (needs a model trained with the JPN);
+// - regnet-nj: the same model's features with the numerical Jacobian at every
+//   level (needs a JPN model: it is RegNet's ablation);
+// - learned-feature: a model trained with the numerical Jacobian (no JPN),
+//   numerical Jacobian at test time.
 // All run the model's pipeline (core/regnet_model_torch.h): pairs resized to
 // the model's input size, four levels, MethodOptions::iterations_per_level LM
 // iterations per level with the fixed damping the model was trained with. RGB-D

@@ -14,9 +14,8 @@ enum class JacobianMode {
   // The paper: the JPN predicts dr/ddelta, C x 6 entries per pixel.
   kLearnedPose,
   // Ablation: the JPN predicts df2/du, df2/dv (2 x C entries per pixel),
-  // chained
-  // with the analytic warp derivative d(u,v)/ddelta (Eq. 5 with learned
-  // gradients).
+  // chained with the analytic warp derivative d(u,v)/ddelta (Eq. 5 with
+  // learned gradients).
   kLearnedFeatureGradient,
 };
 const char* JacobianModeName(JacobianMode mode);

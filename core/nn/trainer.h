@@ -15,8 +15,8 @@
 // lm_iterations per level (the same solver as inference, differentiable), then
 // the loss on the poses after the stage's levels.
 //
-// Loss (Eq. 8), normalised so numbers read as image-width percentages: per
-// pair,
+// Loss (Eq. 8), normalised so numbers read as image-width percentages, per
+// pair:
 //   L = mean over valid v0 pixels x (on the level-3 grid) of
 //       rho( 100 |tau(x, T, D) - tau(x, T*, D*)| / W ),
 // rho(e) = e^2 for e <= e_max, 2 e_max e - e_max^2 beyond (Huber-like, so
