@@ -25,7 +25,7 @@ target_link_libraries(regnet_test_main PUBLIC GTest::gtest regnet_util)
 # LibTorch only where it includes the engine's internal torch headers).
 regnet_add_test(NAME core_util_test
   SOURCES core/util/fnv1a_test.cc core/util/parallel_test.cc
-          core/util/progress_bar_test.cc
+          core/util/progress_bar_test.cc core/util/zip_integrity_test.cc
   LIBS regnet_util)
 regnet_add_test(NAME core_geometry_test
   SOURCES core/geometry/camera_test.cc core/geometry/pose_distortion_test.cc
@@ -37,12 +37,14 @@ regnet_add_test(NAME core_solver_test
   LIBS regnet_solver regnet_methods)
 regnet_add_test(NAME core_nn_test
   SOURCES core/nn/feature_network_test.cc core/nn/jacobian_source_test.cc
-          core/nn/model_problem_test.cc core/nn/torch_geometry_test.cc
+          core/nn/model_problem_test.cc core/nn/regnet_model_test.cc
+          core/nn/torch_geometry_test.cc
           core/nn/torch_lm_solver_test.cc
           core/nn/torch_photometric_problem_test.cc core/nn/trainer_test.cc
   LIBS regnet_nn regnet_methods regnet_synth ${TORCH_LIBRARIES})
 regnet_add_test(NAME core_methods_test
   SOURCES core/methods/classical_methods_test.cc
+          core/methods/composed_method_test.cc
           core/methods/real_data_registration_test.cc
   LIBS regnet_methods regnet_eval regnet_io)
 regnet_add_test(NAME core_eval_test

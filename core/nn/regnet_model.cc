@@ -9,6 +9,7 @@
 #include "core/nn/torch_geometry.h"
 #include "core/util/check.h"
 #include "core/util/file_util.h"
+#include "core/util/zip_integrity.h"
 
 namespace regnet {
 namespace {
@@ -34,6 +35,9 @@ std::string ReadString(torch::serialize::InputArchive& archive,
 
 void LoadArchive(const std::string& bytes, const std::string& path,
                  torch::serialize::InputArchive* archive) {
+  // LibTorch's reader does not check the zip's CRC-32s: without this a
+  // flipped bit in the tensor data loads silently as a different model.
+  VerifyZipIntegrity(bytes, path);
   try {
     archive->load_from(bytes.data(), bytes.size());
   } catch (const std::exception& e) {

@@ -5,6 +5,7 @@ add_library(regnet_util
   malloc_tuning.cc
   parallel.cc
   progress_bar.cc
+  zip_integrity.cc
 )
 target_include_directories(regnet_util PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -48,6 +48,13 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
 }
 
 std::string ReadFile(const std::string& path) {
+  // A FIFO or device would block or never end: only regular files are read.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  REGNET_CHECK(!ec && std::filesystem::exists(status))
+      << path << ": no such file";
+  REGNET_CHECK(std::filesystem::is_regular_file(status))
+      << path << ": not a regular file";
   std::ifstream file(path, std::ios::binary);
   REGNET_CHECK(file) << path << ": cannot open for reading";
   std::ostringstream ss;

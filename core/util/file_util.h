@@ -29,7 +29,9 @@ class AtomicOutput {
 
 // Writes `content` to `path` atomically (through AtomicOutput).
 void WriteFileAtomic(const std::string& path, const std::string& content);
-// Reads a whole file; throws regnet::Error naming the path when it cannot.
+// Reads a whole regular file; throws regnet::Error naming the path when it
+// is missing, not a regular file (a FIFO, a device, a directory) or
+// unreadable.
 std::string ReadFile(const std::string& path);
 
 }  // namespace regnet
