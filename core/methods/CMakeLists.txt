@@ -6,6 +6,7 @@ add_library(regnet_methods
   conventional_method.cc
   learned_methods.cc
   open3d_method.cc
+  composed_method.cc
   registration_method.cc
 )
 target_link_libraries(regnet_methods

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "core/methods/classical_methods.h"
+#include "core/methods/composed_method.h"
 #include "core/methods/conventional_method.h"
 #include "core/methods/learned_methods.h"
 #include "core/util/check.h"
@@ -29,7 +30,7 @@ std::vector<std::string> RegistrationMethodNames() {
 std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
     const std::string& name, const MethodOptions& options) {
   options.Check();
-  // Each method adds its line here as it lands.
+  if (IsComposedMethodName(name)) return CreateComposedMethod(name, options);
   if (name == "conventional")
     return std::make_unique<ConventionalMethod>(options);
   if (name == "opencv-rgbd") return CreateOpenCvRgbdMethod(options);
@@ -40,7 +41,8 @@ std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
   std::ostringstream known;
   for (const auto& n : RegistrationMethodNames()) known << " " << n;
   REGNET_THROW() << "unknown or unavailable registration method '" << name
-                 << "' (methods:" << known.str() << ")";
+                 << "' (methods:" << known.str()
+                 << ", or two of them composed as A+B)";
 }
 
 }  // namespace regnet

@@ -41,6 +41,24 @@ struct MethodOptions {
   void Check() const;
 };
 
+// One stage of a composed method "A+B" (core/methods/composed_method.h).
+struct StageResult {
+  // The stage's method name, e.g. "sift-pnp".
+  std::string method;
+  // Where the stage started: "init" (the caller's initial pose) or the name of
+  // the stage whose pose it started from.
+  std::string start;
+  // The stage's own pose and summary.
+  Rigid3d cam1_from_cam0;
+  RegistrationSummary summary;
+  // The ground-truth-free check the composition chooses by: the photometric
+  // cost (mean squared grey residual) at the stage's pose and its valid pixel
+  // count; check_valid = false when it could not be evaluated.
+  bool check_valid = false;
+  double check_cost = 0.0;
+  int check_num_valid = 0;
+};
+
 // The outcome of registering one pair.
 struct RegistrationResult {
   // The estimated motion of the pair, in the pair's own (stored) camera frames.
@@ -49,6 +67,10 @@ struct RegistrationResult {
   // (camera z, 0 = invalid). Empty when the method uses no dense depth.
   ImageF depth0;
   RegistrationSummary summary;
+  // Composed methods only: every stage in order, and the index of the stage
+  // whose pose is the result (-1 = the caller's initial pose was kept).
+  std::vector<StageResult> stages;
+  int kept_stage = -1;
 };
 
 // One registration method, named as in docs/PROTOCOL.md section 4. Instances
@@ -68,7 +90,9 @@ class RegistrationMethod {
                                       const Rigid3d& cam1_from_cam0_init) = 0;
 };
 
-// The names CreateRegistrationMethod accepts, in docs/PROTOCOL.md order.
+// The names of the single methods, in docs/PROTOCOL.md order.
+// CreateRegistrationMethod also accepts compositions of them, "A+B" (run A,
+// then B from A's pose; core/methods/composed_method.h).
 std::vector<std::string> RegistrationMethodNames();
 
 // Creates the named method; throws regnet::Error for an unknown name or options

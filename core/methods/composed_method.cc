@@ -1,0 +1,205 @@
+#include "core/methods/composed_method.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include "core/solver/photometric_problem.h"
+#include "core/util/check.h"
+
+namespace regnet {
+namespace {
+
+// A candidate pose with its photometric check.
+struct Candidate {
+  Rigid3d pose;
+  bool valid = false;
+  double cost = 0.0;
+  int num_valid = 0;
+};
+
+// The photometric cost of candidate poses of one pair, warping with one depth
+// map of v0: the conventional problem at one level (Eq. 1 with grey levels).
+class PhotometricCheck {
+ public:
+  // No check (every Evaluate leaves the candidate invalid) when depth0 is
+  // empty or the pair cannot be evaluated.
+  PhotometricCheck(const ImagePair& pair, const ImageF& depth0,
+                   int check_width) {
+    const int w = pair.v0.image.width(), h = pair.v0.image.height();
+    if (depth0.empty() || w <= 0 || h <= 0) return;
+    ImagePair with_depth = pair;
+    with_depth.v0.depth = depth0;
+    RegistrationOptions o;
+    o.num_levels = 1;
+    o.width = std::min(check_width, w);
+    o.height = std::max(
+        1, static_cast<int>(std::lround(static_cast<double>(h) * o.width / w)));
+    try {
+      problem_ = std::make_unique<PhotometricProblem>(with_depth, o);
+    } catch (const Error&) {
+      problem_.reset();  // e.g. no valid depth: no check
+    }
+  }
+
+  bool enabled() const { return problem_ != nullptr; }
+
+  Candidate Evaluate(const Rigid3d& pose) const {
+    Candidate c;
+    c.pose = pose;
+    if (!problem_ || !pose.rotation.allFinite() ||
+        !pose.translation.allFinite())
+      return c;
+    const CostAndStep e = problem_->Evaluate(pose, 0, 0.0);
+    c.valid = e.valid;
+    c.cost = e.cost;
+    c.num_valid = e.num_valid;
+    return c;
+  }
+
+ private:
+  std::unique_ptr<PhotometricProblem> problem_;
+};
+
+// True when `a` is at least as good as `b`: a valid check, not far fewer
+// valid pixels, and a cost not above b's.
+bool AtLeastAsGood(const Candidate& a, const Candidate& b,
+                   double min_valid_ratio) {
+  if (!a.valid) return false;
+  if (!b.valid) return true;
+  if (a.num_valid < min_valid_ratio * b.num_valid) return false;
+  if (b.num_valid < min_valid_ratio * a.num_valid) return true;
+  return a.cost <= b.cost;
+}
+
+StageResult MakeStage(const std::string& method, const std::string& start,
+                      const RegistrationResult& r, const Candidate& check) {
+  StageResult s;
+  s.method = method;
+  s.start = start;
+  s.cam1_from_cam0 = r.cam1_from_cam0;
+  s.summary = r.summary;
+  s.summary.iterations.clear();  // the kept stage's trace is the result's
+  s.check_valid = check.valid;
+  s.check_cost = check.cost;
+  s.check_num_valid = check.num_valid;
+  return s;
+}
+
+}  // namespace
+
+void ComposedMethodOptions::Check() const {
+  REGNET_CHECK(check_width >= 8)
+      << "check_width must be >= 8, got " << check_width;
+  REGNET_CHECK(min_valid_ratio >= 0.0 && min_valid_ratio <= 1.0)
+      << "min_valid_ratio must be in [0, 1], got " << min_valid_ratio;
+}
+
+ComposedMethod::ComposedMethod(std::unique_ptr<RegistrationMethod> first,
+                               std::unique_ptr<RegistrationMethod> second,
+                               const ComposedMethodOptions& options)
+    : first_(std::move(first)), second_(std::move(second)), options_(options) {
+  REGNET_CHECK(first_ && second_) << "a composed method needs two stages";
+  options_.Check();
+}
+
+std::string ComposedMethod::Name() const {
+  return first_->Name() + "+" + second_->Name();
+}
+
+bool ComposedMethod::RequiresDepth() const {
+  return first_->RequiresDepth() || second_->RequiresDepth();
+}
+
+RegistrationResult ComposedMethod::Register(const ImagePair& pair,
+                                            const Rigid3d& init) {
+  const auto start_time = std::chrono::steady_clock::now();
+  const bool rgbd = options_.mode == DepthMode::kRgbd;
+  const double ratio = options_.min_valid_ratio;
+
+  // Stage A, and whether its pose is a better start than the caller's.
+  const RegistrationResult a = first_->Register(pair, init);
+  const PhotometricCheck check_a(pair, rgbd ? pair.v0.depth : a.depth0,
+                                 options_.check_width);
+  const Candidate init_a = check_a.Evaluate(init);
+  const Candidate cand_a = check_a.Evaluate(a.cam1_from_cam0);
+  const bool a_trusted =
+      a.summary.usable() &&
+      (!check_a.enabled() || AtLeastAsGood(cand_a, init_a, ratio));
+
+  // Stage B from A's pose, or from the initial pose when A is not trusted.
+  const Rigid3d& b_start = a_trusted ? a.cam1_from_cam0 : init;
+  const RegistrationResult b = second_->Register(pair, b_start);
+  const ImageF& depth_b =
+      rgbd ? pair.v0.depth : (b.depth0.empty() ? a.depth0 : b.depth0);
+  const PhotometricCheck check_b(pair, depth_b, options_.check_width);
+  const Candidate start_b = check_b.Evaluate(b_start);
+  const Candidate cand_b = check_b.Evaluate(b.cam1_from_cam0);
+  const bool b_kept =
+      b.summary.usable() &&
+      (!check_b.enabled() || AtLeastAsGood(cand_b, start_b, ratio));
+
+  RegistrationResult out;
+  out.stages.push_back(MakeStage(first_->Name(), "init", a, cand_a));
+  out.stages.push_back(MakeStage(
+      second_->Name(), a_trusted ? first_->Name() : "init", b, cand_b));
+  std::ostringstream why;
+  if (b_kept) {
+    out.kept_stage = 1;
+    out.cam1_from_cam0 = b.cam1_from_cam0;
+    out.depth0 = b.depth0.empty() ? a.depth0 : b.depth0;
+    out.summary = b.summary;
+    why << "kept " << second_->Name();
+  } else if (a_trusted) {
+    out.kept_stage = 0;
+    out.cam1_from_cam0 = a.cam1_from_cam0;
+    out.depth0 = a.depth0;
+    out.summary = a.summary;
+    why << "kept " << first_->Name() << ": " << second_->Name()
+        << (b.summary.usable() ? " raised the photometric cost" : " failed");
+  } else {
+    out.kept_stage = -1;
+    out.cam1_from_cam0 = init;
+    out.depth0 = rgbd ? pair.v0.depth : ImageF();
+    out.summary = RegistrationSummary();
+    out.summary.termination = TerminationType::kFailure;
+    why << "kept the initial pose: neither stage improved on it";
+  }
+  if (!a_trusted) {
+    why << "; " << first_->Name()
+        << (a.summary.usable() ? " raised the photometric cost" : " failed")
+        << ", so " << second_->Name() << " started from the initial pose";
+  }
+  if (!out.summary.message.empty()) why << " (" << out.summary.message << ")";
+  out.summary.message = why.str();
+  out.summary.time_ms = std::chrono::duration<double, std::milli>(
+                            std::chrono::steady_clock::now() - start_time)
+                            .count();
+  return out;
+}
+
+bool IsComposedMethodName(const std::string& name) {
+  return name.find('+') != std::string::npos;
+}
+
+std::unique_ptr<RegistrationMethod> CreateComposedMethod(
+    const std::string& name, const MethodOptions& options) {
+  const size_t plus = name.find('+');
+  REGNET_CHECK(plus != std::string::npos)
+      << "'" << name << "' is not a composition A+B";
+  const std::string first = name.substr(0, plus);
+  const std::string second = name.substr(plus + 1);
+  REGNET_CHECK(!first.empty() && !second.empty() &&
+               second.find('+') == std::string::npos)
+      << "composed method '" << name
+      << "' must name exactly two methods, as A+B";
+  ComposedMethodOptions co;
+  co.mode = options.mode;
+  return std::make_unique<ComposedMethod>(
+      CreateRegistrationMethod(first, options),
+      CreateRegistrationMethod(second, options), co);
+}
+
+}  // namespace regnet
