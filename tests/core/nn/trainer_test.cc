@@ -132,10 +132,10 @@ TEST_P(LearnedJacobianGradient, ThroughLmMatchesFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(ResidualAndWhole, LearnedJacobianGradient,
                          ::testing::Bool());
 
-TEST(Trainer, TwentyStepsLowerTheLossOnAFixedBatch) {
+TEST(Trainer, FortyStepsLowerTheLossOnAFixedBatch) {
   TrainOptions o;
   o.config = "tiny";
-  o.stage_steps = {20, 0, 0, 0};
+  o.stage_steps = {40, 0, 0, 0};
   o.batch_size = 2;
   o.learning_rate = 1e-3;
   o.lm_iterations = 3;
@@ -148,12 +148,14 @@ TEST(Trainer, TwentyStepsLowerTheLossOnAFixedBatch) {
   VectorPairSource data(TinyPairs(2));
   const std::string dir = test::MakeTempDir("regnet_train");
   const TrainSummary s = Train(data, o, dir + "/m.pt");
-  ASSERT_EQ(s.losses.size(), 20u);
+  ASSERT_EQ(s.losses.size(), 40u);
   const double first =
       std::accumulate(s.losses.begin(), s.losses.begin() + 5, 0.0);
   const double last = std::accumulate(s.losses.end() - 5, s.losses.end(), 0.0);
   // Deterministic (seeded, fixed batch and distortion); the JPN's correction
-  // starts at zero, so 20 steps lower the loss by a few percent.
+  // starts at zero. Adam's first steps move every weight by about the
+  // learning rate and may raise the loss for a few steps (by 10 % on some
+  // CPUs' rounding); 40 steps lower it well below the start.
   EXPECT_LT(last, 0.99 * first)
       << "first " << first / 5 << " last " << last / 5;
   EXPECT_EQ(ReadModelInfo(dir + "/m.pt").hash, s.model_hash);
