@@ -45,6 +45,7 @@ regnet_add_test(NAME core_nn_test
 regnet_add_test(NAME core_methods_test
   SOURCES core/methods/classical_methods_test.cc
           core/methods/composed_method_test.cc
+          core/methods/registration_verdict_test.cc
           core/methods/real_data_registration_test.cc
   LIBS regnet_methods regnet_eval regnet_io)
 regnet_add_test(NAME core_eval_test

@@ -8,6 +8,7 @@ add_library(regnet_methods
   open3d_method.cc
   composed_method.cc
   registration_method.cc
+  registration_verdict.cc
 )
 target_link_libraries(regnet_methods
   PUBLIC regnet_solver

@@ -429,6 +429,7 @@ class SiftMethod : public internal::TimedMethod {
                                      "non-finite pose");
     }
     result.summary.termination = TerminationType::kConverged;
+    result.translation_up_to_scale = true;
     result.summary.message = std::to_string(n) + " matches, " +
                              std::to_string(inliers) +
                              " inliers; translation is a unit direction";

@@ -6,6 +6,7 @@
 #include "core/methods/composed_method.h"
 #include "core/methods/conventional_method.h"
 #include "core/methods/learned_methods.h"
+#include "core/methods/registration_verdict.h"
 #include "core/util/check.h"
 
 namespace regnet {
@@ -27,9 +28,10 @@ std::vector<std::string> RegistrationMethodNames() {
           "opencv-rgbd",  "open3d",          "sift",   "sift-pnp"};
 }
 
-std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
+namespace {
+
+std::unique_ptr<RegistrationMethod> CreateUncheckedMethod(
     const std::string& name, const MethodOptions& options) {
-  options.Check();
   if (IsComposedMethodName(name)) return CreateComposedMethod(name, options);
   if (name == "conventional")
     return std::make_unique<ConventionalMethod>(options);
@@ -43,6 +45,14 @@ std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
   REGNET_THROW() << "unknown or unavailable registration method '" << name
                  << "' (methods:" << known.str()
                  << ", or two of them composed as A+B)";
+}
+
+}  // namespace
+
+std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
+    const std::string& name, const MethodOptions& options) {
+  options.Check();
+  return WithVerdict(CreateUncheckedMethod(name, options), options.mode);
 }
 
 }  // namespace regnet

@@ -59,6 +59,26 @@ struct StageResult {
   int check_num_valid = 0;
 };
 
+// Whether a registration's pose is trusted, decided only from what a user has
+// (core/methods/registration_verdict.h): never the ground truth.
+struct RegistrationVerdict {
+  // False when the input was degenerate, the method failed, or a check below
+  // refused the pose.
+  bool trusted = false;
+  // Why the pose is not trusted ("" when trusted).
+  std::string reason;
+  // True when the photometric checks ran (RGB-D mode, or a method that
+  // returned a depth map); without them only the method's own word counts.
+  bool checked = false;
+  // Mean squared grey residual of v0 warped into v1 at the pose, and the same
+  // expectation for unrelated pixels (var(v0) + var(v1) + mean difference^2):
+  // their ratio is near 1 when the views do not overlap at that pose.
+  double cost = 0.0;
+  double unrelated_cost = 0.0;
+  // Fraction of v0's pixels with depth that land inside v1 at the pose.
+  double overlap = 0.0;
+};
+
 // The outcome of registering one pair.
 struct RegistrationResult {
   // The estimated motion of the pair, in the pair's own (stored) camera frames.
@@ -67,10 +87,16 @@ struct RegistrationResult {
   // (camera z, 0 = invalid). Empty when the method uses no dense depth.
   ImageF depth0;
   RegistrationSummary summary;
+  // True when the translation is only a direction (|t| = 1, e.g. `sift`'s
+  // essential matrix): its scale is unknown.
+  bool translation_up_to_scale = false;
   // Composed methods only: every stage in order, and the index of the stage
   // whose pose is the result (-1 = the caller's initial pose was kept).
   std::vector<StageResult> stages;
   int kept_stage = -1;
+  // The verdict on the pose (filled by every method CreateRegistrationMethod
+  // makes; a kFailure summary when not trusted).
+  RegistrationVerdict verdict;
 };
 
 // One registration method, named as in docs/PROTOCOL.md section 4. Instances
@@ -95,9 +121,11 @@ class RegistrationMethod {
 // then B from A's pose; core/methods/composed_method.h).
 std::vector<std::string> RegistrationMethodNames();
 
-// Creates the named method; throws regnet::Error for an unknown name or options
-// it cannot satisfy (a learned method without a model file, an RGB-D method in
-// mono mode).
+// Creates the named method, wrapped so that degenerate input fails before any
+// work and every result carries its verdict (WithVerdict in
+// core/methods/registration_verdict.h); throws regnet::Error for an unknown
+// name or options it cannot satisfy (a learned method without a model file, an
+// RGB-D method in mono mode).
 std::unique_ptr<RegistrationMethod> CreateRegistrationMethod(
     const std::string& name, const MethodOptions& options);
 

@@ -241,7 +241,7 @@ TEST(ClassicalMethodsTest, FailuresAreReportedAsFailures) {
     const RegistrationResult r =
         CreateRegistrationMethod(name, MethodOptions())->Register(flat, init);
     EXPECT_EQ(r.summary.termination, TerminationType::kFailure);
-    EXPECT_NE(r.summary.message.find("flat"), std::string::npos)
+    EXPECT_NE(r.summary.message.find("pair 'flat'"), std::string::npos)
         << r.summary.message;
     EXPECT_EQ(r.cam1_from_cam0.ToMatrix(), init.ToMatrix());
   }
