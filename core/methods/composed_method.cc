@@ -5,8 +5,10 @@
 #include <cmath>
 #include <sstream>
 #include <utility>
+#include <vector>
 
-#include "core/solver/photometric_problem.h"
+#include "core/solver/photometric_host_solver.h"
+#include "core/solver/photometric_pyramid.h"
 #include "core/util/check.h"
 
 namespace regnet {
@@ -20,12 +22,14 @@ struct Candidate {
   int num_valid = 0;
 };
 
-// The photometric cost of candidate poses of one pair, warping with one depth
-// map of v0: the conventional problem at one level (Eq. 1 with grey levels).
+// The photometric comparison of two candidate poses of one pair, warping with
+// one depth map of v0 (the conventional problem at one level, Eq. 1 with grey
+// levels). Both are scored on the pixels valid at both poses, by the variance
+// of the residual (a mean brightness change between the views costs nothing).
 class PhotometricCheck {
  public:
-  // No check (every Evaluate leaves the candidate invalid) when depth0 is
-  // empty or the pair cannot be evaluated.
+  // No check (Compare leaves both invalid) when depth0 is empty or the pair
+  // cannot be evaluated.
   PhotometricCheck(const ImagePair& pair, const ImageF& depth0,
                    int check_width) {
     const int w = pair.v0.image.width(), h = pair.v0.image.height();
@@ -38,40 +42,54 @@ class PhotometricCheck {
     o.height = std::max(
         1, static_cast<int>(std::lround(static_cast<double>(h) * o.width / w)));
     try {
-      problem_ = std::make_unique<PhotometricProblem>(with_depth, o);
+      solver_ = std::make_unique<PhotometricHostSolver>(
+          BuildPhotometricPyramid(with_depth, 1, o.width, o.height), o);
     } catch (const Error&) {
-      problem_.reset();  // e.g. no valid depth: no check
+      solver_.reset();  // e.g. no valid depth: no check
     }
   }
 
-  bool enabled() const { return problem_ != nullptr; }
+  bool enabled() const { return solver_ != nullptr; }
 
-  Candidate Evaluate(const Rigid3d& pose) const {
-    Candidate c;
-    c.pose = pose;
-    if (!problem_ || !pose.rotation.allFinite() ||
-        !pose.translation.allFinite())
-      return c;
-    const CostAndStep e = problem_->Evaluate(pose, 0, 0.0);
-    c.valid = e.valid;
-    c.cost = e.cost;
-    c.num_valid = e.num_valid;
-    return c;
+  // Fills a and b (their poses set by the caller) with their costs on the
+  // common valid pixels and their own valid counts.
+  void Compare(Candidate* a, Candidate* b) const {
+    if (!solver_ || !Finite(a->pose) || !Finite(b->pose)) return;
+    const std::vector<PhotometricTerm> ta = solver_->Terms(a->pose, 0);
+    const std::vector<PhotometricTerm> tb = solver_->Terms(b->pose, 0);
+    double sa = 0, sa2 = 0, sb = 0, sb2 = 0;
+    int common = 0;
+    a->num_valid = b->num_valid = 0;
+    for (size_t i = 0; i < ta.size(); ++i) {
+      a->num_valid += ta[i].valid;
+      b->num_valid += tb[i].valid;
+      if (!ta[i].valid || !tb[i].valid) continue;
+      sa += ta[i].residual;
+      sa2 += ta[i].residual * ta[i].residual;
+      sb += tb[i].residual;
+      sb2 += tb[i].residual * tb[i].residual;
+      ++common;
+    }
+    if (common < kMinCommonPixels) return;
+    a->valid = b->valid = true;
+    a->cost = sa2 / common - (sa / common) * (sa / common);
+    b->cost = sb2 / common - (sb / common) * (sb / common);
   }
 
  private:
-  std::unique_ptr<PhotometricProblem> problem_;
+  static constexpr int kMinCommonPixels = 64;
+  static bool Finite(const Rigid3d& p) {
+    return p.rotation.allFinite() && p.translation.allFinite();
+  }
+  std::unique_ptr<PhotometricHostSolver> solver_;
 };
 
-// True when `a` is at least as good as `b`: a valid check, not far fewer
-// valid pixels, and a cost not above b's.
-bool AtLeastAsGood(const Candidate& a, const Candidate& b,
-                   double min_valid_ratio) {
-  if (!a.valid) return false;
-  if (!b.valid) return true;
-  if (a.num_valid < min_valid_ratio * b.num_valid) return false;
-  if (b.num_valid < min_valid_ratio * a.num_valid) return true;
-  return a.cost <= b.cost;
+// True when `b` is better than `a` by the check: enough valid pixels and a
+// cost at least `margin` (a fraction) below a's.
+bool Improves(const Candidate& b, const Candidate& a,
+              const ComposedMethodOptions& o) {
+  return b.valid && a.valid && b.num_valid >= o.min_valid_ratio * a.num_valid &&
+         b.cost <= (1.0 - o.min_improvement) * a.cost;
 }
 
 StageResult MakeStage(const std::string& method, const std::string& start,
@@ -95,6 +113,8 @@ void ComposedMethodOptions::Check() const {
       << "check_width must be >= 8, got " << check_width;
   REGNET_CHECK(min_valid_ratio >= 0.0 && min_valid_ratio <= 1.0)
       << "min_valid_ratio must be in [0, 1], got " << min_valid_ratio;
+  REGNET_CHECK(min_improvement >= 0.0 && min_improvement < 1.0)
+      << "min_improvement must be in [0, 1), got " << min_improvement;
 }
 
 ComposedMethod::ComposedMethod(std::unique_ptr<RegistrationMethod> first,
@@ -123,11 +143,12 @@ RegistrationResult ComposedMethod::Register(const ImagePair& pair,
   const RegistrationResult a = first_->Register(pair, init);
   const PhotometricCheck check_a(pair, rgbd ? pair.v0.depth : a.depth0,
                                  options_.check_width);
-  const Candidate init_a = check_a.Evaluate(init);
-  const Candidate cand_a = check_a.Evaluate(a.cam1_from_cam0);
+  Candidate init_a{init}, cand_a{a.cam1_from_cam0};
+  check_a.Compare(&init_a, &cand_a);
+  // A's pose is refused only when the check says it is clearly worse.
   const bool a_trusted =
       a.summary.usable() &&
-      (!check_a.enabled() || AtLeastAsGood(cand_a, init_a, ratio));
+      !(check_a.enabled() && Improves(init_a, cand_a, options_));
 
   // Stage B from A's pose, or from the initial pose when A is not trusted.
   const Rigid3d& b_start = a_trusted ? a.cam1_from_cam0 : init;
@@ -135,11 +156,14 @@ RegistrationResult ComposedMethod::Register(const ImagePair& pair,
   const ImageF& depth_b =
       rgbd ? pair.v0.depth : (b.depth0.empty() ? a.depth0 : b.depth0);
   const PhotometricCheck check_b(pair, depth_b, options_.check_width);
-  const Candidate start_b = check_b.Evaluate(b_start);
-  const Candidate cand_b = check_b.Evaluate(b.cam1_from_cam0);
-  const bool b_kept =
-      b.summary.usable() &&
-      (!check_b.enabled() || AtLeastAsGood(cand_b, start_b, ratio));
+  Candidate start_b{b_start}, cand_b{b.cam1_from_cam0};
+  check_b.Compare(&start_b, &cand_b);
+  // B's pose replaces a trusted A's only when it is clearly better; from the
+  // initial pose (A failed) any success of B is kept unless clearly worse.
+  const bool b_kept = b.summary.usable() &&
+                      (!check_b.enabled() ||
+                       (a_trusted ? Improves(cand_b, start_b, options_)
+                                  : !Improves(start_b, cand_b, options_)));
 
   RegistrationResult out;
   out.stages.push_back(MakeStage(first_->Name(), "init", a, cand_a));

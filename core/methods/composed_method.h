@@ -20,6 +20,11 @@ struct ComposedMethodOptions {
   // valid pixels of the other candidate: a pose that moves most of v0 out of
   // v1 must not win on a mean over few pixels.
   double min_valid_ratio = 0.5;
+  // One pose replaces another only when its photometric cost is at least this
+  // fraction lower: near the solution the cost's minimum and the true pose
+  // differ by more than a feature method's error, so a refinement that barely
+  // lowers the cost is not evidence that it moved towards the truth.
+  double min_improvement = 0.1;
 
   void Check() const;
 };
@@ -28,15 +33,17 @@ struct ComposedMethodOptions {
 // keeps the better of B's start and B's end. Feature methods (A) give a coarse
 // pose from any start and direct methods (B) refine it precisely inside their
 // basin; each guards against the other's failure with what a user has:
-// - A's pose is B's start only when A succeeded and its photometric cost is
-//   not above the initial pose's (otherwise B starts from the initial pose, as
-//   B alone would);
-// - B's pose is kept only when B succeeded and its photometric cost is not
-//   above its start's (otherwise the start is kept).
-// The photometric cost is the mean squared grey-level residual of v0 warped
-// into v1 (the conventional problem, one level at check_width), never the
-// ground truth. The result's stages record both stages' poses, summaries and
-// checks, and kept_stage says whose pose it is (-1: the initial pose).
+// - A's pose is B's start unless A failed or the initial pose's photometric
+//   cost is clearly (min_improvement) below A's: then B starts from the
+//   initial pose, as B alone would;
+// - B's pose replaces A's only when B succeeded and its photometric cost is
+//   clearly below A's; when B started from the initial pose its success is
+//   kept unless clearly worse than the initial pose.
+// The photometric cost is the variance of the grey-level residual of v0
+// warped into v1 on the pixels valid at both poses compared (the conventional
+// problem, one level at check_width), never the ground truth. The result's
+// stages record both stages' poses, summaries and checks, and kept_stage says
+// whose pose it is (-1: the initial pose).
 class ComposedMethod : public RegistrationMethod {
  public:
   ComposedMethod(std::unique_ptr<RegistrationMethod> first,
