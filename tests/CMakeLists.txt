@@ -63,6 +63,10 @@ regnet_add_test(NAME loaders_demon_fuzz_test
   SOURCES loaders/io/demon_fuzz_test.cc
   LIBS regnet_io hdf5::hdf5
   LABELS fuzz)
+regnet_add_test(NAME loaders_text_fuzz_test
+  SOURCES loaders/io/text_fuzz_test.cc
+  LIBS regnet_io ${OpenCV_LIBS}
+  LABELS fuzz)
 
 regnet_add_test(NAME loaders_synth_test
   SOURCES loaders/synth/synth_test.cc
