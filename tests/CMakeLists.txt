@@ -46,7 +46,11 @@ regnet_add_test(NAME core_methods_test
           core/methods/real_data_registration_test.cc
   LIBS regnet_methods regnet_eval regnet_io)
 regnet_add_test(NAME core_eval_test
-  SOURCES core/eval/evaluation_test.cc core/eval/metrics_test.cc
+  SOURCES core/eval/eval_input_test.cc core/eval/eval_json_test.cc
+          core/eval/eval_merge_test.cc core/eval/eval_options_test.cc
+          core/eval/eval_report_test.cc core/eval/eval_run_test.cc
+          core/eval/eval_summary_test.cc core/eval/eval_trial_test.cc
+          core/eval/metrics_test.cc
   LIBS regnet_eval)
 
 regnet_add_test(NAME loaders_io_test

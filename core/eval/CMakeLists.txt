@@ -1,9 +1,16 @@
 # regnet_eval: DeMoN's error metrics, the convergence study (runs, resume,
 # merge) and its reports (JSON, Markdown, CSV).
 add_library(regnet_eval
-  evaluation.cc
+  eval_input.cc
+  eval_json.cc
+  eval_merge.cc
+  eval_options.cc
+  eval_report.cc
+  eval_run.cc
+  eval_summary.cc
+  eval_trial.cc
   metrics.cc
 )
+# nlohmann_json is public: eval_json.h speaks its types.
 target_link_libraries(regnet_eval
-  PUBLIC regnet_methods
-  PRIVATE nlohmann_json::nlohmann_json)
+  PUBLIC regnet_methods nlohmann_json::nlohmann_json)

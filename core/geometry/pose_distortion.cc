@@ -65,20 +65,34 @@ uint64_t ParseSeed(const std::string& s, const std::string& text) {
 
 }  // namespace
 
-DistortionOptions DistortionOptions::Paper(uint64_t seed) {
-  DistortionOptions o;
-  o.max_rotation_deg = 10.0;
-  o.max_translation_ratio = 0.1;
+const char* DistortionPresetName(DistortionPreset preset) {
+  return preset == DistortionPreset::kPaper ? "paper" : "wide";
+}
+
+DistortionPreset ParseDistortionPreset(const std::string& name) {
+  if (name == "paper") return DistortionPreset::kPaper;
+  if (name == "wide") return DistortionPreset::kWide;
+  REGNET_THROW() << "distortion preset must be paper or wide, got '" << name
+                 << "'";
+}
+
+DistortionOptions DistortionOptions::Preset(DistortionPreset preset,
+                                            uint64_t seed) {
+  DistortionOptions o;  // the paper preset
+  if (preset == DistortionPreset::kWide) {
+    o.max_rotation_deg = 20.0;
+    o.max_translation_ratio = 0.25;
+  }
   o.seed = seed;
   return o;
 }
 
+DistortionOptions DistortionOptions::Paper(uint64_t seed) {
+  return Preset(DistortionPreset::kPaper, seed);
+}
+
 DistortionOptions DistortionOptions::Wide(uint64_t seed) {
-  DistortionOptions o;
-  o.max_rotation_deg = 20.0;
-  o.max_translation_ratio = 0.25;
-  o.seed = seed;
-  return o;
+  return Preset(DistortionPreset::kWide, seed);
 }
 
 DistortionOptions DistortionOptions::Parse(const std::string& text) {
@@ -91,7 +105,7 @@ DistortionOptions DistortionOptions::Parse(const std::string& text) {
     REGNET_CHECK(parts.size() <= 2)
         << "distortion '" << text << "': a preset takes at most a seed";
     const uint64_t seed = parts.size() == 2 ? ParseSeed(parts[1], text) : 0;
-    o = parts[0] == "paper" ? Paper(seed) : Wide(seed);
+    o = Preset(ParseDistortionPreset(parts[0]), seed);
   } else {
     REGNET_CHECK(parts.size() >= 2) << "distortion '" << text
                                     << "': expected A_DEG,B[,SEED] (e.g. "

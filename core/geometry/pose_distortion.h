@@ -35,21 +35,33 @@
 
 namespace regnet {
 
+// The distortion presets of docs/PROTOCOL.md section 3.
+enum class DistortionPreset {
+  kPaper,  // a = 10 deg per axis, b = 0.1 (the paper's training distortion)
+  kWide,   // a = 20 deg per axis, b = 0.25
+};
+// "paper" or "wide".
+const char* DistortionPresetName(DistortionPreset preset);
+// "paper" or "wide"; throws regnet::Error otherwise.
+DistortionPreset ParseDistortionPreset(const std::string& name);
+
 struct DistortionOptions {
-  // a: bound of each rotation-vector component, in degrees.
+  // a: bound of each rotation-vector component, in degrees (the default is the
+  // `paper` preset).
   double max_rotation_deg = 10.0;
-  // b: bound of the translation norm as a fraction of mean(D0).
+  // b: bound of the translation norm as a fraction of mean(D0) (the default is
+  // the `paper` preset).
   double max_translation_ratio = 0.1;
   // Run seed; see TrialSeed. Reported with every result.
   uint64_t seed = 0;
 
-  // `paper`: a = 10 deg, b = 0.1 (the paper's training distortion).
+  // The bounds of `preset` with `seed`.
+  static DistortionOptions Preset(DistortionPreset preset, uint64_t seed = 0);
   static DistortionOptions Paper(uint64_t seed = 0);
-  // `wide`: a = 20 deg, b = 0.25.
   static DistortionOptions Wide(uint64_t seed = 0);
   // Parses "paper", "wide", "paper,SEED", "wide,SEED" or "A_DEG,B[,SEED]" (as
-  // after
-  // `--init distorted:`); SEED defaults to 0. Throws regnet::Error on bad text.
+  // after `--init distorted:`); SEED defaults to 0. Throws regnet::Error on bad
+  // text.
   static DistortionOptions Parse(const std::string& text);
   // "a=10deg b=0.1 seed=0", for reports.
   std::string ToString() const;

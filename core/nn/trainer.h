@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "core/geometry/image_pair.h"
+#include "core/geometry/pose_distortion.h"
 #include "core/nn/network_config.h"
 
 namespace regnet {
@@ -99,9 +100,11 @@ struct TrainOptions {
   double depth_stage_lambda = 0.1;
   // e_max of the loss: quadratic below, linear above (in % of the width).
   double max_pixel_error_percent = 100.0;
-  // Initial-pose distortion (pose_distortion.h; paper preset 10 deg, 0.1).
-  double max_rotation_deg = 10.0;
-  double max_translation_ratio = 0.1;
+  // Initial-pose distortion bounds (pose_distortion.h); the paper preset by
+  // default.
+  double max_rotation_deg = DistortionOptions::Paper().max_rotation_deg;
+  double max_translation_ratio =
+      DistortionOptions::Paper().max_translation_ratio;
   // Draw a new distortion every time a pair is used (false: trial 0 always, for
   // tests on a fixed batch).
   bool vary_distortion = true;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "core/util/check.h"
 
@@ -15,6 +16,31 @@ Rigid3d SomeGroundTruth() {
   return Rigid3d(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())
                      .toRotationMatrix(),
                  Eigen::Vector3d(0.4, -0.1, 0.2));
+}
+
+// Each preset has one name, and its bounds are the ones of
+// docs/PROTOCOL.md section 3.
+TEST(PoseDistortionTest, PresetNamesAndBounds) {
+  for (DistortionPreset preset :
+       {DistortionPreset::kPaper, DistortionPreset::kWide}) {
+    EXPECT_EQ(ParseDistortionPreset(DistortionPresetName(preset)), preset);
+    const DistortionOptions o = DistortionOptions::Preset(preset, 9);
+    EXPECT_EQ(o.seed, 9u);
+    const DistortionOptions parsed =
+        DistortionOptions::Parse(std::string(DistortionPresetName(preset)));
+    EXPECT_EQ(parsed.max_rotation_deg, o.max_rotation_deg);
+    EXPECT_EQ(parsed.max_translation_ratio, o.max_translation_ratio);
+  }
+  const DistortionOptions paper = DistortionOptions::Paper(1);
+  EXPECT_EQ(paper.max_rotation_deg, 10.0);
+  EXPECT_EQ(paper.max_translation_ratio, 0.1);
+  EXPECT_EQ(paper.seed, 1u);
+  const DistortionOptions wide = DistortionOptions::Wide(2);
+  EXPECT_EQ(wide.max_rotation_deg, 20.0);
+  EXPECT_EQ(wide.max_translation_ratio, 0.25);
+  EXPECT_EQ(wide.seed, 2u);
+  EXPECT_EQ(ParseDistortionPreset("wide"), DistortionPreset::kWide);
+  EXPECT_THROW(ParseDistortionPreset("huge"), Error);
 }
 
 TEST(PoseDistortionTest, PresetsAndParsing) {

@@ -1,0 +1,353 @@
+#include "core/eval/eval_json.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <tuple>
+
+#include "core/eval/metrics.h"
+#include "core/util/check.h"
+#include "core/util/file_util.h"
+
+namespace regnet {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A pose as the fields "R" (rows) and "t" of `j`.
+void AddPoseJson(const Rigid3d& t, json* j) {
+  json rot = json::array();
+  for (int i = 0; i < 3; ++i) {
+    rot.push_back({t.rotation(i, 0), t.rotation(i, 1), t.rotation(i, 2)});
+  }
+  (*j)["R"] = rot;
+  (*j)["t"] = {t.translation.x(), t.translation.y(), t.translation.z()};
+}
+
+Rigid3d PoseFromJson(const json& j) {
+  Rigid3d t;
+  const json& rot = j.at("R");
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) t.rotation(i, k) = rot.at(i).at(k);
+  }
+  const json& tr = j.at("t");
+  for (int i = 0; i < 3; ++i) t.translation[i] = tr.at(i);
+  return t;
+}
+
+json DataFileJson(const EvaluationInput& f) {
+  return {{"label", f.label}, {"path", f.path}, {"hash", f.hash}};
+}
+
+// The parts report.json and summary.json share: configuration, data files
+// and model.
+json ReportHeaderJson(const EvaluationReport& report) {
+  json j;
+  j["config"] = json::parse(report.config_json);
+  j["data"] = json::array();
+  for (const auto& f : report.files) j["data"].push_back(DataFileJson(f));
+  j["model"] = {{"path", report.model_path}, {"hash", report.model_hash}};
+  return j;
+}
+
+// Sorts records by file, pair, method (in `methods` order, unknown methods
+// last by name) and trial.
+void SortRecords(const std::vector<std::string>& methods,
+                 std::vector<TrialRecord>* records) {
+  std::map<std::string, size_t> method_index;
+  for (size_t i = 0; i < methods.size(); ++i) method_index[methods[i]] = i;
+  auto key = [&](const TrialRecord& r) {
+    const auto it = method_index.find(r.method);
+    return std::make_tuple(
+        r.file, r.pair, it == method_index.end() ? methods.size() : it->second,
+        r.method, r.trial);
+  };
+  std::stable_sort(records->begin(), records->end(),
+                   [&](const TrialRecord& a, const TrialRecord& b) {
+                     return key(a) < key(b);
+                   });
+}
+
+}  // namespace
+
+json JsonNumber(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+double JsonNumberOr(const json& j, const char* key, double missing) {
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return missing;
+  return it->get<double>();
+}
+
+json TrialToJson(const TrialRecord& r) {
+  json j;
+  j["method"] = r.method;
+  j["file"] = r.file;
+  j["pair"] = r.pair;
+  j["trial"] = r.trial == kIdentityTrial ? json("identity") : json(r.trial);
+  j["initial_error_pct"] = JsonNumber(r.initial_error_pct);
+  j["final_error_pct"] = JsonNumber(r.final_error_pct);
+  j["rotation_error_deg"] = JsonNumber(r.rotation_error_deg);
+  j["translation_error_deg"] = JsonNumber(r.translation_error_deg);
+  j["time_ms"] = JsonNumber(r.time_ms);
+  j["termination"] = r.termination;
+  if (std::isfinite(r.depth_l1_inv) || std::isfinite(r.depth_sc_inv) ||
+      std::isfinite(r.depth_l1_rel)) {
+    j["depth_errors"] = {{"l1_inv", JsonNumber(r.depth_l1_inv)},
+                         {"sc_inv", JsonNumber(r.depth_sc_inv)},
+                         {"l1_rel", JsonNumber(r.depth_l1_rel)}};
+  }
+  AddPoseJson(r.cam1_from_cam0, &j);
+  return j;
+}
+
+TrialRecord TrialFromJson(const json& j) {
+  TrialRecord r;
+  r.method = j.at("method").get<std::string>();
+  r.file = j.at("file").get<std::string>();
+  r.pair = j.at("pair").get<std::string>();
+  const json& trial = j.at("trial");
+  if (trial.is_string()) {
+    REGNET_CHECK(trial.get<std::string>() == "identity")
+        << "trial must be \"identity\" or an index, got " << trial.dump();
+    r.trial = kIdentityTrial;
+  } else {
+    r.trial = trial.get<int>();
+  }
+  r.initial_error_pct = JsonNumberOr(j, "initial_error_pct", kInf);
+  r.final_error_pct = JsonNumberOr(j, "final_error_pct", kInf);
+  r.rotation_error_deg = JsonNumberOr(j, "rotation_error_deg", kNaN);
+  r.translation_error_deg = JsonNumberOr(j, "translation_error_deg", kNaN);
+  r.time_ms = JsonNumberOr(j, "time_ms", kNaN);
+  r.termination = j.at("termination").get<std::string>();
+  if (j.contains("depth_errors")) {
+    const json& d = j["depth_errors"];
+    r.depth_l1_inv = JsonNumberOr(d, "l1_inv", kNaN);
+    r.depth_sc_inv = JsonNumberOr(d, "sc_inv", kNaN);
+    r.depth_l1_rel = JsonNumberOr(d, "l1_rel", kNaN);
+  }
+  r.cam1_from_cam0 = PoseFromJson(j);
+  return r;
+}
+
+json SummaryToJson(const MethodFileSummary& s) {
+  json e;
+  e["rotation_error_deg"] = {
+      {"mean", JsonNumber(s.rotation_error_deg.mean)},
+      {"median", JsonNumber(s.rotation_error_deg.median)}};
+  e["translation_error_deg"] = {
+      {"mean", JsonNumber(s.translation_error_deg.mean)},
+      {"median", JsonNumber(s.translation_error_deg.median)}};
+  e["success_ratio"] = JsonNumber(s.success_ratio);
+  e["recall"] = {{"1", JsonNumber(s.recall_1)},
+                 {"2", JsonNumber(s.recall_2)},
+                 {"5", JsonNumber(s.recall_5)}};
+  e["bins"] = json::array();
+  for (const auto& b : s.bins) {
+    e["bins"].push_back({{"lo", b.lo},
+                         {"hi", b.hi},
+                         {"count", b.count},
+                         {"success_ratio", JsonNumber(b.success_ratio)}});
+  }
+  e["num_pairs"] = s.num_pairs;
+  e["num_trials"] = s.num_trials;
+  e["initial_above_100"] = s.initial_above_100;
+  if (s.depth_pairs > 0) {
+    e["depth_errors"] = {{"l1_inv", JsonNumber(s.depth_l1_inv)},
+                         {"sc_inv", JsonNumber(s.depth_sc_inv)},
+                         {"l1_rel", JsonNumber(s.depth_l1_rel)},
+                         {"num_pairs", s.depth_pairs}};
+  }
+  return e;
+}
+
+json ConfigJson(const EvaluationOptions& o, const std::string& model_hash) {
+  json j;
+  j["methods"] = o.methods;
+  j["mode"] = DepthModeName(o.mode);
+  j["trials"] = o.num_trials;
+  j["preset"] = DistortionPresetName(o.preset);
+  const DistortionOptions d = o.Distortion();
+  j["max_rotation_deg"] = d.max_rotation_deg;
+  j["max_translation_ratio"] = d.max_translation_ratio;
+  j["iterations_per_level"] = o.iterations_per_level;
+  // Only where it changes results, so runs without conventional still merge
+  // with those made before the budget existed.
+  if (std::find(o.methods.begin(), o.methods.end(), "conventional") !=
+      o.methods.end())
+    j["conventional_max_points"] = o.conventional_max_points;
+  j["seed"] = o.seed;
+  j["success_threshold_pct"] = o.success_threshold_pct;
+  j["size"] = {o.width, o.height};
+  j["model_hash"] = model_hash;
+  return j;
+}
+
+std::string ConfigDifference(const json& a, const json& b) {
+  for (auto it = a.begin(); it != a.end(); ++it) {
+    if (!b.contains(it.key())) return it.key() + " missing";
+    if (b[it.key()] != it.value()) {
+      return it.key() + " " + it.value().dump() + " vs " + b[it.key()].dump();
+    }
+  }
+  for (auto it = b.begin(); it != b.end(); ++it) {
+    if (!a.contains(it.key())) return it.key() + " missing";
+  }
+  return "";
+}
+
+std::string EvaluationFileName(const std::string& name) {
+  std::string out;
+  for (unsigned char c : name) {
+    if (std::isalnum(c) || c == '.' || c == '_' || c == '-') {
+      out += static_cast<char>(c);
+    } else {
+      char hex[4];
+      std::snprintf(hex, sizeof(hex), "%%%02X", c);
+      out += hex;
+    }
+  }
+  // "." and ".." are not file names; a leading '.' would hide the file.
+  if (!out.empty() && out[0] == '.') out = "%2E" + out.substr(1);
+  return out.empty() ? "%" : out;
+}
+
+std::string PairFilePath(const std::string& dir, const std::string& label,
+                         const std::string& pair) {
+  return (fs::path(dir) / "pairs" / EvaluationFileName(label) /
+          (EvaluationFileName(pair) + ".json"))
+      .string();
+}
+
+std::vector<std::string> ListPairFiles(const std::string& dir) {
+  std::vector<std::string> files;
+  const fs::path root = fs::path(dir) / "pairs";
+  if (!fs::is_directory(root)) return files;
+  for (const auto& label_dir : fs::directory_iterator(root)) {
+    if (!label_dir.is_directory()) continue;
+    if (label_dir.path().filename().string().rfind('.', 0) == 0) continue;
+    for (const auto& f : fs::directory_iterator(label_dir.path())) {
+      const std::string name = f.path().filename().string();
+      if (!f.is_regular_file() || name.rfind('.', 0) == 0 ||
+          f.path().extension() != ".json") {
+        continue;
+      }
+      files.push_back(f.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+json ParseJsonFile(const std::string& path) {
+  try {
+    return json::parse(ReadFile(path));
+  } catch (const json::exception& e) {
+    REGNET_THROW() << path << ": not a valid evaluation file: " << e.what();
+  }
+}
+
+PairFile ReadPairFile(const std::string& path) {
+  const json j = ParseJsonFile(path);
+  PairFile d;
+  try {
+    d.config = j.at("config");
+    d.file.label = j.at("file").at("label").get<std::string>();
+    d.file.path = j.at("file").at("path").get<std::string>();
+    d.file.hash = j.at("file").at("hash").get<std::string>();
+    d.model_path = j.at("model").at("path").get<std::string>();
+    d.model_hash = j.at("model").at("hash").get<std::string>();
+    if (j.contains("pair") && j["pair"].is_string()) {
+      d.pair = j["pair"].get<std::string>();
+    }
+    for (const auto& t : j.at("trials")) d.records.push_back(TrialFromJson(t));
+  } catch (const json::exception& e) {
+    REGNET_THROW() << path
+                   << ": not a valid evaluation pair file: " << e.what();
+  }
+  return d;
+}
+
+void WritePairFile(const PairFile& pair_file, const std::string& path) {
+  json j;
+  j["config"] = pair_file.config;
+  j["file"] = DataFileJson(pair_file.file);
+  j["model"] = {{"path", pair_file.model_path}, {"hash", pair_file.model_hash}};
+  j["pair"] = pair_file.pair;
+  j["trials"] = json::array();
+  for (const auto& r : pair_file.records) j["trials"].push_back(TrialToJson(r));
+  WriteFileAtomic(path, j.dump(1));
+}
+
+std::string ReportJson(const EvaluationReport& report) {
+  json j = ReportHeaderJson(report);
+  j["trials"] = json::array();
+  for (const auto& r : report.records) j["trials"].push_back(TrialToJson(r));
+  return j.dump(1);
+}
+
+std::string SummaryJson(const EvaluationReport& report) {
+  json j = ReportHeaderJson(report);
+  json results = json::object();
+  for (const auto& m : report.summary.methods) {
+    const auto mit = report.summary.summaries.find(m);
+    if (mit == report.summary.summaries.end()) continue;
+    for (const auto& kv : mit->second) {
+      results[m][kv.first] = SummaryToJson(kv.second);
+    }
+  }
+  j["results"] = results;
+  return j.dump(2);
+}
+
+EvaluationReport LoadEvaluation(const std::string& out_dir) {
+  EvaluationReport report;
+  json config;
+  std::map<std::string, EvaluationInput> files;
+  bool first = true;
+  for (const auto& path : ListPairFiles(out_dir)) {
+    PairFile d = ReadPairFile(path);
+    if (first) {
+      config = d.config;
+      report.model_path = d.model_path;
+      report.model_hash = d.model_hash;
+      first = false;
+    } else {
+      REGNET_CHECK(d.config == config)
+          << path << " was written with another configuration than the other "
+          << "pair files in " << out_dir << " ("
+          << ConfigDifference(config, d.config) << ")";
+    }
+    auto it = files.find(d.file.label);
+    if (it == files.end()) {
+      files[d.file.label] = d.file;
+    } else {
+      REGNET_CHECK(it->second.hash == d.file.hash)
+          << path << ": data file '" << d.file.label << "' has hash "
+          << d.file.hash << " but other pairs of " << out_dir << " came from "
+          << it->second.path << " with hash " << it->second.hash;
+    }
+    for (auto& r : d.records) report.records.push_back(std::move(r));
+  }
+  report.config_json = first ? "{}" : config.dump();
+  for (auto& kv : files) report.files.push_back(kv.second);
+
+  std::vector<std::string> methods;
+  double threshold = kSuccessReprojectionPercent;
+  if (!first) {
+    methods = config.at("methods").get<std::vector<std::string>>();
+    threshold = config.at("success_threshold_pct").get<double>();
+  }
+  SortRecords(methods, &report.records);
+  report.summary = Summarize(report.records, methods, threshold);
+  return report;
+}
+
+}  // namespace regnet

@@ -1,0 +1,49 @@
+#pragma once
+
+// The report of an evaluation directory: everything built from its pair
+// files, and the files written from it (report.json, summary.json, summary.md,
+// trials.csv, cdf.csv, success_by_bin.csv).
+
+#include <string>
+#include <vector>
+
+#include "core/eval/eval_input.h"
+#include "core/eval/eval_summary.h"
+#include "core/eval/eval_trial.h"
+
+namespace regnet {
+
+// Everything a report is built from.
+struct EvaluationReport {
+  // The run's configuration (what must agree between resumed / sharded runs),
+  // and the data files and model that produced the records.
+  std::string config_json;
+  std::vector<EvaluationInput> files;  // path, label, hash only
+  std::string model_path;
+  std::string model_hash;
+  std::vector<TrialRecord> records;  // sorted by file, pair, method, trial
+  EvaluationSummary summary;
+  // Pairs evaluated by this call and pairs skipped because they were in the
+  // directory already.
+  int pairs_evaluated = 0;
+  int pairs_skipped = 0;
+};
+
+// Writes report.json, summary.json, summary.md, trials.csv, cdf.csv and
+// success_by_bin.csv into out_dir (each atomically).
+void WriteEvaluationReport(const EvaluationReport& report,
+                           const std::string& out_dir);
+
+// summary.md: the run's configuration, then per data file the methods' motion
+// errors, success and recall, success per initial-error bin and depth errors.
+std::string SummaryMarkdown(const EvaluationReport& report);
+// trials.csv: one line per trial.
+std::string TrialsCsv(const EvaluationReport& report);
+// cdf.csv: per data file the cumulative distributions of the distorted
+// trials' final errors per method, and of their initial errors ("initial").
+std::string CdfCsv(const EvaluationReport& report);
+// success_by_bin.csv: per data file and method the success ratio per
+// initial-error bin.
+std::string SuccessByBinCsv(const EvaluationReport& report);
+
+}  // namespace regnet

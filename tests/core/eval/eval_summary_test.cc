@@ -1,0 +1,146 @@
+#include "core/eval/eval_summary.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace regnet {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+TEST(Bins, EdgesBelongToTheUpperBin) {
+  EXPECT_EQ(InitialErrorBin(0.0), 0);
+  EXPECT_EQ(InitialErrorBin(4.999999), 0);
+  EXPECT_EQ(InitialErrorBin(5.0), 1);
+  EXPECT_EQ(InitialErrorBin(9.99), 1);
+  EXPECT_EQ(InitialErrorBin(10.0), 2);
+  EXPECT_EQ(InitialErrorBin(25.0), 5);
+  EXPECT_EQ(InitialErrorBin(29.999), 5);
+  EXPECT_EQ(InitialErrorBin(30.0), 6);
+  EXPECT_EQ(InitialErrorBin(100.0), 6);
+  // Documented choice: above 100 % (and inf / NaN) is counted in the last bin.
+  EXPECT_EQ(InitialErrorBin(250.0), 6);
+  EXPECT_EQ(InitialErrorBin(kInf), 6);
+  EXPECT_EQ(InitialErrorBin(kNaN), 6);
+  const auto bins = EmptyErrorBins();
+  ASSERT_EQ(bins.size(), 7u);
+  EXPECT_EQ(bins[0].lo, 0.0);
+  EXPECT_EQ(bins[0].hi, 5.0);
+  EXPECT_EQ(bins[5].lo, 25.0);
+  EXPECT_EQ(bins[5].hi, 30.0);
+  EXPECT_EQ(bins[6].lo, 30.0);
+  EXPECT_EQ(bins[6].hi, 100.0);
+}
+
+TrialRecord Rec(const std::string& method, const std::string& file, int trial,
+                double initial, double final_pct, double rot = 0.0,
+                double trans = 0.0) {
+  TrialRecord r;
+  r.method = method;
+  r.file = file;
+  r.pair = "p" + std::to_string(trial);
+  r.trial = trial;
+  r.initial_error_pct = initial;
+  r.final_error_pct = final_pct;
+  r.rotation_error_deg = rot;
+  r.translation_error_deg = trans;
+  r.termination = "max_iterations";
+  return r;
+}
+
+TEST(Summarize, SuccessIsStrictlyBelowTheThreshold) {
+  std::vector<TrialRecord> records = {
+      Rec("m", "f", 0, 1.0, 4.9999), Rec("m", "f", 1, 1.0, 5.0),
+      Rec("m", "f", 2, 1.0, 5.0001), Rec("m", "f", 3, 1.0, kInf),
+      Rec("m", "f", 4, 1.0, kNaN)};
+  const auto s = Summarize(records, {"m"});
+  const MethodFileSummary& e = s.summaries.at("m").at("f");
+  EXPECT_EQ(e.num_trials, 5);
+  EXPECT_DOUBLE_EQ(e.success_ratio, 0.2);
+  EXPECT_EQ(e.bins[0].count, 5);
+  EXPECT_DOUBLE_EQ(e.bins[0].success_ratio, 0.2);
+  EXPECT_TRUE(std::isnan(e.bins[1].success_ratio));  // empty bin
+  EXPECT_EQ(e.bins[1].count, 0);
+}
+
+TEST(Summarize, BinsRecallAndMotionErrors) {
+  std::vector<TrialRecord> records;
+  // Identity trials: motion errors (rot 1, 2, 6 -> mean 3, median 2).
+  for (double rot : {1.0, 2.0, 6.0}) {
+    records.push_back(Rec("m", "f", kIdentityTrial, 50.0, 50.0, rot, 2 * rot));
+  }
+  // Distorted: (initial, final).
+  const std::vector<std::pair<double, double>> trials = {
+      {0.0, 0.5},  {4.9, 1.0},   {5.0, 1.5},    {12.0, 2.0},
+      {30.0, 4.0}, {100.0, 5.0}, {150.0, 10.0}, {kInf, 0.1}};
+  for (size_t i = 0; i < trials.size(); ++i) {
+    records.push_back(Rec("m", "f", static_cast<int>(i), trials[i].first,
+                          trials[i].second, 90.0));
+  }
+  // Another file, which must not mix in.
+  records.push_back(Rec("m", "g", 0, 1.0, 99.0));
+  const auto s = Summarize(records, {"m"});
+  ASSERT_EQ(s.files, (std::vector<std::string>{"f", "g"}));
+  const MethodFileSummary& e = s.summaries.at("m").at("f");
+  EXPECT_EQ(e.num_pairs, 3);
+  EXPECT_DOUBLE_EQ(e.rotation_error_deg.mean, 3.0);
+  EXPECT_DOUBLE_EQ(e.rotation_error_deg.median, 2.0);
+  EXPECT_DOUBLE_EQ(e.translation_error_deg.mean, 6.0);
+  EXPECT_DOUBLE_EQ(e.translation_error_deg.median, 4.0);
+  EXPECT_EQ(e.num_trials, 8);
+  // final < 1: 0.5, 0.1; < 2: + 1.0, 1.5; < 5: + 2.0, 4.0.
+  EXPECT_DOUBLE_EQ(e.recall_1, 2.0 / 8);
+  EXPECT_DOUBLE_EQ(e.recall_2, 4.0 / 8);
+  EXPECT_DOUBLE_EQ(e.recall_5, 6.0 / 8);
+  EXPECT_DOUBLE_EQ(e.success_ratio, 6.0 / 8);
+  const std::vector<int> counts = {2, 1, 1, 0, 0, 0, 4};
+  for (int b = 0; b < 7; ++b) EXPECT_EQ(e.bins[b].count, counts[b]) << b;
+  EXPECT_DOUBLE_EQ(e.bins[0].success_ratio, 1.0);
+  // [30, 100]: 30 -> 4.0 ok, 100 -> 5.0 no, 150 -> 10 no, inf -> 0.1 ok.
+  EXPECT_DOUBLE_EQ(e.bins[6].success_ratio, 0.5);
+  EXPECT_EQ(e.initial_above_100, 2);
+  EXPECT_EQ(s.summaries.at("m").at("g").num_trials, 1);
+  EXPECT_DOUBLE_EQ(s.summaries.at("m").at("g").success_ratio, 0.0);
+}
+
+// Depth errors are means over the identity trials that returned depth; the
+// methods keep the given order and unknown ones follow in sorted order.
+TEST(Summarize, DepthErrorsAndMethodOrder) {
+  std::vector<TrialRecord> records;
+  for (int k = 0; k < 3; ++k) {
+    TrialRecord r = Rec("m", "f", kIdentityTrial, 1.0, 1.0);
+    if (k < 2) {
+      r.depth_l1_inv = 0.1 * (k + 1);
+      r.depth_sc_inv = 0.2 * (k + 1);
+      r.depth_l1_rel = 0.3 * (k + 1);
+    }
+    records.push_back(r);
+  }
+  records.push_back(Rec("z", "f", 0, 1.0, 1.0));
+  records.push_back(Rec("b", "f", 0, 1.0, 1.0));
+  const auto s = Summarize(records, {"m"});
+  EXPECT_EQ(s.methods, (std::vector<std::string>{"m", "b", "z"}));
+  const MethodFileSummary& e = s.summaries.at("m").at("f");
+  EXPECT_EQ(e.num_pairs, 3);
+  EXPECT_EQ(e.depth_pairs, 2);
+  EXPECT_DOUBLE_EQ(e.depth_l1_inv, 0.15);
+  EXPECT_DOUBLE_EQ(e.depth_sc_inv, 0.3);
+  EXPECT_DOUBLE_EQ(e.depth_l1_rel, 0.45);
+  EXPECT_EQ(s.summaries.at("b").at("f").depth_pairs, 0);
+  EXPECT_TRUE(std::isnan(s.summaries.at("b").at("f").depth_l1_inv));
+}
+
+TEST(Summarize, MeanMedian) {
+  EXPECT_TRUE(std::isnan(ComputeMeanMedian({}).mean));
+  EXPECT_DOUBLE_EQ(ComputeMeanMedian({4, 1, 3, 2}).median, 2.5);
+  EXPECT_DOUBLE_EQ(ComputeMeanMedian({4, 1, 3, 2}).mean, 2.5);
+}
+
+}  // namespace
+}  // namespace regnet
