@@ -66,7 +66,10 @@ regnet_add_test(NAME loaders_demon_fuzz_test
   LABELS fuzz)
 
 regnet_add_test(NAME loaders_synth_test
-  SOURCES loaders/synth/synth_test.cc
+  SOURCES loaders/synth/procedural_texture_test.cc
+          loaders/synth/synth_generator_test.cc
+          loaders/synth/synth_renderer_test.cc
+          loaders/synth/synth_scene_test.cc
   LIBS regnet_synth regnet_io ${OpenCV_LIBS})
 # The texture filter, the ray caster and the co-visibility count have AVX2
 # paths chosen at run time; on a CPU with AVX2 their tests and the recorded

@@ -1,7 +1,8 @@
 #pragma once
 
-// The pixels the synthetic generator is held to (tests/loaders/synth_test.cc,
-// and synth_scalar_test.cc for the build without SSE2).
+// The pixels the synthetic generator is held to
+// (tests/loaders/synth/synth_generator_test.cc, and synth_scalar_test.cc for
+// the build without SSE2).
 
 #include <cstdint>
 
