@@ -28,8 +28,9 @@ regnet_add_test(NAME core_util_test
           core/util/progress_bar_test.cc
   LIBS regnet_util)
 regnet_add_test(NAME core_geometry_test
-  SOURCES core/geometry/camera_test.cc core/geometry/pose_distortion_test.cc
-          core/geometry/se3_test.cc core/geometry/warp_test.cc
+  SOURCES core/geometry/camera_test.cc core/geometry/image_ops_test.cc
+          core/geometry/pose_distortion_test.cc core/geometry/se3_test.cc
+          core/geometry/warp_test.cc
   LIBS regnet_geometry)
 regnet_add_test(NAME core_solver_test
   SOURCES core/solver/photometric_host_solver_test.cc

@@ -3,25 +3,11 @@
 #include <cmath>
 #include <limits>
 
+#include "core/geometry/image_ops.h"
 #include "core/geometry/warp.h"
 #include "core/util/check.h"
 
 namespace regnet {
-
-ImageF GreyLevels(const ImageRgb8& image) {
-  REGNET_CHECK(image.channels() == 3)
-      << "expected an RGB8 image, got " << image.channels() << " channels";
-  ImageF grey(image.width(), image.height(), 1);
-  for (int y = 0; y < image.height(); ++y) {
-    for (int x = 0; x < image.width(); ++x) {
-      grey.at(x, y) = static_cast<float>((0.299 * image.at(x, y, 0) +
-                                          0.587 * image.at(x, y, 1) +
-                                          0.114 * image.at(x, y, 2)) /
-                                         255.0);
-    }
-  }
-  return grey;
-}
 
 WarpedTarget WarpTargetIntoSource(const ImagePair& pair,
                                   const Rigid3d& cam1_from_cam0,
@@ -35,13 +21,16 @@ WarpedTarget WarpTargetIntoSource(const ImagePair& pair,
       << "pair '" << pair.name << "': depth is " << depth.width() << "x"
       << depth.height() << " but v0's image is " << i1.width() << "x"
       << i1.height();
+  REGNET_CHECK(i1.channels() == 3)
+      << "pair '" << pair.name << "': v0's image has " << i1.channels()
+      << " channels, expected 3";
   REGNET_CHECK(!i2.empty() && i2.channels() == 3)
       << "pair '" << pair.name << "': v1 has no RGB image";
 
   // Sample v1 as float (core's bilinear sampler works on ImageF).
   ImageF i2f(i2.width(), i2.height(), 3);
   for (size_t k = 0; k < i2.size(); ++k) i2f.vector()[k] = i2.vector()[k];
-  const ImageF g1 = GreyLevels(i1);
+  const ImageF g1 = GreyImage(i1);
 
   WarpedTarget out;
   out.image = ImageRgb8(i1.width(), i1.height(), 3, 0);
@@ -61,8 +50,7 @@ WarpedTarget WarpTargetIntoSource(const ImagePair& pair,
         out.image.at(x, y, c) = static_cast<uint8_t>(
             std::lround(std::fmin(std::fmax(rgb[c], 0.f), 255.f)));
       }
-      const double grey =
-          (0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2]) / 255.0;
+      const double grey = Rec601Luma(rgb[0], rgb[1], rgb[2]) / 255.0;
       const float e = static_cast<float>(std::fabs(g1.at(x, y) - grey));
       out.error.at(x, y) = e;
       sum += e;

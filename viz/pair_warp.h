@@ -29,7 +29,4 @@ WarpedTarget WarpTargetIntoSource(const ImagePair& pair,
                                   const Rigid3d& cam1_from_cam0,
                                   const ImageF& depth0 = ImageF());
 
-// Rec. 601 luma of an RGB8 image in [0, 1].
-ImageF GreyLevels(const ImageRgb8& image);
-
 }  // namespace regnet

@@ -1,9 +1,12 @@
-# regnet_geometry: rigid motions, SE(3), cameras, images, pairs, warping and
-# pose distortions.
+# regnet_geometry: rigid motions, SE(3), cameras, images and their grey levels,
+# pairs, warping and pose distortions.
 add_library(regnet_geometry
   camera.cc
+  image_ops.cc
   pose_distortion.cc
   se3.cc
   warp.cc
 )
-target_link_libraries(regnet_geometry PUBLIC regnet_util Eigen3::Eigen)
+target_link_libraries(regnet_geometry
+  PUBLIC regnet_util Eigen3::Eigen
+  PRIVATE opencv_core opencv_imgproc)

@@ -17,9 +17,6 @@ namespace internal {
 // scaled.
 ImagePair ResizePairForMethod(const ImagePair& pair, int width, int height);
 
-// Grey levels in [0, 1] (ITU-R BT.601 weights, as cv::cvtColor).
-ImageF GreyImage(const ImageRgb8& rgb);
-
 // Largest finite, > 0 value of a depth map; 0 when there is none.
 double MaxValidDepth(const ImageF& depth);
 

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <vector>
 
+#include "core/geometry/image_ops.h"
 #include "core/geometry/pose_distortion.h"
 #include "core/methods/classical_common.h"
 #include "core/util/check.h"
@@ -97,18 +98,6 @@ ImagePair ResizePairForMethod(const ImagePair& pair, int width, int height) {
   return out;
 }
 
-ImageF GreyImage(const ImageRgb8& rgb) {
-  ImageF grey(rgb.width(), rgb.height(), 1);
-  const int c = rgb.channels();
-  const uint8_t* p = rgb.data();
-  for (size_t i = 0; i < grey.size(); ++i, p += c) {
-    grey.data()[i] =
-        c >= 3 ? (0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2]) / 255.0f
-               : p[0] / 255.0f;
-  }
-  return grey;
-}
-
 double MaxValidDepth(const ImageF& depth) {
   double m = 0.0;
   for (float z : depth.vector()) {
@@ -132,16 +121,12 @@ namespace {
 
 using internal::FailureResult;
 
+// 8-bit grey levels (core/geometry/image_ops.h) as an OpenCV image.
 cv::Mat Grey8(const ImageRgb8& rgb) {
-  cv::Mat src(rgb.height(), rgb.width(), CV_8UC(rgb.channels()),
-              const_cast<uint8_t*>(rgb.data()));
-  cv::Mat grey;
-  if (rgb.channels() == 3) {
-    cv::cvtColor(src, grey, cv::COLOR_RGB2GRAY);
-  } else {
-    grey = src.clone();
-  }
-  return grey;
+  const ImageRgb8 grey = GreyImage8(rgb);
+  return cv::Mat(grey.height(), grey.width(), CV_8UC1,
+                 const_cast<uint8_t*>(grey.data()))
+      .clone();
 }
 
 // CV_32FC1 depth with invalid (0, NaN, inf) values set to 0.

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <tuple>
 
+#include "core/geometry/image_ops.h"
 #include "core/geometry/pose_distortion.h"
 #include "core/methods/classical_common.h"
 #include "core/methods/classical_methods.h"
@@ -34,7 +35,7 @@ open3d::geometry::Image FloatImage(const ImageF& src) {
 }
 
 open3d::geometry::Image GreyFloatImage(const ImageRgb8& rgb) {
-  const ImageF grey = internal::GreyImage(rgb);
+  const ImageF grey = GreyImage(rgb);
   open3d::geometry::Image img;
   img.Prepare(grey.width(), grey.height(), 1, 4);
   std::memcpy(img.PointerAs<float>(), grey.data(), grey.size() * sizeof(float));

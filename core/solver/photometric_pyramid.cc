@@ -5,40 +5,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/geometry/image_ops.h"
 #include "core/util/check.h"
 
 namespace regnet {
-
-ImageF GreyImage(const ImageRgb8& image, int width, int height) {
-  REGNET_CHECK(!image.empty()) << "empty image";
-  REGNET_CHECK(image.channels() == 3 || image.channels() == 1)
-      << "expected an RGB or grey image, got " << image.channels()
-      << " channels";
-  REGNET_CHECK(width > 0 && height > 0)
-      << "invalid grey image size " << width << "x" << height;
-  const int type = image.channels() == 3 ? CV_8UC3 : CV_8UC1;
-  cv::Mat m(image.height(), image.width(), type,
-            const_cast<uint8_t*>(image.data()));
-  cv::Mat grey;
-  if (image.channels() == 3) {
-    cv::cvtColor(m, grey, cv::COLOR_RGB2GRAY);
-  } else {
-    grey = m;
-  }
-  ImageF out(width, height, 1);
-  cv::Mat dst(height, width, CV_32F, out.data());
-  if (grey.cols == width && grey.rows == height) {
-    grey.convertTo(dst, CV_32F, 1.0 / 255.0);
-  } else {
-    cv::Mat f;
-    grey.convertTo(f, CV_32F, 1.0 / 255.0);
-    cv::resize(f, dst, cv::Size(width, height), 0, 0,
-               (width < f.cols ? cv::INTER_AREA : cv::INTER_LINEAR));
-  }
-  REGNET_CHECK(dst.data == reinterpret_cast<uchar*>(out.data()))
-      << "GreyImage: OpenCV reallocated the output";
-  return out;
-}
 
 ImageF SanitizedDepth(const ImageF& depth, int width, int height) {
   REGNET_CHECK(depth.channels() == 1) << "depth must have one channel";

@@ -28,10 +28,6 @@ struct PhotometricLevel {
   PinholeCamera camera1;
 };
 
-// Grey levels (Rec. 601 luma / 255) of an RGB8 or grey image resized to
-// width x height (area averaging when shrinking, bilinear when enlarging).
-ImageF GreyImage(const ImageRgb8& image, int width, int height);
-
 // A depth map with NaN, inf and negative values set to 0 (invalid), resized to
 // width x height with nearest-neighbour sampling (keeps depth edges and the
 // 0 marker intact).
