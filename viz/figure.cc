@@ -80,6 +80,232 @@ vtkSmartPointer<vtkTextActor> MakeText(const std::string& text, double x,
   return actor;
 }
 
+// Every panel's scalar image has one channel and every coloured panel a
+// non-empty range.
+void CheckPanels(const Figure& figure) {
+  const auto& panels = figure.panels;
+  REGNET_CHECK(!panels.empty())
+      << "figure '" << figure.title << "' has no panels";
+  for (size_t i = 0; i < panels.size(); ++i) {
+    const ImagePanel& p = panels[i];
+    if (p.rgb.empty() && !p.scalar.empty()) {
+      REGNET_CHECK(p.scalar.channels() == 1)
+          << "figure panel " << i << " ('" << p.title << "'): scalar image has "
+          << p.scalar.channels() << " channels, expected 1";
+    }
+    if (HasImage(p) && (p.color_bar || p.rgb.empty())) {
+      REGNET_CHECK(p.max > p.min)
+          << "figure panel " << i << " ('" << p.title << "'): colour range ["
+          << p.min << ", " << p.max << "] is empty";
+    }
+  }
+}
+
+// Where everything goes, in output pixels with a top-left origin: a title
+// band, then rows of cells; a cell holds the panel title, the y-axis labels,
+// the image, the colour bar and the x-axis labels.
+struct FigureLayout {
+  int margin = 0;
+  int panel_width = 0;
+  int columns = 0;
+  int title_band = 0;     // height of the figure title's band
+  int panel_title_h = 0;  // height of a panel title
+  int bar_w = 0;          // width of a colour bar and its labels
+  int axis_left = 0;      // width of the y-axis labels
+  int axis_bottom = 0;    // height of the x-axis labels
+  int cell_w = 0;
+  std::vector<int> image_h;  // per panel: its scaled image's height
+  std::vector<int> row_y;    // per row: its top
+  int width = 0;
+  int height = 0;
+};
+
+// The height of each panel's image scaled to the panel width (0 for empty
+// cells).
+std::vector<int> ScaledImageHeights(const std::vector<ImagePanel>& panels,
+                                    int panel_width) {
+  std::vector<int> image_h(panels.size(), 0);
+  for (size_t i = 0; i < panels.size(); ++i) {
+    if (!HasImage(panels[i])) continue;
+    const int w = !panels[i].rgb.empty() ? panels[i].rgb.width()
+                                         : panels[i].scalar.width();
+    const int h = !panels[i].rgb.empty() ? panels[i].rgb.height()
+                                         : panels[i].scalar.height();
+    REGNET_CHECK(w > 0 && h > 0)
+        << "figure panel " << i << " has an empty image";
+    image_h[i] =
+        std::max(1, static_cast<int>(std::lround(double(panel_width) * h / w)));
+  }
+  return image_h;
+}
+
+FigureLayout ComputeLayout(const Figure& figure, const FigureOptions& options) {
+  const auto& panels = figure.panels;
+  FigureLayout l;
+  l.margin = options.margin;
+  l.panel_width = options.panel_width;
+  l.columns = std::min<int>(options.columns, static_cast<int>(panels.size()));
+  const int rows =
+      static_cast<int>((panels.size() + l.columns - 1) / l.columns);
+  bool any_bar = false, any_axes = false, any_title = false;
+  for (const auto& p : panels) {
+    any_bar |= p.color_bar && HasImage(p);
+    any_axes |= HasAxes(p) && HasImage(p);
+    any_title |= !p.title.empty();
+  }
+  const int ptf = options.panel_title_font_size;
+  l.title_band = figure.title.empty() ? 0 : options.title_font_size * 2;
+  l.panel_title_h = any_title ? static_cast<int>(ptf * 1.8) : 0;
+  l.bar_w = any_bar ? options.color_bar_width : 0;
+  l.axis_left = any_axes ? static_cast<int>(ptf * 2.6) : 0;
+  l.axis_bottom = any_axes ? static_cast<int>(ptf * 2.6) : 0;
+  l.cell_w = l.axis_left + l.panel_width + l.bar_w;
+
+  l.image_h = ScaledImageHeights(panels, l.panel_width);
+  std::vector<int> row_h(rows, 0);
+  for (size_t i = 0; i < panels.size(); ++i) {
+    row_h[i / l.columns] = std::max(row_h[i / l.columns], l.image_h[i]);
+  }
+  l.row_y.assign(rows, 0);
+  int y = l.margin + l.title_band;
+  for (int r = 0; r < rows; ++r) {
+    l.row_y[r] = y;
+    y += l.panel_title_h + std::max(row_h[r], 1) + l.axis_bottom + l.margin;
+  }
+  l.width = l.margin + l.columns * (l.cell_w + l.margin);
+  l.height = y;
+  return l;
+}
+
+// Adds the figure's actors to a renderer at the places of a layout. Display
+// coordinates have their origin at the bottom left: Flip converts a layout y.
+struct FigureDrawer {
+  const FigureOptions& options;
+  const FigureLayout& layout;
+  vtkRenderer* renderer;
+
+  double Flip(double top_y) const { return layout.height - top_y; }
+
+  void Title(const std::string& title) const {
+    renderer->AddActor2D(MakeText(title, layout.width / 2.0,
+                                  Flip(layout.margin + layout.title_band / 2.0),
+                                  options.title_font_size, options.text_color,
+                                  0, 0));
+  }
+
+  // Panel i's title, image, overlay, axes and colour bar; fills where its
+  // image and colour bar went and returns the bar (null when it has none).
+  vtkSmartPointer<vtkScalarBarActor> Panel(const ImagePanel& p, size_t i,
+                                           PixelRect* image_rect,
+                                           PixelRect* bar_rect) const {
+    const int col = static_cast<int>(i) % layout.columns;
+    const int row = static_cast<int>(i) / layout.columns;
+    const int cell_x = layout.margin + col * (layout.cell_w + layout.margin);
+    const int img_x = cell_x + layout.axis_left;
+    const int img_y = layout.row_y[row] + layout.panel_title_h;
+    const int pw = layout.panel_width;
+    if (!p.title.empty()) {
+      renderer->AddActor2D(
+          MakeText(p.title, img_x + pw / 2.0,
+                   Flip(layout.row_y[row] + layout.panel_title_h / 2.0),
+                   options.panel_title_font_size, options.text_color, 0, 0));
+    }
+    if (!HasImage(p)) return nullptr;
+    const PixelRect rect{img_x, img_y, pw, layout.image_h[i]};
+    *image_rect = rect;
+    const ImageRgb8 source = PanelRgb(p, i);
+    Image(ResizeImage(source, rect.width, rect.height, p.nearest), rect);
+    if (!p.overlay.empty()) Overlay(p, source, rect);
+    if (HasAxes(p)) Axes(p, rect);
+    if (!p.color_bar) return nullptr;
+    *bar_rect = {img_x + pw + 6, img_y, layout.bar_w - 8, rect.height};
+    return ColorBar(p, *bar_rect);
+  }
+
+  void Image(const ImageRgb8& scaled, const PixelRect& rect) const {
+    auto mapper = vtkSmartPointer<vtkImageMapper>::New();
+    mapper->SetInputData(internal::ToVtkImage(scaled));
+    mapper->SetColorWindow(255.0);
+    mapper->SetColorLevel(127.5);
+    auto actor = vtkSmartPointer<vtkActor2D>::New();
+    actor->SetMapper(mapper);
+    actor->SetPosition(rect.x, Flip(rect.y + rect.height));
+    renderer->AddActor2D(actor);
+  }
+
+  // The panel's segments, scaled from the source image to the rectangle.
+  void Overlay(const ImagePanel& p, const ImageRgb8& source,
+               const PixelRect& rect) const {
+    const double sx = static_cast<double>(rect.width) / source.width();
+    const double sy = static_cast<double>(rect.height) / source.height();
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    for (const OverlayLine& l : p.overlay) {
+      const vtkIdType a = points->InsertNextPoint(
+          rect.x + l.x0 * sx, Flip(rect.y + l.y0 * sy), 0.0);
+      const vtkIdType b = points->InsertNextPoint(
+          rect.x + l.x1 * sx, Flip(rect.y + l.y1 * sy), 0.0);
+      const vtkIdType ids[2] = {a, b};
+      lines->InsertNextCell(2, ids);
+    }
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetLines(lines);
+    auto line_mapper = vtkSmartPointer<vtkPolyDataMapper2D>::New();
+    line_mapper->SetInputData(poly);
+    auto line_actor = vtkSmartPointer<vtkActor2D>::New();
+    line_actor->SetMapper(line_mapper);
+    const Rgb8& oc = p.overlay_color;
+    line_actor->GetProperty()->SetColor(oc[0] / 255.0, oc[1] / 255.0,
+                                        oc[2] / 255.0);
+    line_actor->GetProperty()->SetLineWidth(1.5);
+    renderer->AddActor2D(line_actor);
+  }
+
+  // The value range at the image's edges and the axis labels.
+  void Axes(const ImagePanel& p, const PixelRect& rect) const {
+    const int fs = std::max(8, options.panel_title_font_size - 2);
+    const Rgb8& tc = options.text_color;
+    const int x = rect.x, y = rect.y, w = rect.width, h = rect.height;
+    const double below = Flip(y + h + 3);
+    renderer->AddActor2D(
+        MakeText(FormatNumber(p.x_min), x, below, fs, tc, -1, 1));
+    renderer->AddActor2D(
+        MakeText(FormatNumber(p.x_max), x + w, below, fs, tc, 1, 1));
+    renderer->AddActor2D(MakeText(p.x_label, x + w / 2.0, below, fs, tc, 0, 1));
+    renderer->AddActor2D(
+        MakeText(FormatNumber(p.y_max), x - 3, Flip(y), fs, tc, 1, 1));
+    renderer->AddActor2D(
+        MakeText(FormatNumber(p.y_min), x - 3, Flip(y + h), fs, tc, 1, -1));
+    renderer->AddActor2D(
+        MakeText(p.y_label, x - 3, Flip(y + h / 2.0), fs, tc, 0, -1, 90.0));
+  }
+
+  vtkSmartPointer<vtkScalarBarActor> ColorBar(const ImagePanel& p,
+                                              const PixelRect& rect) const {
+    const int ptf = options.panel_title_font_size;
+    auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
+    bar->SetLookupTable(internal::MakeLookupTable(p.color_map, p.min, p.max));
+    bar->SetOrientationToVertical();
+    bar->SetNumberOfLabels(5);
+    bar->SetLabelFormat("%.3g");
+    bar->SetTitle(p.color_bar_title.c_str());
+    bar->UnconstrainedFontSizeOn();
+    bar->SetBarRatio(0.3);
+    bar->SetTextPositionToSucceedScalarBar();
+    SetTextStyle(bar->GetLabelTextProperty(), std::max(8, ptf - 3),
+                 options.text_color);
+    SetTextStyle(bar->GetTitleTextProperty(), std::max(8, ptf - 2),
+                 options.text_color);
+    const double width = layout.width, height = layout.height;
+    bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    bar->SetPosition(rect.x / width, Flip(rect.y + rect.height) / height);
+    bar->SetPosition2(rect.width / width, rect.height / height);
+    renderer->AddActor2D(bar);
+    return bar;
+  }
+};
+
 }  // namespace
 
 ImagePanel ImagePanel::Rgb(std::string title, ImageRgb8 image) {
@@ -156,182 +382,27 @@ ImageRgb8 ResizeImage(const ImageRgb8& image, int width, int height,
 
 FigureRender RenderFigure(const Figure& figure, const FigureOptions& options) {
   options.Check();
-  const auto& panels = figure.panels;
-  REGNET_CHECK(!panels.empty())
-      << "figure '" << figure.title << "' has no panels";
-  for (size_t i = 0; i < panels.size(); ++i) {
-    const ImagePanel& p = panels[i];
-    if (p.rgb.empty() && !p.scalar.empty()) {
-      REGNET_CHECK(p.scalar.channels() == 1)
-          << "figure panel " << i << " ('" << p.title << "'): scalar image has "
-          << p.scalar.channels() << " channels, expected 1";
-    }
-    if (HasImage(p) && (p.color_bar || p.rgb.empty())) {
-      REGNET_CHECK(p.max > p.min)
-          << "figure panel " << i << " ('" << p.title << "'): colour range ["
-          << p.min << ", " << p.max << "] is empty";
-    }
-  }
-
-  // Layout, top-left origin.
-  const int m = options.margin;
-  const int pw = options.panel_width;
-  const int cols =
-      std::min<int>(options.columns, static_cast<int>(panels.size()));
-  const int rows = static_cast<int>((panels.size() + cols - 1) / cols);
-  bool any_bar = false, any_axes = false, any_title = false;
-  for (const auto& p : panels) {
-    any_bar |= p.color_bar && HasImage(p);
-    any_axes |= HasAxes(p) && HasImage(p);
-    any_title |= !p.title.empty();
-  }
-  const int ptf = options.panel_title_font_size;
-  const int title_band = figure.title.empty() ? 0 : options.title_font_size * 2;
-  const int ptitle_h = any_title ? static_cast<int>(ptf * 1.8) : 0;
-  const int bar_w = any_bar ? options.color_bar_width : 0;
-  const int axis_left = any_axes ? static_cast<int>(ptf * 2.6) : 0;
-  const int axis_bottom = any_axes ? static_cast<int>(ptf * 2.6) : 0;
-  const int cell_w = axis_left + pw + bar_w;
-
-  std::vector<int> image_h(panels.size(), 0);
-  std::vector<int> row_h(rows, 0);
-  for (size_t i = 0; i < panels.size(); ++i) {
-    if (!HasImage(panels[i])) continue;
-    const int w = !panels[i].rgb.empty() ? panels[i].rgb.width()
-                                         : panels[i].scalar.width();
-    const int h = !panels[i].rgb.empty() ? panels[i].rgb.height()
-                                         : panels[i].scalar.height();
-    REGNET_CHECK(w > 0 && h > 0)
-        << "figure panel " << i << " has an empty image";
-    image_h[i] = std::max(1, static_cast<int>(std::lround(double(pw) * h / w)));
-    row_h[i / cols] = std::max(row_h[i / cols], image_h[i]);
-  }
-  std::vector<int> row_y(rows, 0);
-  int y = m + title_band;
-  for (int r = 0; r < rows; ++r) {
-    row_y[r] = y;
-    y += ptitle_h + std::max(row_h[r], 1) + axis_bottom + m;
-  }
-  const int width = m + cols * (cell_w + m);
-  const int height = y;
-
-  auto window =
-      internal::MakeOffscreenWindow(width, height, "rendering a figure");
+  CheckPanels(figure);
+  const FigureLayout layout = ComputeLayout(figure, options);
+  auto window = internal::MakeOffscreenWindow(layout.width, layout.height,
+                                              "rendering a figure");
   auto renderer = vtkSmartPointer<vtkRenderer>::New();
   const Rgb8& bg = options.background;
   renderer->SetBackground(bg[0] / 255.0, bg[1] / 255.0, bg[2] / 255.0);
   window->AddRenderer(renderer);
-  const Rgb8& tc = options.text_color;
-  // Display coordinates have their origin at the bottom left.
-  auto flip = [&](double top_y) { return height - top_y; };
+  const FigureDrawer draw{options, layout, renderer};
+  if (!figure.title.empty()) draw.Title(figure.title);
 
-  if (!figure.title.empty()) {
-    renderer->AddActor2D(MakeText(figure.title, width / 2.0,
-                                  flip(m + title_band / 2.0),
-                                  options.title_font_size, tc, 0, 0));
-  }
-
+  const auto& panels = figure.panels;
   FigureRender result;
   result.image_rects.resize(panels.size());
   result.color_bar_rects.resize(panels.size());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   result.color_bar_ranges.assign(panels.size(), {nan, nan});
   std::vector<vtkSmartPointer<vtkScalarBarActor>> bars(panels.size());
-
   for (size_t i = 0; i < panels.size(); ++i) {
-    const ImagePanel& p = panels[i];
-    const int col = static_cast<int>(i) % cols;
-    const int row = static_cast<int>(i) / cols;
-    const int cell_x = m + col * (cell_w + m);
-    const int img_x = cell_x + axis_left;
-    const int img_y = row_y[row] + ptitle_h;
-    if (!p.title.empty()) {
-      renderer->AddActor2D(MakeText(p.title, img_x + pw / 2.0,
-                                    flip(row_y[row] + ptitle_h / 2.0), ptf, tc,
-                                    0, 0));
-    }
-    if (!HasImage(p)) continue;
-    const int ih = image_h[i];
-    const ImageRgb8 source = PanelRgb(p, i);
-    const ImageRgb8 scaled = ResizeImage(source, pw, ih, p.nearest);
-    result.image_rects[i] = {img_x, img_y, pw, ih};
-
-    auto mapper = vtkSmartPointer<vtkImageMapper>::New();
-    mapper->SetInputData(internal::ToVtkImage(scaled));
-    mapper->SetColorWindow(255.0);
-    mapper->SetColorLevel(127.5);
-    auto actor = vtkSmartPointer<vtkActor2D>::New();
-    actor->SetMapper(mapper);
-    actor->SetPosition(img_x, flip(img_y + ih));
-    renderer->AddActor2D(actor);
-
-    if (!p.overlay.empty()) {
-      const double sx = static_cast<double>(pw) / source.width();
-      const double sy = static_cast<double>(ih) / source.height();
-      auto points = vtkSmartPointer<vtkPoints>::New();
-      auto lines = vtkSmartPointer<vtkCellArray>::New();
-      for (const OverlayLine& l : p.overlay) {
-        const vtkIdType a = points->InsertNextPoint(
-            img_x + l.x0 * sx, flip(img_y + l.y0 * sy), 0.0);
-        const vtkIdType b = points->InsertNextPoint(
-            img_x + l.x1 * sx, flip(img_y + l.y1 * sy), 0.0);
-        const vtkIdType ids[2] = {a, b};
-        lines->InsertNextCell(2, ids);
-      }
-      auto poly = vtkSmartPointer<vtkPolyData>::New();
-      poly->SetPoints(points);
-      poly->SetLines(lines);
-      auto line_mapper = vtkSmartPointer<vtkPolyDataMapper2D>::New();
-      line_mapper->SetInputData(poly);
-      auto line_actor = vtkSmartPointer<vtkActor2D>::New();
-      line_actor->SetMapper(line_mapper);
-      const Rgb8& oc = p.overlay_color;
-      line_actor->GetProperty()->SetColor(oc[0] / 255.0, oc[1] / 255.0,
-                                          oc[2] / 255.0);
-      line_actor->GetProperty()->SetLineWidth(1.5);
-      renderer->AddActor2D(line_actor);
-    }
-
-    if (HasAxes(p)) {
-      const int fs = std::max(8, ptf - 2);
-      const double below = flip(img_y + ih + 3);
-      renderer->AddActor2D(
-          MakeText(FormatNumber(p.x_min), img_x, below, fs, tc, -1, 1));
-      renderer->AddActor2D(
-          MakeText(FormatNumber(p.x_max), img_x + pw, below, fs, tc, 1, 1));
-      renderer->AddActor2D(
-          MakeText(p.x_label, img_x + pw / 2.0, below, fs, tc, 0, 1));
-      renderer->AddActor2D(MakeText(FormatNumber(p.y_max), img_x - 3,
-                                    flip(img_y), fs, tc, 1, 1));
-      renderer->AddActor2D(MakeText(FormatNumber(p.y_min), img_x - 3,
-                                    flip(img_y + ih), fs, tc, 1, -1));
-      renderer->AddActor2D(MakeText(
-          p.y_label, img_x - 3, flip(img_y + ih / 2.0), fs, tc, 0, -1, 90.0));
-    }
-
-    if (p.color_bar) {
-      const PixelRect rect{img_x + pw + 6, img_y, bar_w - 8, ih};
-      result.color_bar_rects[i] = rect;
-      auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
-      bar->SetLookupTable(internal::MakeLookupTable(p.color_map, p.min, p.max));
-      bar->SetOrientationToVertical();
-      bar->SetNumberOfLabels(5);
-      bar->SetLabelFormat("%.3g");
-      bar->SetTitle(p.color_bar_title.c_str());
-      bar->UnconstrainedFontSizeOn();
-      bar->SetBarRatio(0.3);
-      bar->SetTextPositionToSucceedScalarBar();
-      SetTextStyle(bar->GetLabelTextProperty(), std::max(8, ptf - 3), tc);
-      SetTextStyle(bar->GetTitleTextProperty(), std::max(8, ptf - 2), tc);
-      bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-      bar->SetPosition(
-          static_cast<double>(rect.x) / width,
-          static_cast<double>(flip(rect.y + rect.height)) / height);
-      bar->SetPosition2(static_cast<double>(rect.width) / width,
-                        static_cast<double>(rect.height) / height);
-      renderer->AddActor2D(bar);
-      bars[i] = bar;
-    }
+    bars[i] = draw.Panel(panels[i], i, &result.image_rects[i],
+                         &result.color_bar_rects[i]);
   }
 
   result.image = internal::CaptureWindow(window);

@@ -385,6 +385,258 @@ std::string Metadata(const TrainOptions& o, int64_t step, double wall,
   return s.str();
 }
 
+// Where a resumed run continues: the checkpoint's step and the wall time
+// spent up to it.
+struct ResumePoint {
+  int64_t step = 0;
+  double wall_seconds = 0.0;
+};
+
+// Loads options.resume_path's weights and optimiser state into the trainer.
+ResumePoint Resume(const TrainOptions& options, TrainerImpl* trainer) {
+  ModelInfo info;
+  RegNetModel loaded =
+      LoadModel(options.resume_path, torch::Device(options.device), &info);
+  REGNET_CHECK(info.config.jacobian_mode == options.jacobian_mode &&
+               info.config.name == options.config)
+      << options.resume_path << ": checkpoint was trained with config '"
+      << info.config.name << "', jacobian "
+      << JacobianModeName(info.config.jacobian_mode) << "; this run asks for '"
+      << options.config << "', " << JacobianModeName(options.jacobian_mode);
+  {
+    torch::NoGradGuard no_grad;
+    auto dst = trainer->model()->named_parameters(true);
+    for (auto& item : loaded->named_parameters(true))
+      dst[item.key()].copy_(item.value());
+  }
+  torch::load(trainer->optimizer(), options.resume_path + ".adam");
+  ResumePoint resume;
+  resume.step = std::stoll(info.MetadataValue("step"));
+  const std::string wall = info.MetadataValue("wall_seconds");
+  if (!wall.empty()) resume.wall_seconds = std::stod(wall);
+  if (!options.quiet) {
+    std::fprintf(stderr, "resuming %s at step %lld\n", info.Brief().c_str(),
+                 static_cast<long long>(resume.step));
+  }
+  return resume;
+}
+
+// What one training step reports.
+struct StepStats {
+  int stage = 0;
+  bool bootstrap = false;
+  double loss = 0.0;
+  // Mean reprojection error of the batch before and after the LM, %.
+  double initial_percent = 0.0;
+  double final_percent = 0.0;
+};
+
+// The CSV log of the curves (TrainOptions::log_path; none when empty),
+// appended to when a run resumes.
+class TrainLog {
+ public:
+  TrainLog(const TrainOptions& options, int64_t start_step) {
+    if (options.log_path.empty()) return;
+    const bool append = start_step > 0;
+    log_ = std::make_unique<std::ofstream>(
+        options.log_path, append ? std::ios::app : std::ios::trunc);
+    REGNET_CHECK(log_->good())
+        << "cannot write the training log " << options.log_path;
+    if (!append) {
+      *log_ << "step,stage,pairs,loss,bootstrap,train_initial_error_pct,"
+               "train_final_error_pct,val_initial_error_pct,"
+               "val_final_error_pct,val_success_ratio,pairs_per_s,elapsed_s\n";
+    }
+  }
+
+  // One line: the step's numbers, the validation when there was one, the
+  // throughput over `elapsed` seconds and the wall time including the resumed
+  // part.
+  void Write(int64_t step, int batch_size, const StepStats& s,
+             const ValidationRecord* v, int64_t pairs, double elapsed,
+             double resumed_wall) {
+    if (!log_) return;
+    *log_ << step << "," << s.stage << "," << (step + 1) * batch_size << ","
+          << s.loss << "," << (s.bootstrap ? 1 : 0) << "," << s.initial_percent
+          << "," << s.final_percent << ",";
+    if (v) {
+      *log_ << v->initial_error_percent << "," << v->final_error_percent << ","
+            << v->success_ratio;
+    } else {
+      *log_ << ",,";
+    }
+    *log_ << "," << (pairs / std::max(elapsed, 1e-9)) << ","
+          << elapsed + resumed_wall << "\n";
+    log_->flush();
+  }
+
+ private:
+  std::unique_ptr<std::ofstream> log_;
+};
+
+// One batch of `stage`: reads the step's pairs, runs the pipeline, takes one
+// Adam step and checks the loss.
+StepStats TrainStep(const PairSource& data, const TrainOptions& options,
+                    int64_t step, int stage, bool bootstrap,
+                    TrainerImpl* trainer) {
+  std::vector<ImagePair> pairs;
+  for (int j = 0; j < options.batch_size; ++j) {
+    pairs.push_back(data.Read(trainer->TrainPair(step, j)));
+  }
+  const int64_t trial = options.vary_distortion ? step : 0;
+  StepResult r = trainer->Forward(pairs, stage, bootstrap, true, trial);
+  trainer->optimizer().zero_grad();
+  // No graph when every pair of the batch stopped before its first step (too
+  // few valid pixels): nothing to learn from this batch.
+  if (r.loss.requires_grad()) {
+    r.loss.backward();
+    trainer->optimizer().step();
+  }
+  StepStats stats;
+  stats.stage = stage;
+  stats.bootstrap = bootstrap;
+  stats.loss = r.loss.item<double>();
+  REGNET_CHECK(std::isfinite(stats.loss))
+      << "training diverged at step " << step << " (stage " << stage
+      << "): loss " << stats.loss;
+  stats.initial_percent = r.initial_percent.mean().item<double>();
+  stats.final_percent = r.final_percent.mean().item<double>();
+  return stats;
+}
+
+void PrintValidation(const ValidationRecord& v) {
+  std::fprintf(stderr,
+               "\nvalidation step %lld stage %d: %d pairs, reprojection error "
+               "%.2f%% -> %.2f%%, success (<5%%) %.1f%%\n",
+               static_cast<long long>(v.step), v.stage, v.num_pairs,
+               v.initial_error_percent, v.final_error_percent,
+               100 * v.success_ratio);
+}
+
+// The progress bar's message after a step.
+std::string ProgressMessage(const StepStats& s, double pairs_per_second) {
+  std::ostringstream msg;
+  msg << std::fixed << std::setprecision(3) << "stage " << s.stage << " loss "
+      << s.loss << (s.bootstrap ? " (log)" : "") << " err "
+      << std::setprecision(2) << s.initial_percent << "->" << s.final_percent
+      << "% " << std::setprecision(1) << pairs_per_second << " pairs/s";
+  return msg.str();
+}
+
+// The mean loss of the first and of the last 10 % of every stage that ran.
+void SummariseStageLosses(const std::vector<std::vector<double>>& stage_losses,
+                          TrainSummary* summary) {
+  for (const auto& l : stage_losses) {
+    if (l.empty()) continue;
+    const size_t k = std::max<size_t>(1, l.size() / 10);
+    summary->stage_first_loss.push_back(
+        std::accumulate(l.begin(), l.begin() + k, 0.0) / k);
+    summary->stage_last_loss.push_back(
+        std::accumulate(l.end() - k, l.end(), 0.0) / k);
+  }
+}
+
+// The steps of one Train call: the schedule, validation, checkpoints, the log
+// and the progress bar around TrainStep.
+class TrainingRun {
+ public:
+  TrainingRun(const PairSource& data, const TrainOptions& options,
+              const std::string& out_path)
+      : data_(data),
+        options_(options),
+        trainer_(data, options),
+        checkpoint_path_(options.checkpoint_path.empty()
+                             ? out_path + ".ckpt"
+                             : options.checkpoint_path) {
+    if (!options.resume_path.empty()) resume_ = Resume(options, &trainer_);
+  }
+
+  TrainSummary Run(const std::string& out_path) {
+    TrainLog log(options_, resume_.step);
+    const int64_t total = options_.TotalSteps();
+    ProgressBar bar("train", total - resume_.step, options_.quiet);
+    t0_ = Clock::now();
+    std::vector<std::vector<double>> stage_losses(4);
+    for (int64_t step = resume_.step; step < total; ++step) {
+      int64_t in_stage = 0;
+      const int stage = StageOf(options_, step, &in_stage);
+      const bool bootstrap =
+          in_stage < static_cast<int64_t>(options_.bootstrap_fraction *
+                                          options_.stage_steps[stage]);
+      const StepStats stats =
+          TrainStep(data_, options_, step, stage, bootstrap, &trainer_);
+      summary_.losses.push_back(stats.loss);
+      stage_losses[stage].push_back(stats.loss);
+      summary_.steps++;
+      summary_.pairs += options_.batch_size;
+
+      const bool stage_end = in_stage == options_.stage_steps[stage] - 1;
+      const bool last = step == total - 1;
+      const ValidationRecord* v = nullptr;
+      if ((options_.val_every > 0 && (step + 1) % options_.val_every == 0) ||
+          stage_end || last) {
+        v = Validate(step, stage);
+      }
+      log.Write(step, options_.batch_size, stats, v, summary_.pairs, Elapsed(),
+                resume_.wall_seconds);
+      if (options_.checkpoint_every > 0 &&
+          (step + 1) % options_.checkpoint_every == 0 && !last) {
+        SaveCheckpoint(step + 1);
+      }
+      bar.SetMessage(
+          ProgressMessage(stats, summary_.pairs / std::max(Elapsed(), 1e-9)));
+      bar.Increment();
+    }
+    bar.Finish();
+    summary_.wall_seconds = Elapsed();
+    summary_.pairs_per_second =
+        summary_.pairs / std::max(summary_.wall_seconds, 1e-9);
+    SummariseStageLosses(stage_losses, &summary_);
+    const ModelInfo info = SaveModel(
+        trainer_.model(), out_path,
+        Metadata(options_, total, resume_.wall_seconds + summary_.wall_seconds,
+                 LastValidation()));
+    summary_.model_path = out_path;
+    summary_.model_hash = info.hash;
+    return summary_;
+  }
+
+ private:
+  double Elapsed() const { return Seconds(t0_, Clock::now()); }
+
+  // The latest validation with pairs (null when there is none).
+  const ValidationRecord* LastValidation() const {
+    return have_val_ ? &last_val_ : nullptr;
+  }
+
+  // Validates after step `step` and records it; returns the record.
+  const ValidationRecord* Validate(int64_t step, int stage) {
+    last_val_ = trainer_.Validate(step + 1, stage);
+    summary_.validations.push_back(last_val_);
+    have_val_ = !trainer_.val_indices().empty();
+    if (!options_.quiet && have_val_) PrintValidation(last_val_);
+    return &summary_.validations.back();
+  }
+
+  // The model and the optimiser state after `steps` steps.
+  void SaveCheckpoint(int64_t steps) {
+    SaveModel(trainer_.model(), checkpoint_path_,
+              Metadata(options_, steps, resume_.wall_seconds + Elapsed(),
+                       LastValidation()));
+    torch::save(trainer_.optimizer(), checkpoint_path_ + ".adam");
+  }
+
+  const PairSource& data_;
+  const TrainOptions& options_;
+  TrainerImpl trainer_;
+  const std::string checkpoint_path_;
+  ResumePoint resume_;
+  Clock::time_point t0_;
+  TrainSummary summary_;
+  ValidationRecord last_val_;
+  bool have_val_ = false;
+};
+
 }  // namespace
 
 TrainSummary Train(const PairSource& data, const TrainOptions& options,
@@ -393,170 +645,8 @@ TrainSummary Train(const PairSource& data, const TrainOptions& options,
   REGNET_CHECK(!out_path.empty()) << "training needs an output model path";
   at::set_num_threads(options.num_threads);
   TuneMalloc();
-  TrainerImpl trainer(data, options);
-  const std::string ckpt = options.checkpoint_path.empty()
-                               ? out_path + ".ckpt"
-                               : options.checkpoint_path;
-
-  int64_t start_step = 0;
-  double resumed_wall = 0;
-  if (!options.resume_path.empty()) {
-    ModelInfo info;
-    RegNetModel loaded =
-        LoadModel(options.resume_path, torch::Device(options.device), &info);
-    REGNET_CHECK(info.config.jacobian_mode == options.jacobian_mode &&
-                 info.config.name == options.config)
-        << options.resume_path << ": checkpoint was trained with config '"
-        << info.config.name << "', jacobian "
-        << JacobianModeName(info.config.jacobian_mode)
-        << "; this run asks for '" << options.config << "', "
-        << JacobianModeName(options.jacobian_mode);
-    {
-      torch::NoGradGuard no_grad;
-      auto dst = trainer.model()->named_parameters(true);
-      for (auto& item : loaded->named_parameters(true))
-        dst[item.key()].copy_(item.value());
-    }
-    const std::string adam = options.resume_path + ".adam";
-    torch::load(trainer.optimizer(), adam);
-    start_step = std::stoll(info.MetadataValue("step"));
-    const std::string wall = info.MetadataValue("wall_seconds");
-    if (!wall.empty()) resumed_wall = std::stod(wall);
-    if (!options.quiet) {
-      std::fprintf(stderr, "resuming %s at step %lld\n", info.Brief().c_str(),
-                   static_cast<long long>(start_step));
-    }
-  }
-
-  std::unique_ptr<std::ofstream> log;
-  if (!options.log_path.empty()) {
-    const bool append = start_step > 0;
-    log = std::make_unique<std::ofstream>(
-        options.log_path, append ? std::ios::app : std::ios::trunc);
-    REGNET_CHECK(log->good())
-        << "cannot write the training log " << options.log_path;
-    if (!append) {
-      *log << "step,stage,pairs,loss,bootstrap,train_initial_error_pct,"
-              "train_final_error_pct,val_initial_error_pct,val_final_error_pct,"
-              "val_success_ratio,pairs_per_s,elapsed_s\n";
-    }
-  }
-
-  TrainSummary summary;
-  const int64_t total = options.TotalSteps();
-  ProgressBar bar("train", total - start_step, options.quiet);
-  const auto t0 = Clock::now();
-  std::vector<std::vector<double>> stage_losses(4);
-  ValidationRecord last_val;
-  bool have_val = false;
-  auto write_log = [&](int64_t step, int stage, double loss, bool boot,
-                       double ti, double tf, const ValidationRecord* v) {
-    if (!log) return;
-    const double el = Seconds(t0, Clock::now());
-    *log << step << "," << stage << "," << (step + 1) * options.batch_size
-         << "," << loss << "," << (boot ? 1 : 0) << "," << ti << "," << tf
-         << ",";
-    if (v) {
-      *log << v->initial_error_percent << "," << v->final_error_percent << ","
-           << v->success_ratio;
-    } else {
-      *log << ",,";
-    }
-    *log << "," << (summary.pairs / std::max(el, 1e-9)) << ","
-         << el + resumed_wall << "\n";
-    log->flush();
-  };
-
-  for (int64_t step = start_step; step < total; ++step) {
-    int64_t in_stage = 0;
-    const int stage = StageOf(options, step, &in_stage);
-    const bool bootstrap =
-        in_stage < static_cast<int64_t>(options.bootstrap_fraction *
-                                        options.stage_steps[stage]);
-    std::vector<ImagePair> pairs;
-    for (int j = 0; j < options.batch_size; ++j) {
-      pairs.push_back(data.Read(trainer.TrainPair(step, j)));
-    }
-    const int64_t trial = options.vary_distortion ? step : 0;
-    StepResult r = trainer.Forward(pairs, stage, bootstrap, true, trial);
-    trainer.optimizer().zero_grad();
-    // No graph when every pair of the batch stopped before its first step (too
-    // few valid pixels): nothing to learn from this batch.
-    if (r.loss.requires_grad()) {
-      r.loss.backward();
-      trainer.optimizer().step();
-    }
-    const double loss = r.loss.item<double>();
-    REGNET_CHECK(std::isfinite(loss))
-        << "training diverged at step " << step << " (stage " << stage
-        << "): loss " << loss;
-    summary.losses.push_back(loss);
-    stage_losses[stage].push_back(loss);
-    summary.steps++;
-    summary.pairs += options.batch_size;
-    const double ti = r.initial_percent.mean().item<double>();
-    const double tf = r.final_percent.mean().item<double>();
-
-    const bool stage_end = in_stage == options.stage_steps[stage] - 1;
-    const bool last = step == total - 1;
-    const ValidationRecord* v = nullptr;
-    if ((options.val_every > 0 && (step + 1) % options.val_every == 0) ||
-        stage_end || last) {
-      last_val = trainer.Validate(step + 1, stage);
-      summary.validations.push_back(last_val);
-      have_val = !trainer.val_indices().empty();
-      v = &summary.validations.back();
-      if (!options.quiet && have_val) {
-        std::fprintf(
-            stderr,
-            "\nvalidation step %lld stage %d: %d pairs, reprojection error "
-            "%.2f%% -> %.2f%%, success (<5%%) %.1f%%\n",
-            static_cast<long long>(step + 1), stage, v->num_pairs,
-            v->initial_error_percent, v->final_error_percent,
-            100 * v->success_ratio);
-      }
-    }
-    write_log(step, stage, loss, bootstrap, ti, tf, v);
-    if (options.checkpoint_every > 0 &&
-        (step + 1) % options.checkpoint_every == 0 && !last) {
-      SaveModel(
-          trainer.model(), ckpt,
-          Metadata(options, step + 1, resumed_wall + Seconds(t0, Clock::now()),
-                   have_val ? &last_val : nullptr));
-      torch::save(trainer.optimizer(), ckpt + ".adam");
-    }
-    {
-      const double el = Seconds(t0, Clock::now());
-      std::ostringstream msg;
-      msg << std::fixed << std::setprecision(3) << "stage " << stage << " loss "
-          << loss << (bootstrap ? " (log)" : "") << " err "
-          << std::setprecision(2) << ti << "->" << tf << "% "
-          << std::setprecision(1) << summary.pairs / std::max(el, 1e-9)
-          << " pairs/s";
-      bar.SetMessage(msg.str());
-      bar.Increment();
-    }
-  }
-  bar.Finish();
-  summary.wall_seconds = Seconds(t0, Clock::now());
-  summary.pairs_per_second =
-      summary.pairs / std::max(summary.wall_seconds, 1e-9);
-  for (int s = 0; s < 4; ++s) {
-    const auto& l = stage_losses[s];
-    if (l.empty()) continue;
-    const size_t k = std::max<size_t>(1, l.size() / 10);
-    summary.stage_first_loss.push_back(
-        std::accumulate(l.begin(), l.begin() + k, 0.0) / k);
-    summary.stage_last_loss.push_back(
-        std::accumulate(l.end() - k, l.end(), 0.0) / k);
-  }
-  const ModelInfo info =
-      SaveModel(trainer.model(), out_path,
-                Metadata(options, total, resumed_wall + summary.wall_seconds,
-                         have_val ? &last_val : nullptr));
-  summary.model_path = out_path;
-  summary.model_hash = info.hash;
-  return summary;
+  TrainingRun run(data, options, out_path);
+  return run.Run(out_path);
 }
 
 }  // namespace regnet
