@@ -4,19 +4,16 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-
-#include "loaders/synth/texture_lanes.h"
-#endif
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/check.h"
 #include "loaders/synth/cpu_dispatch.h"
+#include "loaders/synth/simd_lanes.h"
+#if defined(__SSE2__)
+#include "loaders/synth/texture_lanes.h"
+#endif
 
 namespace regnet {
 
@@ -206,35 +203,23 @@ void Texture::IndexLevels() {
   last_level_ = num_levels() - 1;
 }
 
-// Filtering arithmetic on RGB values: per channel the same float operations
-// as Eigen::Vector3f would do, four lanes at once with SSE2.
-#if defined(__SSE2__)
+// Filtering arithmetic on RGB values: channel c in lane c of an F4 (the
+// fourth lane carries the unused alpha), per channel the same float
+// operations as Eigen::Vector3f would do.
 struct Texture::Rgb {
-  __m128 v;
-  static Rgb Zero() { return {_mm_setzero_ps()}; }
-  Rgb operator+(const Rgb& o) const { return {_mm_add_ps(v, o.v)}; }
-  Rgb operator-(const Rgb& o) const { return {_mm_sub_ps(v, o.v)}; }
+  simd::F4 v;
+  static Rgb Zero() { return {simd::F4::Set1(0.0f)}; }
+  Rgb operator+(const Rgb& o) const { return {v + o.v}; }
+  Rgb operator-(const Rgb& o) const { return {v - o.v}; }
   friend Rgb operator*(float a, const Rgb& x) {
-    return {_mm_mul_ps(_mm_set1_ps(a), x.v)};
+    return {simd::F4::Set1(a) * x.v};
   }
-  Rgb operator/(float a) const { return {_mm_div_ps(v, _mm_set1_ps(a))}; }
   Eigen::Vector3f ToVector() const {
-    alignas(16) float lanes[4];
-    _mm_store_ps(lanes, v);
+    float lanes[4];
+    Store(lanes, v);
     return Eigen::Vector3f(lanes[0], lanes[1], lanes[2]);
   }
 };
-#else
-struct Texture::Rgb {
-  Eigen::Vector3f v;
-  static Rgb Zero() { return {Eigen::Vector3f::Zero()}; }
-  Rgb operator+(const Rgb& o) const { return {v + o.v}; }
-  Rgb operator-(const Rgb& o) const { return {v - o.v}; }
-  friend Rgb operator*(float a, const Rgb& x) { return {a * x.v}; }
-  Rgb operator/(float a) const { return {v / a}; }
-  Eigen::Vector3f ToVector() const { return v; }
-};
-#endif
 
 inline Texture::Rgb Texture::Bilinear(const Level& level, float s,
                                       float t) const {
@@ -256,41 +241,17 @@ inline Texture::Rgb Texture::Bilinear(const Level& level, float s,
   const uint32_t* row1 = row0 + level.stride;
   const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay);
   const float w01 = (1 - ax) * ay, w11 = ax * ay;
-#if defined(__SSE2__)
-  // Four RGBA8 texels widened to float lanes and blended at once.
-  const __m128i zero = _mm_setzero_si128();
-  const __m128i top =
-      _mm_unpacklo_epi8(_mm_set_epi32(0, 0, static_cast<int>(row0[x1]),
-                                      static_cast<int>(row0[x0])),
-                        zero);
-  const __m128i bottom =
-      _mm_unpacklo_epi8(_mm_set_epi32(0, 0, static_cast<int>(row1[x1]),
-                                      static_cast<int>(row1[x0])),
-                        zero);
-  const __m128 t00 = _mm_cvtepi32_ps(_mm_unpacklo_epi16(top, zero));
-  const __m128 t10 = _mm_cvtepi32_ps(_mm_unpackhi_epi16(top, zero));
-  const __m128 t01 = _mm_cvtepi32_ps(_mm_unpacklo_epi16(bottom, zero));
-  const __m128 t11 = _mm_cvtepi32_ps(_mm_unpackhi_epi16(bottom, zero));
-  __m128 sum = _mm_mul_ps(t00, _mm_set1_ps(w00 * (1.0f / 255.0f)));
-  sum = _mm_add_ps(sum, _mm_mul_ps(t10, _mm_set1_ps(w10 * (1.0f / 255.0f))));
-  sum = _mm_add_ps(sum, _mm_mul_ps(t01, _mm_set1_ps(w01 * (1.0f / 255.0f))));
-  sum = _mm_add_ps(sum, _mm_mul_ps(t11, _mm_set1_ps(w11 * (1.0f / 255.0f))));
-  return {sum};
-#else
-  // The SSE2 branch's operations in its order, so both give the same bits.
-  const uint32_t t00 = row0[x0], t10 = row0[x1], t01 = row1[x0], t11 = row1[x1];
-  const float v00 = w00 * (1.0f / 255.0f), v10 = w10 * (1.0f / 255.0f);
-  const float v01 = w01 * (1.0f / 255.0f), v11 = w11 * (1.0f / 255.0f);
-  const auto byte = [](uint32_t texel, int c) {
-    return static_cast<float>((texel >> (8 * c)) & 255);
+  simd::F4 t00, t10, t01, t11;
+  simd::UnpackTexels(row0[x0], row0[x1], &t00, &t10);
+  simd::UnpackTexels(row1[x0], row1[x1], &t01, &t11);
+  const auto weight = [](float w) {
+    return simd::F4::Set1(w * (1.0f / 255.0f));
   };
-  Eigen::Vector3f out;
-  for (int c = 0; c < 3; ++c) {
-    out[c] = ((byte(t00, c) * v00 + byte(t10, c) * v10) + byte(t01, c) * v01) +
-             byte(t11, c) * v11;
-  }
-  return {out};
-#endif
+  simd::F4 sum = t00 * weight(w00);
+  sum = sum + t10 * weight(w10);
+  sum = sum + t01 * weight(w01);
+  sum = sum + t11 * weight(w11);
+  return {sum};
 }
 
 inline Texture::Rgb Texture::LookupRgb(float s, float t, float lod) const {
@@ -354,92 +315,13 @@ Eigen::Vector3f Texture::Sample(float s, float t, float dsdx, float dtdx,
   return (inv_taps * sum).ToVector();
 }
 
-#if defined(__SSE2__)
-namespace {
-
-// SampleLanes' lane set for one quad in SSE2 registers (texture_lanes.h).
-struct Lanes4 {
-  using F = __m128;
-  using I = __m128i;
-  static constexpr int kQuads = 1;
-  static F Set1(float x) { return _mm_set1_ps(x); }
-  static I Set1I(int x) { return _mm_set1_epi32(x); }
-  static F Load(const Texture::Quad* const* q,
-                const float (Texture::Quad::*field)[4]) {
-    return _mm_load_ps(q[0]->*field);
-  }
-  static void Store(Texture::QuadRgb* const* out,
-                    float (Texture::QuadRgb::*field)[4], F v) {
-    _mm_store_ps(out[0]->*field, v);
-  }
-  static I LoadI(const int* p) {
-    return _mm_load_si128(reinterpret_cast<const __m128i*>(p));
-  }
-  static void StoreI(int* p, I v) {
-    _mm_store_si128(reinterpret_cast<__m128i*>(p), v);
-  }
-  static F Add(F a, F b) { return _mm_add_ps(a, b); }
-  static F Sub(F a, F b) { return _mm_sub_ps(a, b); }
-  static F Mul(F a, F b) { return _mm_mul_ps(a, b); }
-  static F Div(F a, F b) { return _mm_div_ps(a, b); }
-  static F Min(F a, F b) { return _mm_min_ps(a, b); }
-  static F Max(F a, F b) { return _mm_max_ps(a, b); }
-  static F Sqrt(F a) { return _mm_sqrt_ps(a); }
-  static F And(F a, F b) { return _mm_and_ps(a, b); }
-  static F AndNot(F a, F b) { return _mm_andnot_ps(a, b); }
-  static F Xor(F a, F b) { return _mm_xor_ps(a, b); }
-  static F Select(F m, F a, F b) {
-    return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b));
-  }
-  static F Lt(F a, F b) { return _mm_cmplt_ps(a, b); }
-  static F Gt(F a, F b) { return _mm_cmpgt_ps(a, b); }
-  static F Ge(F a, F b) { return _mm_cmpge_ps(a, b); }
-  static int MoveMask(F m) { return _mm_movemask_ps(m); }
-  static I AddI(I a, I b) { return _mm_add_epi32(a, b); }
-  static I SubI(I a, I b) { return _mm_sub_epi32(a, b); }
-  static I AndI(I a, I b) { return _mm_and_si128(a, b); }
-  static I OrI(I a, I b) { return _mm_or_si128(a, b); }
-  static I SelectI(I m, I a, I b) {
-    return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
-  }
-  static I SrlI(I v, int n) { return _mm_srli_epi32(v, n); }
-  static I Byte(I v, int k) {
-    return _mm_and_si128(_mm_srli_epi32(v, 8 * k), _mm_set1_epi32(255));
-  }
-  static I SllI(I v, int n) { return _mm_slli_epi32(v, n); }
-  static I MulAdd16(I a, I b) { return _mm_madd_epi16(a, b); }
-  static I GtI(I a, I b) { return _mm_cmpgt_epi32(a, b); }
-  static I EqI(I a, I b) { return _mm_cmpeq_epi32(a, b); }
-  static F ToFloat(I v) { return _mm_cvtepi32_ps(v); }
-  static I Trunc(F v) { return _mm_cvttps_epi32(v); }
-  static I AsI(F v) { return _mm_castps_si128(v); }
-  static F AsF(I v) { return _mm_castsi128_ps(v); }
-  // Per lane one 64-bit load (texels x0 and x0 + 1); two lanes share a
-  // register, then the texels are sorted by position.
-  static void Texels(const uint32_t* const* texels, const int* index, I* left,
-                     I* right) {
-    const auto pair = [&](int j) {
-      return _mm_loadl_epi64(
-          reinterpret_cast<const __m128i*>(texels[j] + index[j]));
-    };
-    const F lanes01 = _mm_castsi128_ps(_mm_unpacklo_epi64(pair(0), pair(1)));
-    const F lanes23 = _mm_castsi128_ps(_mm_unpacklo_epi64(pair(2), pair(3)));
-    *left = _mm_castps_si128(
-        _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(2, 0, 2, 0)));
-    *right = _mm_castps_si128(
-        _mm_shuffle_ps(lanes01, lanes23, _MM_SHUFFLE(3, 1, 3, 1)));
-  }
-};
-
-}  // namespace
-#endif
-
 void Texture::SampleQuad(const Quad& quad, int max_taps, QuadRgb* out) {
 #if defined(__SSE2__)
   const Quad* const quads[1] = {&quad};
   QuadRgb* const outs[1] = {out};
-  SampleLanes<Lanes4>(quads, max_taps, outs);
+  SampleLanes<simd::F4>(quads, max_taps, outs);
 #else
+  // Without SSE2 (no int lanes) each lookup is Sample() itself.
   for (int j = 0; j < 4; ++j) {
     const Eigen::Vector3f c = quad.texture[j]->Sample(
         quad.s[j], quad.t[j], quad.dsdx[j], quad.dtdx[j], quad.dsdy[j],

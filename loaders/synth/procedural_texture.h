@@ -135,15 +135,15 @@ class Texture {
     const uint32_t* texels;
     int32_t width_mask, height_mask, stride;
   };
-  // An RGB texel value while filtering (SIMD lanes where available).
+  // An RGB texel value while filtering (one channel per SIMD lane).
   struct Rgb;
   Rgb Bilinear(const Level& level, float s, float t) const;
   Rgb LookupRgb(float s, float t, float lod) const;
   // Fills level_table_ once the levels are built.
   void IndexLevels();
-  // SampleQuad() of L::kQuads quads at once over the lane set L
-  // (texture_lanes.h).
-  template <typename L>
+  // SampleQuad() of F::kLanes / 4 quads at once over the float lane type F
+  // of simd_lanes.h (texture_lanes.h).
+  template <typename F>
   static void SampleLanes(const Quad* const* quads, int max_taps,
                           QuadRgb* const* out);
   // SampleLanes() of two quads in eight AVX2 lanes

@@ -1,15 +1,16 @@
 #pragma once
 // Internal to the synthetic generator (synth_renderer.cc, synth_generator.cc
 // and their AVX2 kernels in synth_avx2.cc). The nearest-hit search for a
-// packet of camera rays is written once over a SIMD lane type, so each
-// instruction set instantiates it with its own lanes; every lane does the same
-// float operations whatever the lane width, so all widths give the same hits
-// bit for bit. The AVX2 entry points take plain data and are called only where
-// UseAvx2() holds.
+// packet of camera rays is written once over a lane type of simd_lanes.h, so
+// each instruction set instantiates it with its own lanes; every lane does the
+// same float operations whatever the lane width, so all widths give the same
+// hits bit for bit. The AVX2 entry points take plain data and are called only
+// where UseAvx2() holds.
 
 #include <cstdint>
 
 #include "core/geometry/camera.h"
+#include "loaders/synth/simd_lanes.h"
 #include "loaders/synth/synth_scene.h"
 
 namespace regnet {
@@ -37,8 +38,7 @@ struct TraceShape {
 // among the room (shapes[0]) and shapes[candidates[0 .. num_candidates)]: t[j]
 // receives the camera-z depth (the ray parameter; +inf for no hit),
 // primitive[j] the primitive (-1: none) and face[j] its face. F is a float lane
-// type with static Set1 / Load, Store, arithmetic, Min / Max / Sqrt / Abs,
-// comparisons giving a mask type with &, Select and Bits.
+// type of simd_lanes.h (F4 or F8).
 template <typename F>
 void TraceLanes(const TraceShape* shapes, const int* candidates,
                 int num_candidates, const float* ray_a, const float* ray_b,
@@ -180,17 +180,83 @@ int64_t CountCovisibleAvx2(const CovisibilityProblem& problem);
 struct PhotometricRow {
   const float* radiance = nullptr;  // 3 * width interleaved RGB values
   uint8_t* out = nullptr;           // 3 * width bytes
-  const float* noise = nullptr;     // 3 * width unit normal values
+  const float* noise = nullptr;     // unit normal values, 3 per pixel
   const float* dx2 = nullptr;       // width squared column offsets
   const float* lut = nullptr;       // 4098 response values; null: identity
   int width = 0;
   float dy2 = 0.0f;
-  float gain[3] = {1.0f, 1.0f, 1.0f}, bias[3] = {0.0f, 0.0f, 0.0f};
+  // Gain and bias of interleaved value k's channel k % 3, for the three
+  // registers of a group of up to eight pixels.
+  float gain[24], bias[24];
   float vignetting = 0.0f, inv_r2 = 0.0f, sigma = 0.0f;
   bool add_noise = false;
 };
-// The row's first 8 * (width / 8) pixels, eight at a time in AVX2 lanes with
-// the SSE2 code's operations; returns how many pixels it did.
+
+#if defined(__SSE2__)  // int lanes
+// The row's pixels from x on, F::kLanes at a time while a whole group fits,
+// with per lane the float operations of ApplyPhotometric()'s scalar code;
+// returns the first pixel not done. F is a float lane type of simd_lanes.h
+// with int lanes (F4 with SSE2, F8).
+template <typename F>
+int PhotometricRowLanes(const PhotometricRow& row, int x) {
+  using I = typename F::Int;
+  constexpr int kLanes = F::kLanes;
+  const F zero = F::Set1(0.0f), one = F::Set1(1.0f);
+  const auto clamp01 = [&](F v) {  // std::clamp(v, 0, 1)
+    v = Select(one < v, one, v);
+    return Drop(v < zero, v);
+  };
+  // Of the 3 kLanes values of a group of pixels, register g holds values
+  // kLanes g .. kLanes g + kLanes - 1.
+  F gain[3], bias[3];
+  for (int g = 0; g < 3; ++g) {
+    gain[g] = F::Load(row.gain + kLanes * g);
+    bias[g] = F::Load(row.bias + kLanes * g);
+  }
+  const F vignetting = F::Set1(row.vignetting);
+  const F inv_r2 = F::Set1(row.inv_r2);
+  const F dy2 = F::Set1(row.dy2);
+  const F sigma = F::Set1(row.sigma);
+  const F table_size = F::Set1(4096.0f);
+  // Locals, which the byte stores cannot alias.
+  const float* const radiance = row.radiance;
+  uint8_t* const out = row.out;
+  const float* const noise = row.add_noise ? row.noise : nullptr;
+  const float* const lut = row.lut;
+  const int end = x + (row.width - x) / kLanes * kLanes;
+  for (; x < end; x += kLanes) {
+    const F falloff =
+        one - (vignetting * (F::Load(row.dx2 + x) + dy2)) * inv_r2;
+    // Per value, the falloff of its pixel.
+    const F f[3] = {simd::SpreadToRgb<0>(falloff),
+                    simd::SpreadToRgb<1>(falloff),
+                    simd::SpreadToRgb<2>(falloff)};
+    I q[3];
+    for (int g = 0; g < 3; ++g) {
+      const size_t value = 3 * static_cast<size_t>(x) + kLanes * g;
+      F v = clamp01((gain[g] * F::Load(radiance + value) + bias[g]) * f[g]);
+      if (lut) {
+        const F fl = v * table_size;
+        const I i = Trunc(fl);
+        alignas(32) int is[kLanes];
+        Store(is, i);
+        // lut[i] and lut[i + 1] by one 64-bit load per lane (AVX2 gathers
+        // are slower on some CPUs).
+        F l0, l1;
+        LoadPairs([&](int j) { return lut + is[j]; }, &l0, &l1);
+        v = l0 + (fl - ToFloat(i)) * (l1 - l0);
+      }
+      if (noise) v = v + sigma * F::Load(noise + value);
+      q[g] = Trunc(clamp01(v) * F::Set1(255.0f) + F::Set1(0.5f));
+    }
+    StoreBytes(out + 3 * static_cast<size_t>(x), q);
+  }
+  return x;
+}
+#endif
+
+// PhotometricRowLanes over eight AVX2 lanes from pixel 0; returns the first
+// pixel not done, 8 * (width / 8).
 int PhotometricRowAvx2(const PhotometricRow& row);
 
 }  // namespace synth_internal

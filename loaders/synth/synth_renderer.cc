@@ -11,6 +11,7 @@
 
 #include "core/util/check.h"
 #include "loaders/synth/cpu_dispatch.h"
+#include "loaders/synth/simd_lanes.h"
 #include "loaders/synth/synth_kernels.h"
 
 namespace regnet {
@@ -90,6 +91,9 @@ const std::vector<float>& GaussianTable() {
 
 inline float Clamp01(float v) { return std::clamp(v, 0.0f, 1.0f); }
 
+using simd::F4;
+using simd::M4;
+
 }  // namespace
 
 ImageRgb8 ApplyPhotometric(const ImageF& radiance,
@@ -145,114 +149,48 @@ ImageRgb8 ApplyPhotometric(const ImageF& radiance,
     }
   };
 #if defined(__SSE2__)
-  // Four pixels (12 interleaved channel values in 3 registers) at a time, with
-  // per lane the float operations of `apply`, so the bytes are the same.
-  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
-  const auto clamp01 = [&](__m128 v) {  // std::clamp(v, 0, 1)
-    const __m128 upper = _mm_cmplt_ps(one, v);
-    v = _mm_or_ps(_mm_and_ps(upper, one), _mm_andnot_ps(upper, v));
-    return _mm_andnot_ps(_mm_cmplt_ps(v, zero), v);
-  };
-  // Of the 12 values of a 4-pixel block, value k has channel k % 3; register
-  // g holds values 4g .. 4g + 3.
-  const auto pattern = [](const Eigen::Vector3f& p, int first) {
-    return _mm_setr_ps(p[first % 3], p[(first + 1) % 3], p[(first + 2) % 3],
-                       p[first % 3]);
-  };
-  const __m128 gain[3] = {pattern(params.gain, 0), pattern(params.gain, 1),
-                          pattern(params.gain, 2)};
-  const __m128 bias[3] = {pattern(params.bias, 0), pattern(params.bias, 1),
-                          pattern(params.bias, 2)};
-  const __m128 vignetting = _mm_set1_ps(params.vignetting);
-  const __m128 inv_r2_4 = _mm_set1_ps(inv_r2);
-  const __m128 sigma = _mm_set1_ps(params.noise_sigma);
+  // The lanes (synth_kernels.h) take each row's first 4 * (w / 4) pixels,
+  // with AVX2 its first 8 * (w / 8) eight at a time, with per lane the float
+  // operations of `apply`, so the bytes are the same; their noise values are
+  // drawn here, in a row buffer.
+  const int lane_pixels = w / 4 * 4;
+  std::vector<float> row_noise(noise ? 3 * static_cast<size_t>(lane_pixels)
+                                     : 0);
+  synth_internal::PhotometricRow kernel;
+  for (int k = 0; k < 24; ++k) {
+    kernel.gain[k] = params.gain[k % 3];
+    kernel.bias[k] = params.bias[k % 3];
+  }
+  kernel.vignetting = params.vignetting;
+  kernel.inv_r2 = inv_r2;
+  kernel.sigma = params.noise_sigma;
+  kernel.noise = row_noise.data();
+  kernel.lut = identity_response ? nullptr : lut.data();
+  kernel.dx2 = dx2.data();
+  kernel.width = w;
+  kernel.add_noise = noise;
 #endif
 #if defined(REGNET_HAVE_AVX2_PATHS)
-  // With AVX2 a kernel takes the row's first 8 * (w / 8) pixels (the same
-  // arithmetic); their noise values are drawn here, in a row buffer.
   const bool avx2 = UseAvx2();
-  std::vector<float> row_noise;
-  synth_internal::PhotometricRow kernel;
-  if (avx2) {
-    row_noise.resize(3 * static_cast<size_t>(w));
-    for (int c = 0; c < 3; ++c) {
-      kernel.gain[c] = params.gain[c];
-      kernel.bias[c] = params.bias[c];
-    }
-    kernel.vignetting = params.vignetting;
-    kernel.inv_r2 = inv_r2;
-    kernel.sigma = params.noise_sigma;
-    kernel.noise = row_noise.data();
-    kernel.lut = identity_response ? nullptr : lut.data();
-    kernel.dx2 = dx2.data();
-    kernel.width = w;
-  }
 #endif
   for (int y = 0; y < h; ++y) {
     const float dy = y + 0.5f - half_h;
     const float dy2 = dy * dy;
     const size_t row = static_cast<size_t>(y) * w;
     int x = 0;
-#if defined(REGNET_HAVE_AVX2_PATHS)
-    if (avx2) {
-      const int n = w / 8 * 8;
-      if (noise) {
-        for (int i = 0; i < n; ++i) noise_values(row + i, &row_noise[3 * i]);
-      }
-      kernel.radiance = in + 3 * row;
-      kernel.out = dst + 3 * row;
-      kernel.dy2 = dy2;
-      kernel.add_noise = noise;
-      x = synth_internal::PhotometricRowAvx2(kernel);
-    }
-#endif
 #if defined(__SSE2__)
-    const __m128 dy2_4 = _mm_set1_ps(dy2);
-    for (; x + 4 <= w; x += 4) {
-      const size_t index = row + x;
-      const __m128 falloff = _mm_sub_ps(
-          one, _mm_mul_ps(_mm_mul_ps(vignetting,
-                                     _mm_add_ps(_mm_loadu_ps(&dx2[x]), dy2_4)),
-                          inv_r2_4));
-      // Per value, the falloff of its pixel: pixels 0001, 1122, 2333.
-      const __m128 f[3] = {_mm_shuffle_ps(falloff, falloff, 0x40),
-                           _mm_shuffle_ps(falloff, falloff, 0xA5),
-                           _mm_shuffle_ps(falloff, falloff, 0xFE)};
-      alignas(16) float gauss[12];
-      if (noise) {
-        for (int p = 0; p < 4; ++p) noise_values(index + p, gauss + 3 * p);
-      }
-      alignas(16) int32_t bytes[12];
-      for (int g = 0; g < 3; ++g) {
-        __m128 v = clamp01(_mm_mul_ps(
-            _mm_add_ps(
-                _mm_mul_ps(gain[g], _mm_loadu_ps(in + 3 * index + 4 * g)),
-                bias[g]),
-            f[g]));
-        if (!identity_response) {
-          const __m128 fl =
-              _mm_mul_ps(v, _mm_set1_ps(static_cast<float>(kLut)));
-          const __m128i i = _mm_cvttps_epi32(fl);
-          alignas(16) int32_t is[4];
-          _mm_store_si128(reinterpret_cast<__m128i*>(is), i);
-          const __m128 l0 =
-              _mm_setr_ps(lut[is[0]], lut[is[1]], lut[is[2]], lut[is[3]]);
-          const __m128 l1 = _mm_setr_ps(lut[is[0] + 1], lut[is[1] + 1],
-                                        lut[is[2] + 1], lut[is[3] + 1]);
-          v = _mm_add_ps(l0, _mm_mul_ps(_mm_sub_ps(fl, _mm_cvtepi32_ps(i)),
-                                        _mm_sub_ps(l1, l0)));
-        }
-        if (noise) {
-          v = _mm_add_ps(v, _mm_mul_ps(sigma, _mm_load_ps(gauss + 4 * g)));
-        }
-        const __m128i q = _mm_cvttps_epi32(_mm_add_ps(
-            _mm_mul_ps(clamp01(v), _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
-        _mm_store_si128(reinterpret_cast<__m128i*>(bytes + 4 * g), q);
-      }
-      for (int k = 0; k < 12; ++k) {
-        dst[3 * index + k] = static_cast<uint8_t>(bytes[k]);
+    if (noise) {
+      for (int i = 0; i < lane_pixels; ++i) {
+        noise_values(row + i, &row_noise[3 * i]);
       }
     }
+    kernel.radiance = in + 3 * row;
+    kernel.out = dst + 3 * row;
+    kernel.dy2 = dy2;
+#if defined(REGNET_HAVE_AVX2_PATHS)
+    if (avx2) x = synth_internal::PhotometricRowAvx2(kernel);
+#endif
+    x = synth_internal::PhotometricRowLanes<F4>(kernel, x);
 #endif
     for (; x < w; ++x) {
       apply(row + x, 1.0f - params.vignetting * (dx2[x] + dy2) * inv_r2);
@@ -268,123 +206,6 @@ namespace {
 
 // Pixels per row segment traced at once (two packets of four).
 constexpr int kSegment = 8;
-
-// Four float lanes: SSE2 where available, otherwise plain arrays with the same
-// per-lane IEEE operations (Min / Max keep SSE's operand order, so a NaN lane
-// gives the same result either way).
-#if defined(__SSE2__)
-struct F4 {
-  static constexpr int kLanes = 4;
-  static F4 Set1(float x) { return {_mm_set1_ps(x)}; }
-  static F4 Load(const float* p) { return {_mm_loadu_ps(p)}; }
-  __m128 v;
-};
-inline void Store(float* p, F4 a) { _mm_storeu_ps(p, a.v); }
-inline F4 operator+(F4 a, F4 b) { return {_mm_add_ps(a.v, b.v)}; }
-inline F4 operator-(F4 a, F4 b) { return {_mm_sub_ps(a.v, b.v)}; }
-inline F4 operator*(F4 a, F4 b) { return {_mm_mul_ps(a.v, b.v)}; }
-inline F4 operator/(F4 a, F4 b) { return {_mm_div_ps(a.v, b.v)}; }
-// a < b ? a : b and a > b ? a : b.
-inline F4 Min(F4 a, F4 b) { return {_mm_min_ps(a.v, b.v)}; }
-inline F4 Max(F4 a, F4 b) { return {_mm_max_ps(a.v, b.v)}; }
-inline F4 Sqrt(F4 a) { return {_mm_sqrt_ps(a.v)}; }
-inline F4 Abs(F4 a) { return {_mm_andnot_ps(_mm_set1_ps(-0.0f), a.v)}; }
-// Lane masks.
-struct M4 {
-  __m128 v;
-};
-inline M4 operator<(F4 a, F4 b) { return {_mm_cmplt_ps(a.v, b.v)}; }
-inline M4 operator<=(F4 a, F4 b) { return {_mm_cmple_ps(a.v, b.v)}; }
-inline M4 operator>(F4 a, F4 b) { return {_mm_cmpgt_ps(a.v, b.v)}; }
-inline M4 operator>=(F4 a, F4 b) { return {_mm_cmpge_ps(a.v, b.v)}; }
-inline M4 operator&(M4 a, M4 b) { return {_mm_and_ps(a.v, b.v)}; }
-inline F4 Select(M4 m, F4 a, F4 b) {
-  return {_mm_or_ps(_mm_and_ps(m.v, a.v), _mm_andnot_ps(m.v, b.v))};
-}
-inline int Bits(M4 m) { return _mm_movemask_ps(m.v); }
-// floor() for |x| < 2^31.
-inline F4 Floor(F4 x) {
-  const __m128 i = _mm_cvtepi32_ps(_mm_cvttps_epi32(x.v));
-  return {_mm_sub_ps(i, _mm_and_ps(_mm_cmplt_ps(x.v, i), _mm_set1_ps(1.0f)))};
-}
-#else
-struct F4 {
-  static constexpr int kLanes = 4;
-  static F4 Set1(float x) { return {{x, x, x, x}}; }
-  static F4 Load(const float* p) { return {{p[0], p[1], p[2], p[3]}}; }
-  float v[4];
-};
-struct M4 {
-  bool v[4];
-};
-// Lane j of the result is op(a[j], b[j]) (Out: F4 or M4).
-template <typename Out, typename Op>
-inline Out Zip(F4 a, F4 b, Op op) {
-  Out r;
-  for (int j = 0; j < 4; ++j) r.v[j] = op(a.v[j], b.v[j]);
-  return r;
-}
-inline void Store(float* p, F4 a) {
-  for (int j = 0; j < 4; ++j) p[j] = a.v[j];
-}
-inline F4 operator+(F4 a, F4 b) {
-  return Zip<F4>(a, b, [](float x, float y) { return x + y; });
-}
-inline F4 operator-(F4 a, F4 b) {
-  return Zip<F4>(a, b, [](float x, float y) { return x - y; });
-}
-inline F4 operator*(F4 a, F4 b) {
-  return Zip<F4>(a, b, [](float x, float y) { return x * y; });
-}
-inline F4 operator/(F4 a, F4 b) {
-  return Zip<F4>(a, b, [](float x, float y) { return x / y; });
-}
-inline F4 Min(F4 a, F4 b) {
-  return Zip<F4>(a, b, [](float x, float y) { return x < y ? x : y; });
-}
-inline F4 Max(F4 a, F4 b) {
-  return Zip<F4>(a, b, [](float x, float y) { return x > y ? x : y; });
-}
-inline F4 Sqrt(F4 a) {
-  for (float& x : a.v) x = std::sqrt(x);
-  return a;
-}
-inline F4 Abs(F4 a) {
-  for (float& x : a.v) x = std::abs(x);
-  return a;
-}
-inline M4 operator<(F4 a, F4 b) {
-  return Zip<M4>(a, b, [](float x, float y) { return x < y; });
-}
-inline M4 operator<=(F4 a, F4 b) {
-  return Zip<M4>(a, b, [](float x, float y) { return x <= y; });
-}
-inline M4 operator>(F4 a, F4 b) {
-  return Zip<M4>(a, b, [](float x, float y) { return x > y; });
-}
-inline M4 operator>=(F4 a, F4 b) {
-  return Zip<M4>(a, b, [](float x, float y) { return x >= y; });
-}
-inline M4 operator&(M4 a, M4 b) {
-  for (int j = 0; j < 4; ++j) a.v[j] = a.v[j] && b.v[j];
-  return a;
-}
-inline F4 Select(M4 m, F4 a, F4 b) {
-  for (int j = 0; j < 4; ++j) a.v[j] = m.v[j] ? a.v[j] : b.v[j];
-  return a;
-}
-inline int Bits(M4 m) {
-  return (m.v[0] ? 1 : 0) | (m.v[1] ? 2 : 0) | (m.v[2] ? 4 : 0) |
-         (m.v[3] ? 8 : 0);
-}
-inline F4 Floor(F4 x) {
-  for (float& v : x.v) {
-    const float i = static_cast<float>(static_cast<int32_t>(v));
-    v = i - (v < i ? 1.0f : 0.0f);
-  }
-  return x;
-}
-#endif
 
 }  // namespace
 

@@ -1,30 +1,22 @@
 #pragma once
 // Internal to the texture filter (procedural_texture.cc and its AVX2 part
-// procedural_texture_avx2.cc): Texture::Sample for L::kQuads quads at once,
-// written once over a lane set L so that SSE2 (four lanes) and AVX2 (eight)
-// instantiate the same code. Every lane does Sample()'s float operations in
-// its order, so all widths give the same bits.
-//
-// L provides the float and int lane types F and I and static functions:
-// Set1 / Set1I, Load / Store of Quad / QuadRgb fields, LoadI / StoreI of int
-// arrays, Add Sub Mul Div Min Max Sqrt And AndNot Xor Select, the ordered
-// comparisons Lt Gt Ge (masks as F), MoveMask, AddI SubI AndI OrI SelectI SrlI
-// SllI MulAdd16 (16-bit multiply-add of the low halves) GtI EqI, Byte (byte
-// k of each lane, zero-extended), ToFloat
-// (int to float), Trunc (float to int, toward 0), AsI / AsF (bit casts), and
-// Texels, which loads per lane the two texels at index[j] of texels[j] (its x0
-// and x0 + 1) as the lanes `left` and `right`.
+// procedural_texture_avx2.cc): Texture::Sample for F::kLanes / 4 quads at
+// once, written once over a float lane type F of simd_lanes.h (F4 for SSE2,
+// F8 for AVX2). Every lane does Sample()'s float operations in its order, so
+// all widths give the same bits.
 
 #include "loaders/synth/procedural_texture.h"
+#include "loaders/synth/simd_lanes.h"
 
 namespace regnet {
 
-template <typename L>
+template <typename F>
 void Texture::SampleLanes(const Quad* const* quads, int max_taps,
                           QuadRgb* const* out) {
-  using F = typename L::F;
-  using I = typename L::I;
-  constexpr int kLanes = 4 * L::kQuads;
+  using I = typename F::Int;
+  using M = typename F::Mask;
+  constexpr int kLanes = F::kLanes;
+  constexpr int kQuads = kLanes / 4;
   const auto texture = [&](int j) { return quads[j / 4]->texture[j % 4]; };
   // One mip level per lane: texel pointers, and the index masks and row
   // length as lanes.
@@ -41,22 +33,22 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
       wm[j] = level[j]->width_mask;
       hm[j] = level[j]->height_mask;
     }
-    l.width_mask = L::LoadI(wm);
-    l.height_mask = L::LoadI(hm);
-    l.stride = L::LoadI(stride);
+    l.width_mask = I::Load(wm);
+    l.height_mask = I::Load(hm);
+    l.stride = I::Load(stride);
     return l;
   };
   const auto uniform_levels = [](const LevelTable& level) {
     LaneLevels l;
     for (int j = 0; j < kLanes; ++j) l.texels[j] = level.texels;
-    l.width_mask = L::Set1I(level.width_mask);
-    l.height_mask = L::Set1I(level.height_mask);
-    l.stride = L::Set1I(level.stride);
+    l.width_mask = I::Set1(level.width_mask);
+    l.height_mask = I::Set1(level.height_mask);
+    l.stride = I::Set1(level.stride);
     return l;
   };
   const auto floor_to_int = [](F x) {  // FloorToInt()
-    const I i = L::Trunc(x);
-    return L::AddI(i, L::AsI(L::Lt(x, L::ToFloat(i))));  // -1 where x < i
+    const I i = Trunc(x);
+    return i + BitsOf(x < ToFloat(i));  // -1 where x < i
   };
   struct Rgb {
     F r, g, b;
@@ -69,92 +61,98 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
                             __attribute__((always_inline))
                                 ->Rgb {
     const auto bound = [](F v) {  // BoundTexelCoordinate()
-      return L::Min(L::Set1(Texture::kMaxTexelCoordinate),
-                    L::Max(L::Set1(-Texture::kMaxTexelCoordinate), v));
+      return Min(F::Set1(Texture::kMaxTexelCoordinate),
+                 Max(F::Set1(-Texture::kMaxTexelCoordinate), v));
     };
-    const F x = bound(L::Sub(s, L::Set1(0.5f)));
-    const F y = bound(L::Sub(t, L::Set1(0.5f)));
+    const F x = bound(s - F::Set1(0.5f));
+    const F y = bound(t - F::Set1(0.5f));
     const I ix = floor_to_int(x);
     const I iy = floor_to_int(y);
-    const F ax = L::Sub(x, L::ToFloat(ix));
-    const F ay = L::Sub(y, L::ToFloat(iy));
-    const I x0 = L::AndI(ix, level.width_mask);
-    const I y0 = L::AndI(iy, level.height_mask);
+    const F ax = x - ToFloat(ix);
+    const F ay = y - ToFloat(iy);
+    const I x0 = ix & level.width_mask;
+    const I y0 = iy & level.height_mask;
     // Row offsets y * stride: both below 2^15 (Texture's constructor checks),
     // so the 16-bit multiply-add gives the exact product in each lane.
     alignas(32) int i00[kLanes], i01[kLanes];
-    const I row0 = L::AddI(L::MulAdd16(y0, level.stride), x0);
-    L::StoreI(i00, row0);
-    L::StoreI(i01, L::AddI(row0, level.stride));
+    const I row0 = MulAdd16(y0, level.stride) + x0;
+    Store(i00, row0);
+    Store(i01, row0 + level.stride);
+    // Per lane one 64-bit load: the texels x0 and x0 + 1.
+    const auto texels = [&](const int* index, I* left, I* right) {
+      F l, r;
+      LoadPairs([&](int j) { return level.texels[j] + index[j]; }, &l, &r);
+      *left = BitsOf(l);
+      *right = BitsOf(r);
+    };
     I t00, t10, t01, t11;
-    L::Texels(level.texels, i00, &t00, &t10);
-    L::Texels(level.texels, i01, &t01, &t11);
-    const F one = L::Set1(1.0f);
-    const F inv255 = L::Set1(1.0f / 255.0f);
-    const F bx = L::Sub(one, ax), by = L::Sub(one, ay);
-    const F w00 = L::Mul(L::Mul(bx, by), inv255);
-    const F w10 = L::Mul(L::Mul(ax, by), inv255);
-    const F w01 = L::Mul(L::Mul(bx, ay), inv255);
-    const F w11 = L::Mul(L::Mul(ax, ay), inv255);
+    texels(i00, &t00, &t10);
+    texels(i01, &t01, &t11);
+    const F one = F::Set1(1.0f);
+    const F inv255 = F::Set1(1.0f / 255.0f);
+    const F bx = one - ax, by = one - ay;
+    const F w00 = (bx * by) * inv255;
+    const F w10 = (ax * by) * inv255;
+    const F w01 = (bx * ay) * inv255;
+    const F w11 = (ax * ay) * inv255;
     const auto channel = [&](int k) {
-      const auto c = [&](I v) { return L::ToFloat(L::Byte(v, k)); };
-      F sum = L::Mul(c(t00), w00);
-      sum = L::Add(sum, L::Mul(c(t10), w10));
-      sum = L::Add(sum, L::Mul(c(t01), w01));
-      return L::Add(sum, L::Mul(c(t11), w11));
+      const auto c = [&](I v) { return ToFloat(Byte(v, k)); };
+      F sum = c(t00) * w00;
+      sum = sum + c(t10) * w10;
+      sum = sum + c(t01) * w01;
+      return sum + c(t11) * w11;
     };
     return {channel(0), channel(1), channel(2)};
   };
 
-  const F zero = L::Set1(0.0f);
-  const F one = L::Set1(1.0f);
-  const F half = L::Set1(0.5f);
-  const F s = L::Load(quads, &Quad::s), t = L::Load(quads, &Quad::t);
-  const F dsdx = L::Load(quads, &Quad::dsdx),
-          dtdx = L::Load(quads, &Quad::dtdx);
-  const F dsdy = L::Load(quads, &Quad::dsdy),
-          dtdy = L::Load(quads, &Quad::dtdy);
+  const F zero = F::Set1(0.0f);
+  const F one = F::Set1(1.0f);
+  const F half = F::Set1(0.5f);
+  const auto load = [&](const float(Quad::*field)[4]) {
+    const float* blocks[kQuads];
+    for (int q = 0; q < kQuads; ++q) blocks[q] = quads[q]->*field;
+    return F::LoadBlocks(blocks);
+  };
+  const F s = load(&Quad::s), t = load(&Quad::t);
+  const F dsdx = load(&Quad::dsdx), dtdx = load(&Quad::dtdx);
+  const F dsdy = load(&Quad::dsdy), dtdy = load(&Quad::dtdy);
 
   // Sample(): footprint axes, tap count and level of detail.
-  const F lx2 = L::Add(L::Mul(dsdx, dsdx), L::Mul(dtdx, dtdx));
-  const F ly2 = L::Add(L::Mul(dsdy, dsdy), L::Mul(dtdy, dtdy));
-  const F y_major = L::Gt(ly2, lx2);
-  const F major_s = L::Select(y_major, dsdy, dsdx);
-  const F major_t = L::Select(y_major, dtdy, dtdx);
-  const F major = L::Sqrt(L::Select(y_major, ly2, lx2));
-  F minor = L::Sqrt(L::Select(y_major, lx2, ly2));
-  I taps = L::Set1I(1);
+  const F lx2 = dsdx * dsdx + dtdx * dtdx;
+  const F ly2 = dsdy * dsdy + dtdy * dtdy;
+  const M y_major = ly2 > lx2;
+  const F major_s = Select(y_major, dsdy, dsdx);
+  const F major_t = Select(y_major, dtdy, dtdx);
+  const F major = Sqrt(Select(y_major, ly2, lx2));
+  F minor = Sqrt(Select(y_major, lx2, ly2));
+  I taps = I::Set1(1);
   if (max_taps > 1) {
-    const F aniso =
-        L::And(L::Gt(major, one), L::Gt(major, L::Mul(L::Set1(1.5f), minor)));
+    const M aniso = (major > one) & (major > F::Set1(1.5f) * minor);
     // std::max(a, b) is (a < b ? b : a): Max(b, a). Bounded as in Sample():
     // (-16 > ratio) ? -16 : ratio.
-    const F ratio = L::Max(
-        L::Set1(-16.0f),
-        L::Div(L::Xor(major, L::Set1(-0.0f)), L::Max(L::Set1(1e-6f), minor)));
-    const I wanted = L::SubI(L::Set1I(0), floor_to_int(ratio));
-    const I limit = L::Set1I(max_taps);
-    const I capped = L::SelectI(L::GtI(limit, wanted), wanted, limit);
-    taps = L::SelectI(L::AsI(aniso), capped, taps);
-    const F widened = L::Max(L::Div(major, L::ToFloat(capped)), minor);
-    minor = L::Select(aniso, widened, major);
+    const F ratio = Max(F::Set1(-16.0f), -major / Max(F::Set1(1e-6f), minor));
+    const I wanted = I::Set1(0) - floor_to_int(ratio);
+    const I limit = I::Set1(max_taps);
+    const I capped = Select(limit > wanted, wanted, limit);
+    taps = Select(aniso, capped, taps);
+    const F widened = Max(major / ToFloat(capped), minor);
+    minor = Select(aniso, widened, major);
   } else {
     minor = major;
   }
   // FastLog2(minor) where minor > 1, else 0.
-  const I bits = L::AsI(minor);
-  const F exponent = L::ToFloat(L::SubI(L::SrlI(bits, 23), L::Set1I(128)));
+  const I bits = BitsOf(minor);
+  const F exponent = ToFloat((bits >> 23) - I::Set1(128));
   const F mantissa =
-      L::AsF(L::OrI(L::AndI(bits, L::Set1I(0x007FFFFF)), L::Set1I(0x3F800000)));
-  const F log2 = L::Sub(
-      L::Add(exponent, L::Mul(L::Add(L::Mul(L::Set1(-0.34484843f), mantissa),
-                                     L::Set1(2.02466578f)),
-                              mantissa)),
-      L::Set1(0.67487759f));
-  const F lod = L::And(L::Gt(minor, one), log2);
-  const F inv_taps = L::Div(one, L::ToFloat(taps));
+      FromBits((bits & I::Set1(0x007FFFFF)) | I::Set1(0x3F800000));
+  const F log2 =
+      (exponent +
+       (F::Set1(-0.34484843f) * mantissa + F::Set1(2.02466578f)) * mantissa) -
+      F::Set1(0.67487759f);
+  const F lod = Keep(minor > one, log2);
+  const F inv_taps = one / ToFloat(taps);
   alignas(32) int lane_taps[kLanes];
-  L::StoreI(lane_taps, taps);
+  Store(lane_taps, taps);
   int most_taps = lane_taps[0];
   for (int j = 1; j < kLanes; ++j) {
     if (lane_taps[j] > most_taps) most_taps = lane_taps[j];
@@ -168,36 +166,32 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
   for (int j = 1; j < kLanes; ++j) one_texture &= texture(j) == first_texture;
   I last_i;
   if (one_texture) {
-    last_i = L::Set1I(first_texture->last_level_);
+    last_i = I::Set1(first_texture->last_level_);
   } else {
     alignas(32) int last[kLanes];
     for (int j = 0; j < kLanes; ++j) last[j] = texture(j)->last_level_;
-    last_i = L::LoadI(last);
+    last_i = I::Load(last);
   }
-  const F positive = L::Gt(lod, zero);  // false for NaN
-  const F beyond = L::Ge(lod, L::ToFloat(last_i));
-  I l0 = L::Trunc(lod);
-  F blend = L::Mul(L::Set1(2.0f), L::Sub(lod, L::ToFloat(l0)));
-  blend = L::Sub(blend, half);
+  const M positive = lod > zero;  // false for NaN
+  const M beyond = lod >= ToFloat(last_i);
+  I l0 = Trunc(lod);
+  F blend = F::Set1(2.0f) * (lod - ToFloat(l0));
+  blend = blend - half;
   // std::clamp(v, 0, 1): v < 0 ? 0 : (1 < v ? 1 : v).
-  blend = L::Select(L::Lt(blend, zero), zero,
-                    L::Select(L::Lt(one, blend), one, blend));
-  l0 = L::SubI(l0, L::AsI(L::Ge(blend, one)));
+  blend = Select(blend < zero, zero, Select(one < blend, one, blend));
+  l0 = l0 - BitsOf(blend >= one);
   // Single-level lanes: lod <= 0 (level 0), lod >= last (last level), or a
   // blend weight of exactly 0 or 1.
-  const F middle = L::AndNot(beyond, positive);
-  l0 = L::SelectI(L::AsI(middle), l0,
-                  L::SelectI(L::AsI(beyond), last_i, L::Set1I(0)));
-  const F two_levels =
-      L::And(middle, L::And(L::Gt(blend, zero), L::Lt(blend, one)));
+  const M middle = AndNot(beyond, positive);
+  l0 = Select(middle, l0, Select(beyond, last_i, I::Set1(0)));
+  const M two_levels = middle & ((blend > zero) & (blend < one));
   // 2^-l0 as a float (0 <= l0 < 127): the value of 1.0f / (1 << l0).
-  const F scale = L::AsF(L::SllI(L::SubI(L::Set1I(127), l0), 23));
+  const F scale = FromBits((I::Set1(127) - l0) << 23);
   alignas(32) int level_index[kLanes];
-  L::StoreI(level_index, l0);
-  const int two_mask = L::MoveMask(two_levels);
+  Store(level_index, l0);
+  const int two_mask = Bits(two_levels);
   LaneLevels fine, coarse;
-  if (one_texture && L::MoveMask(L::AsF(L::EqI(
-                         l0, L::Set1I(level_index[0])))) == (1 << kLanes) - 1) {
+  if (one_texture && Bits(l0 == I::Set1(level_index[0])) == (1 << kLanes) - 1) {
     // One level: a lane with a second level has l0 below the last level, so
     // l0 + 1 exists; the other lanes' coarse lookups are discarded.
     const LevelTable* table = first_texture->level_table_data_ + level_index[0];
@@ -217,32 +211,37 @@ void Texture::SampleLanes(const Quad* const* quads, int max_taps,
   }
 
   // A single tap is Sample()'s direct lookup at (s, t).
-  const F single = L::AsF(L::EqI(taps, L::Set1I(1)));
+  const M single = taps == I::Set1(1);
   Rgb sum = {zero, zero, zero};
   for (int k = 0; k < most_taps; ++k) {
-    const I k_i = L::Set1I(k);
-    const F active = L::AsF(L::GtI(taps, k_i));
-    const int active_mask = L::MoveMask(active);
-    const F a = L::Sub(L::Mul(L::Add(L::ToFloat(k_i), half), inv_taps), half);
-    const F sk = L::Select(single, s, L::Add(s, L::Mul(a, major_s)));
-    const F tk = L::Select(single, t, L::Add(t, L::Mul(a, major_t)));
-    const F ss = L::Mul(sk, scale), ts = L::Mul(tk, scale);
+    const I k_i = I::Set1(k);
+    const M active = taps > k_i;
+    const int active_mask = Bits(active);
+    const F a = (ToFloat(k_i) + half) * inv_taps - half;
+    const F sk = Select(single, s, s + a * major_s);
+    const F tk = Select(single, t, t + a * major_t);
+    const F ss = sk * scale, ts = tk * scale;
     Rgb c = bilinear(fine, ss, ts);
     if (active_mask & two_mask) {
-      const Rgb c1 = bilinear(coarse, L::Mul(ss, half), L::Mul(ts, half));
-      const F m = L::And(active, two_levels);
+      const Rgb c1 = bilinear(coarse, ss * half, ts * half);
+      const M m = active & two_levels;
       const auto mix = [&](F c0, F c1) {
-        return L::Select(m, L::Add(c0, L::Mul(blend, L::Sub(c1, c0))), c0);
+        return Select(m, c0 + blend * (c1 - c0), c0);
       };
       c = {mix(c.r, c1.r), mix(c.g, c1.g), mix(c.b, c1.b)};
     }
-    sum.r = L::Select(active, L::Add(sum.r, c.r), sum.r);
-    sum.g = L::Select(active, L::Add(sum.g, c.g), sum.g);
-    sum.b = L::Select(active, L::Add(sum.b, c.b), sum.b);
+    sum.r = Select(active, sum.r + c.r, sum.r);
+    sum.g = Select(active, sum.g + c.g, sum.g);
+    sum.b = Select(active, sum.b + c.b, sum.b);
   }
-  L::Store(out, &QuadRgb::r, L::Mul(inv_taps, sum.r));
-  L::Store(out, &QuadRgb::g, L::Mul(inv_taps, sum.g));
-  L::Store(out, &QuadRgb::b, L::Mul(inv_taps, sum.b));
+  const auto store = [&](float(QuadRgb::*field)[4], F v) {
+    float* blocks[kQuads];
+    for (int q = 0; q < kQuads; ++q) blocks[q] = out[q]->*field;
+    StoreBlocks(blocks, v);
+  };
+  store(&QuadRgb::r, inv_taps * sum.r);
+  store(&QuadRgb::g, inv_taps * sum.g);
+  store(&QuadRgb::b, inv_taps * sum.b);
 }
 
 }  // namespace regnet
