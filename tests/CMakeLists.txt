@@ -28,8 +28,9 @@ regnet_add_test(NAME core_util_test
           core/util/progress_bar_test.cc core/util/zip_integrity_test.cc
   LIBS regnet_util)
 regnet_add_test(NAME core_geometry_test
-  SOURCES core/geometry/camera_test.cc core/geometry/pose_distortion_test.cc
-          core/geometry/se3_test.cc core/geometry/warp_test.cc
+  SOURCES core/geometry/camera_test.cc core/geometry/image_ops_test.cc
+          core/geometry/pose_distortion_test.cc core/geometry/se3_test.cc
+          core/geometry/warp_test.cc
   LIBS regnet_geometry)
 regnet_add_test(NAME core_solver_test
   SOURCES core/solver/photometric_host_solver_test.cc
@@ -49,7 +50,11 @@ regnet_add_test(NAME core_methods_test
           core/methods/real_data_registration_test.cc
   LIBS regnet_methods regnet_eval regnet_io)
 regnet_add_test(NAME core_eval_test
-  SOURCES core/eval/evaluation_test.cc core/eval/metrics_test.cc
+  SOURCES core/eval/eval_input_test.cc core/eval/eval_json_test.cc
+          core/eval/eval_merge_test.cc core/eval/eval_options_test.cc
+          core/eval/eval_report_test.cc core/eval/eval_run_test.cc
+          core/eval/eval_summary_test.cc core/eval/eval_trial_test.cc
+          core/eval/metrics_test.cc
   LIBS regnet_eval)
 
 regnet_add_test(NAME loaders_io_test
@@ -69,7 +74,10 @@ regnet_add_test(NAME loaders_text_fuzz_test
   LABELS fuzz)
 
 regnet_add_test(NAME loaders_synth_test
-  SOURCES loaders/synth/synth_test.cc
+  SOURCES loaders/synth/procedural_texture_test.cc
+          loaders/synth/synth_generator_test.cc
+          loaders/synth/synth_renderer_test.cc
+          loaders/synth/synth_scene_test.cc
   LIBS regnet_synth regnet_io ${OpenCV_LIBS})
 # The texture filter, the ray caster and the co-visibility count have AVX2
 # paths chosen at run time; on a CPU with AVX2 their tests and the recorded
