@@ -6,6 +6,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/geometry/image_ops.h"
 #include "core/solver/photometric_problem.h"
 #include "core/solver/photometric_pyramid.h"
 #include "core/util/check.h"
