@@ -12,7 +12,9 @@ endif()
 
 option(REGNET_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(REGNET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-option(REGNET_ASAN "Build with AddressSanitizer (for the fuzz label)" OFF)
+option(REGNET_SANITIZE
+  "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh)"
+  OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -20,9 +22,10 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-if(REGNET_ASAN)
-  add_compile_options(-fsanitize=address -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address)
+if(REGNET_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

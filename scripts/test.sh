@@ -17,9 +17,17 @@ fi
 cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
 cd ..
-# The fuzz label again under AddressSanitizer, in a second small build: its one
-# target compiles only the DeMoN HDF5 sources (no LibTorch), about a minute.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREGNET_ASAN=ON \
+# The suites of the libraries that do not link LibTorch (util, geometry, io)
+# and the fuzz label again under AddressSanitizer and
+# UndefinedBehaviorSanitizer, in a second build of only those targets.
+# LibTorch's own libraries are not instrumented, so the suites that link it
+# run in the plain build only.
+sanitized=(core_util_test core_geometry_test loaders_io_test
+           loaders_demon_fuzz_test loaders_text_fuzz_test)
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREGNET_SANITIZE=ON \
   -DREGNET_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build-asan -j"$(nproc)" --target loaders_demon_fuzz_test
-(cd build-asan && ctest -L fuzz --output-on-failure --timeout 900)
+cmake --build build-asan -j"$(nproc)" --target "${sanitized[@]}"
+for t in "${sanitized[@]}"; do
+  echo "== $t (AddressSanitizer, UndefinedBehaviorSanitizer)"
+  build-asan/tests/"$t" --gtest_brief=1
+done

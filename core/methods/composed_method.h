@@ -24,7 +24,7 @@ struct ComposedMethodOptions {
   // fraction lower: near the solution the cost's minimum and the true pose
   // differ by more than a feature method's error, so a refinement that barely
   // lowers the cost is not evidence that it moved towards the truth.
-  double min_improvement = 0.1;
+  double min_improvement = 0.3;
 
   void Check() const;
 };
