@@ -33,7 +33,8 @@ regnet_add_test(NAME core_geometry_test
           core/geometry/warp_test.cc
   LIBS regnet_geometry)
 regnet_add_test(NAME core_solver_test
-  SOURCES core/solver/photometric_host_solver_test.cc
+  SOURCES core/solver/lm_strategy_test.cc
+          core/solver/photometric_host_solver_test.cc
           core/solver/photometric_pyramid_test.cc
   LIBS regnet_solver regnet_methods)
 regnet_add_test(NAME core_nn_test

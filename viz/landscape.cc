@@ -146,20 +146,6 @@ void BasinOptions::Check() const {
   REGNET_CHECK(batch_size >= 1) << "basin batch size must be >= 1";
 }
 
-Vector6d DampedStep(const Matrix6d& hessian, const Vector6d& gradient,
-                    double lambda, DampingType damping) {
-  Matrix6d a = hessian;
-  const Vector6d diag = hessian.diagonal();
-  if (damping == DampingType::kIdentity) {
-    a += lambda * Matrix6d::Identity();
-  } else {
-    a += lambda * diag.asDiagonal().toDenseMatrix();
-  }
-  // The engine's tiny regulariser keeps a rank-deficient H solvable.
-  a += (diag.sum() / 6.0 * 1e-9 + 1e-20) * Matrix6d::Identity();
-  return -a.ldlt().solve(gradient);
-}
-
 Basin ComputeBasin(
     const LandscapeGridSpec& spec, const Rigid3d& cam1_from_cam0_gt,
     const CostStepEvaluator& evaluator, const BasinOptions& options,

@@ -6,6 +6,7 @@
 
 #include "core/geometry/rigid3.h"
 #include "core/geometry/se3.h"
+#include "core/solver/lm_strategy.h"
 #include "core/solver/photometric_problem.h"
 
 namespace regnet {
@@ -93,15 +94,11 @@ struct BasinOptions {
   void Check() const;
 };
 
-// The LM step -(H + lambda D)^-1 g from the Gauss-Newton quantities of a
-// CostAndStep (D = I or diag(H), as the engine's solver does).
-Vector6d DampedStep(const Matrix6d& hessian, const Vector6d& gradient,
-                    double lambda, DampingType damping);
-
 // The convergence basin: K iterations from every cell, batched across cells:
 // one evaluator call (in batch_size chunks) per iteration, the damped steps of
-// all cells solved on the host from the returned H and g, so cells with
-// different lambda share a call.
+// all cells solved on the host from the returned H and g with the engine's
+// DampedStep (core/solver/lm_strategy.h), so cells with different lambda share
+// a call.
 struct Basin {
   LandscapeGridSpec spec;
   std::vector<Rigid3d> final_pose;

@@ -10,8 +10,9 @@
 #include <cstdio>
 #include <limits>
 
-#include "core/util/check.h"
 #include "core/nn/torch_geometry.h"
+#include "core/solver/lm_strategy.h"
+#include "core/util/check.h"
 
 namespace regnet {
 
@@ -44,32 +45,30 @@ void CheckLevel(const LmLevel& level) {
       << "LM level needs intrinsics K0 and K1";
 }
 
-// -(H + lambda D)^-1 g, solved in double; zero where `ok` is false. The small
-// absolute regulariser keeps A invertible when H is rank deficient (no valid
-// pixels, a depth basis without support) so that no NaN appears, also in
-// autograd.
+}  // namespace
+
 at::Tensor DampedStep(const at::Tensor& hessian, const at::Tensor& gradient,
                       const at::Tensor& lambda, const at::Tensor& ok,
-                      const RegistrationOptions& options) {
+                      DampingType damping) {
   const at::Tensor h = hessian.to(at::kDouble);
   const at::Tensor g = gradient.to(at::kDouble);
   const int64_t p = h.size(1);
   const at::Tensor eye = at::eye(p, h.options()).unsqueeze(0);
   const at::Tensor diag = at::diagonal(h, 0, 1, 2);  // [B,P]
   const at::Tensor lam = lambda.to(at::kDouble).view({-1, 1, 1});
-  at::Tensor damping;
-  if (options.damping == DampingType::kIdentity) {
-    damping = eye;
-  } else {
-    damping = at::diag_embed(diag);
-  }
-  const at::Tensor reg =
-      (diag.detach().sum(1) / p * 1e-9 + 1e-20).view({-1, 1, 1}) * eye;
-  const at::Tensor a = h + lam * damping + reg;
+  const at::Tensor d =
+      damping == DampingType::kIdentity ? eye : at::diag_embed(diag);
+  const at::Tensor reg = (diag.detach().sum(1) / p * kLmRelativeRegularizer +
+                          kLmAbsoluteRegularizer)
+                             .view({-1, 1, 1}) *
+                         eye;
+  const at::Tensor a = h + lam * d + reg;
   const at::Tensor x = at::linalg_solve(a, g.unsqueeze(-1)).squeeze(-1);
   const at::Tensor step = at::where(ok.view({-1, 1}), -x, at::zeros_like(x));
   return step.to(hessian.scalar_type());
 }
+
+namespace {
 
 struct Evaluation {
   at::Tensor cost, num_valid, residual, valid;
@@ -193,7 +192,7 @@ LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
   out.hessian = at::matmul(jf.transpose(1, 2), jf) / n;
   out.gradient = (at::matmul(jf.transpose(1, 2), rf) / n).squeeze(-1);
   const at::Tensor ok = e.num_valid >= options.min_valid_pixels;
-  out.step = DampedStep(out.hessian, out.gradient, lambda, ok, options);
+  out.step = DampedStep(out.hessian, out.gradient, lambda, ok, options.damping);
   return out;
 }
 
@@ -228,6 +227,153 @@ at::Tensor SelectRows(const at::Tensor& cond, const at::Tensor& a,
   return at::where(cond.view(shape), a, b);
 }
 
+// The damping of each batch element's next step, [B] double on `like`'s
+// device.
+at::Tensor LambdaTensor(const std::vector<LmStrategy>& strategies,
+                        const at::TensorOptions& like) {
+  std::vector<double> lambda(strategies.size());
+  for (size_t b = 0; b < strategies.size(); ++b)
+    lambda[b] = strategies[b].lambda();
+  return at::from_blob(lambda.data(), {static_cast<int64_t>(lambda.size())},
+                       at::kDouble)
+      .clone()
+      .to(like.device());
+}
+
+// Ends the registration of a pair whose warp leaves too few valid pixels (the
+// pose is kept).
+void StopTooFewValidPixels(int level, int iteration, const char* what,
+                           int num_valid, int min_valid_pixels,
+                           RegistrationSummary* s) {
+  s->termination = TerminationType::kTooFewValidPixels;
+  char msg[160];
+  std::snprintf(msg, sizeof(msg),
+                "level %d iteration %d: %s%d valid pixels < %d", level,
+                iteration, what, num_valid, min_valid_pixels);
+  s->message = msg;
+}
+
+// What SolveLm carries from level to level.
+struct BatchState {
+  at::Tensor pose;     // [B,4,4]
+  at::Tensor weights;  // depth weights being refined (last level)
+  // Per batch element: not stopped by too few valid pixels.
+  std::vector<char> active;
+  std::vector<RegistrationSummary> summaries;
+};
+
+// The LM iterations of one level. Per batch element an LmStrategy
+// (core/solver/lm_strategy.h) judges each step, moves lambda and tests
+// convergence on the host, from the costs the trace brings there anyway; the
+// damped solves stay batched tensor operations (differentiable). Returns, per
+// element, whether the level converged.
+std::vector<char> SolveLmLevel(const LmLevel& level, bool with_w,
+                               int iterations,
+                               const RegistrationOptions& options,
+                               BatchState* st) {
+  const int64_t batch = static_cast<int64_t>(st->active.size());
+  const int li = level.index;
+  const at::TensorOptions dev = level.f1.options();
+  std::vector<LmStrategy> strategies(batch, LmStrategy(options));
+  std::vector<char> converged(batch, 0);
+  at::Tensor lambda = LambdaTensor(strategies, dev);
+  LmStep cur =
+      EvaluateLmStep(level, st->pose, lambda, options, with_w, st->weights);
+  const std::vector<double> n0 = ToHost(cur.num_valid);
+  for (int64_t b = 0; b < batch; ++b) {
+    if (st->active[b] && n0[b] < options.min_valid_pixels) {
+      st->active[b] = 0;
+      StopTooFewValidPixels(li, 0, "", static_cast<int>(n0[b]),
+                            options.min_valid_pixels, &st->summaries[b]);
+    }
+  }
+
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<char> go(batch);
+    bool any = false;
+    for (int64_t b = 0; b < batch; ++b) {
+      go[b] = st->active[b] && !converged[b];
+      any = any || go[b];
+    }
+    if (!any) break;
+    const at::Tensor go_t = HostBool(go, dev);
+    const at::Tensor step =
+        SelectRows(go_t, cur.step, at::zeros_like(cur.step));
+    const at::Tensor new_pose = tg::PerturbLeft(
+        step.narrow(1, 0, 6).to(st->pose.scalar_type()), st->pose);
+    at::Tensor new_weights;
+    if (with_w) {
+      new_weights =
+          st->weights +
+          step.narrow(1, 6, step.size(1) - 6).to(st->weights.scalar_type());
+    }
+    // The last iteration of a level needs only the candidate's cost.
+    const bool need_step = it + 1 < iterations;
+    LmStep cand;
+    if (need_step) {
+      cand =
+          EvaluateLmStep(level, new_pose, lambda, options, with_w, new_weights);
+    } else {
+      EvaluateCost(level, new_pose, options, &cand.cost, &cand.num_valid,
+                   with_w ? new_weights : at::Tensor());
+    }
+    const std::vector<double> h_cost = ToHost(cur.cost),
+                              h_new = ToHost(cand.cost),
+                              h_norm = ToHost(at::norm(
+                                  step.detach().to(at::kDouble), 2, {1})),
+                              h_n = ToHost(cand.num_valid);
+    std::vector<char> accepted(batch, 0);
+    for (int64_t b = 0; b < batch; ++b) {
+      if (!go[b]) continue;
+      const double step_lambda = strategies[b].lambda();
+      const int num_valid = static_cast<int>(h_n[b]);
+      const LmStepVerdict verdict =
+          strategies[b].Update(h_cost[b], h_new[b], num_valid, h_norm[b]);
+      accepted[b] = verdict.accepted;
+      converged[b] = verdict.converged;
+      RegistrationSummary& s = st->summaries[b];
+      ++s.num_iterations;
+      if (options.record_iterations) {
+        IterationRecord r;
+        r.level = li;
+        r.iteration = it;
+        r.cost = h_cost[b];
+        r.new_cost = verdict.accepted ? h_new[b] : h_cost[b];
+        r.lambda = step_lambda;
+        r.step_norm = h_norm[b];
+        r.num_valid = num_valid;
+        r.accepted = verdict.accepted;
+        s.iterations.push_back(r);
+      }
+      if (verdict.too_few_valid_pixels) {
+        st->active[b] = 0;
+        StopTooFewValidPixels(li, it, "the step leaves ", num_valid,
+                              options.min_valid_pixels, &s);
+      }
+    }
+    // Move accepted elements to the candidate.
+    const at::Tensor accept = HostBool(accepted, dev);
+    st->pose = SelectRows(accept, new_pose, st->pose);
+    if (with_w) st->weights = SelectRows(accept, new_weights, st->weights);
+    cur.cost = SelectRows(accept, cand.cost, cur.cost);
+    cur.num_valid = SelectRows(accept, cand.num_valid, cur.num_valid);
+    lambda = LambdaTensor(strategies, dev);
+    if (need_step) {
+      cur.hessian = SelectRows(accept, cand.hessian, cur.hessian);
+      cur.gradient = SelectRows(accept, cand.gradient, cur.gradient);
+      cur.step = DampedStep(cur.hessian, cur.gradient, lambda,
+                            cur.num_valid >= options.min_valid_pixels,
+                            options.damping);
+    }
+  }
+  // The final cost of the level at each element's pose.
+  const std::vector<double> fc = ToHost(cur.cost);
+  for (int64_t b = 0; b < batch; ++b) {
+    if (st->active[b]) st->summaries[b].final_cost = fc[b];
+  }
+  return converged;
+}
+
 }  // namespace
 
 LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
@@ -242,22 +388,19 @@ LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
   at::AutoGradMode grad_mode(options.differentiable &&
                              at::GradMode::is_enabled());
   const int64_t batch = init.size(0);
-  const at::TensorOptions dev = levels[0].f1.options();
 
   LmOutput out;
-  out.summaries.resize(batch);
-  std::vector<char> active(batch, 1);     // not stopped by too few pixels
-  std::vector<char> converged(batch, 0);  // at the current level
-  at::Tensor pose = init;
-  at::Tensor weights;  // depth weights being refined (last level)
-
+  BatchState st;
+  st.pose = init;
+  st.active.assign(batch, 1);
+  st.summaries.resize(batch);
   // Initial cost at the finest level, for the summary.
   {
     at::NoGradGuard no_grad;
     at::Tensor c, n;
     EvaluateCost(levels.back(), init, options, &c, &n);
     const std::vector<double> ch = ToHost(c);
-    for (int64_t b = 0; b < batch; ++b) out.summaries[b].initial_cost = ch[b];
+    for (int64_t b = 0; b < batch; ++b) st.summaries[b].initial_cost = ch[b];
   }
 
   for (size_t li = 0; li < levels.size(); ++li) {
@@ -267,178 +410,36 @@ LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
     const bool with_w = last && options.refine_depth_weights &&
                         level.depth_bases.defined() &&
                         level.depth_weights.defined();
-    if (with_w) weights = level.depth_weights;
+    if (with_w) st.weights = level.depth_weights;
     const int iterations =
         level.iterations >= 0 ? level.iterations : options.iterations_per_level;
-    std::fill(converged.begin(), converged.end(), 0);
-    at::Tensor lambda =
-        at::full({batch}, options.initial_lambda, dev.dtype(at::kDouble));
-
-    LmStep cur = EvaluateLmStep(level, pose, lambda, options, with_w, weights);
-    auto mark_too_few = [&](const at::Tensor& num_valid, int iteration) {
-      const std::vector<double> n = ToHost(num_valid);
-      for (int64_t b = 0; b < batch; ++b) {
-        if (active[b] && n[b] < options.min_valid_pixels) {
-          active[b] = 0;
-          RegistrationSummary& s = out.summaries[b];
-          s.termination = TerminationType::kTooFewValidPixels;
-          char msg[160];
-          std::snprintf(
-              msg, sizeof(msg), "level %zu iteration %d: %d valid pixels < %d",
-              li, iteration, static_cast<int>(n[b]), options.min_valid_pixels);
-          s.message = msg;
-        }
-      }
-    };
-    mark_too_few(cur.num_valid, 0);
-
-    for (int it = 0; it < iterations; ++it) {
-      std::vector<char> go(batch);
-      bool any = false;
-      for (int64_t b = 0; b < batch; ++b) {
-        go[b] = active[b] && !converged[b];
-        any = any || go[b];
-      }
-      if (!any) break;
-      const at::Tensor go_t = HostBool(go, dev);
-      const at::Tensor step =
-          SelectRows(go_t, cur.step, at::zeros_like(cur.step));
-      const at::Tensor delta = step.narrow(1, 0, 6);
-      const at::Tensor new_pose =
-          tg::PerturbLeft(delta.to(pose.scalar_type()), pose);
-      at::Tensor new_weights;
-      if (with_w) {
-        new_weights =
-            weights +
-            step.narrow(1, 6, step.size(1) - 6).to(weights.scalar_type());
-      }
-      // The last iteration of a level needs only the candidate's cost.
-      const bool need_step = it + 1 < iterations;
-      LmStep cand;
-      if (need_step) {
-        cand = EvaluateLmStep(level, new_pose, lambda, options, with_w,
-                              new_weights);
-      } else {
-        EvaluateCost(level, new_pose, options, &cand.cost, &cand.num_valid,
-                     with_w ? new_weights : at::Tensor());
-      }
-      const at::Tensor enough = cand.num_valid >= options.min_valid_pixels;
-      at::Tensor accept;
-      if (options.adaptive_lambda) {
-        accept = go_t & enough & (cand.cost < cur.cost);
-      } else {
-        accept = go_t & enough;
-      }
-      const at::Tensor step_norm =
-          at::norm(step.detach().to(at::kDouble), 2, {1});
-      // Trace before the state moves on.
-      const std::vector<double> h_cost = ToHost(cur.cost),
-                                h_new = ToHost(cand.cost),
-                                h_lambda = ToHost(lambda),
-                                h_norm = ToHost(step_norm),
-                                h_n = ToHost(cand.num_valid),
-                                h_acc = ToHost(accept);
-      for (int64_t b = 0; b < batch; ++b) {
-        if (!go[b]) continue;
-        RegistrationSummary& s = out.summaries[b];
-        ++s.num_iterations;
-        if (options.record_iterations) {
-          IterationRecord r;
-          r.level = static_cast<int>(li);
-          r.iteration = it;
-          r.cost = h_cost[b];
-          r.new_cost = h_acc[b] > 0.5 ? h_new[b] : h_cost[b];
-          r.lambda = h_lambda[b];
-          r.step_norm = h_norm[b];
-          r.num_valid = static_cast<int>(h_n[b]);
-          r.accepted = h_acc[b] > 0.5;
-          s.iterations.push_back(r);
-        }
-      }
-      // Move accepted elements to the candidate.
-      pose = SelectRows(accept, new_pose, pose);
-      if (with_w) weights = SelectRows(accept, new_weights, weights);
-      const at::Tensor old_cost = cur.cost;
-      cur.cost = SelectRows(accept, cand.cost, cur.cost);
-      cur.num_valid = SelectRows(accept, cand.num_valid, cur.num_valid);
-      if (need_step) {
-        cur.hessian = SelectRows(accept, cand.hessian, cur.hessian);
-        cur.gradient = SelectRows(accept, cand.gradient, cur.gradient);
-      }
-      if (options.adaptive_lambda) {
-        lambda =
-            at::where(accept, lambda * options.lambda_down,
-                      lambda * options.lambda_up)
-                .clamp(options.min_lambda,
-                       std::max(options.max_lambda * 10.0, options.min_lambda));
-      }
-      // Fixed mode: a step into too few valid pixels ends that pair (pose
-      // kept).
-      if (!options.adaptive_lambda) {
-        const at::Tensor stopped = go_t & ~enough;
-        const std::vector<double> hs = ToHost(stopped);
-        for (int64_t b = 0; b < batch; ++b) {
-          if (hs[b] > 0.5) {
-            active[b] = 0;
-            RegistrationSummary& s = out.summaries[b];
-            s.termination = TerminationType::kTooFewValidPixels;
-            char msg[160];
-            std::snprintf(msg, sizeof(msg),
-                          "level %zu iteration %d: the step leaves %d valid "
-                          "pixels < %d",
-                          li, it, static_cast<int>(h_n[b]),
-                          options.min_valid_pixels);
-            s.message = msg;
-          }
-        }
-      }
-      if (need_step) {
-        cur.step =
-            DampedStep(cur.hessian, cur.gradient, lambda,
-                       cur.num_valid >= options.min_valid_pixels, options);
-      }
-      // Convergence (adaptive mode only; the fixed mode runs its budget).
-      if (options.adaptive_lambda) {
-        const std::vector<double> h_lam = ToHost(lambda),
-                                  h_c = ToHost(cur.cost),
-                                  h_old = ToHost(old_cost);
-        for (int64_t b = 0; b < batch; ++b) {
-          if (!go[b]) continue;
-          const bool acc = h_acc[b] > 0.5;
-          if (h_norm[b] < options.step_tolerance ||
-              (acc && h_old[b] - h_c[b] < options.cost_tolerance * h_old[b]) ||
-              h_lam[b] > options.max_lambda) {
-            converged[b] = 1;
-          }
-        }
-      }
-    }
-    out.level_poses.push_back(pose);
+    const std::vector<char> converged =
+        SolveLmLevel(level, with_w, iterations, options, &st);
+    out.level_poses.push_back(st.pose);
     if (last) {
-      const std::vector<double> fc = ToHost(cur.cost);
       for (int64_t b = 0; b < batch; ++b) {
-        RegistrationSummary& s = out.summaries[b];
-        if (active[b]) {
-          s.final_cost = fc[b];
-          s.termination = converged[b] ? TerminationType::kConverged
-                                       : TerminationType::kMaxIterations;
+        if (st.active[b]) {
+          st.summaries[b].termination = converged[b]
+                                            ? TerminationType::kConverged
+                                            : TerminationType::kMaxIterations;
         }
       }
-      out.depth = LevelDepth(level, with_w ? weights : at::Tensor());
+      out.depth = LevelDepth(level, with_w ? st.weights : at::Tensor());
     }
   }
   // Pairs stopped early: their final cost at the finest level at the kept pose.
-  if (std::find(active.begin(), active.end(), 0) != active.end()) {
+  if (std::find(st.active.begin(), st.active.end(), 0) != st.active.end()) {
     at::NoGradGuard no_grad;
     at::Tensor c, n;
-    EvaluateCost(levels.back(), pose, options, &c, &n,
-                 weights.defined() ? weights : at::Tensor());
+    EvaluateCost(levels.back(), st.pose, options, &c, &n,
+                 st.weights.defined() ? st.weights : at::Tensor());
     const std::vector<double> ch = ToHost(c);
     for (int64_t b = 0; b < batch; ++b)
-      if (!active[b]) out.summaries[b].final_cost = ch[b];
+      if (!st.active[b]) st.summaries[b].final_cost = ch[b];
   }
-  out.cam1_from_cam0 = pose;
-  out.depth_weights = weights;
+  out.cam1_from_cam0 = st.pose;
+  out.depth_weights = st.weights;
+  out.summaries = std::move(st.summaries);
   return out;
 }
 

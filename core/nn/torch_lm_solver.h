@@ -3,7 +3,8 @@
 // Internal (LibTorch) API of the LM solver (paper Eq. 3), batched, coarse to
 // fine, one implementation for inference (adaptive lambda, no grad) and
 // training (fixed iterations, differentiable). Options: RegistrationOptions in
-// core/lm_solver.h.
+// core/solver/lm_options.h; each batch element's steps are judged and damped
+// by an LmStrategy (core/solver/lm_strategy.h), as in the host solver.
 //
 // Sign convention. With r = f1 - f2(tau(x, T, D)) and J = dr/d delta, the
 // linearisation r(delta) ~ r + J delta gives ||r + J delta||^2, minimised (with
@@ -91,6 +92,15 @@ LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
                       double lambda, const RegistrationOptions& options,
                       bool with_depth_weights = false,
                       const at::Tensor& weights = at::Tensor());
+
+// The batched LM step -(H + lambda D)^-1 g of hessian [B,P,P] and gradient
+// [B,P] with damping lambda [B], solved in double and returned in hessian's
+// type; zero where ok [B] is false. The tensor form of DampedStep
+// (core/solver/lm_strategy.h): the same damping D, the same regulariser, but
+// differentiable (autograd through H, g and lambda).
+at::Tensor DampedStep(const at::Tensor& hessian, const at::Tensor& gradient,
+                      const at::Tensor& lambda, const at::Tensor& ok,
+                      DampingType damping);
 
 // A one-pair level (batch 1) repeated along a batch of `batch` poses: f1, f2,
 // depth, K0 and K1 expanded (no copy); everything else as in `level`.

@@ -1,7 +1,9 @@
-# regnet_solver: the Levenberg-Marquardt options, the photometric pyramid and
-# the fused host solver of the conventional direct problem. No LibTorch.
+# regnet_solver: the Levenberg-Marquardt options and strategy, the photometric
+# pyramid and the fused host solver of the conventional direct problem. No
+# LibTorch.
 add_library(regnet_solver
   lm_options.cc
+  lm_strategy.cc
   photometric_host_solver.cc
   photometric_problem.cc
   photometric_pyramid.cc

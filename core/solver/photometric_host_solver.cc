@@ -1,12 +1,12 @@
 #include "core/solver/photometric_host_solver.h"
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 
+#include "core/solver/lm_strategy.h"
 #include "core/util/check.h"
 #include "core/util/parallel.h"
 
@@ -300,23 +300,6 @@ LevelEval FromSums(const Sums& s, bool jacobian) {
   return e;
 }
 
-// -(H + lambda D)^-1 g with SolveLm's damping and tiny absolute regulariser
-// (keeps a rank-deficient H invertible); zero when !ok.
-Vector6d DampedStep(const Matrix6d& h, const Vector6d& g, double lambda,
-                    bool ok, const RegistrationOptions& options) {
-  if (!ok) return Vector6d::Zero();
-  const Vector6d diag = h.diagonal();
-  Matrix6d a = h;
-  if (options.damping == DampingType::kIdentity) {
-    a.diagonal().array() += lambda;
-  } else {
-    a.diagonal() += lambda * diag;
-  }
-  a.diagonal().array() += diag.sum() / 6.0 * 1e-9 + 1e-20;
-  const Vector6d x = a.partialPivLu().solve(g);
-  return -x;
-}
-
 // Central differences with replicated borders (FeaturesWithCentralDifferences,
 // Eq. 7) of row y of a one-channel image: du[x], dv[x].
 void CentralDifferencesRow(const ImageF& im, int y, float* du, float* dv) {
@@ -530,7 +513,7 @@ CostAndStep PhotometricHostSolver::Evaluate(const Rigid3d& pose, int level,
   c.cost = e.cost;
   c.hessian = e.hessian;
   c.gradient = e.gradient;
-  c.step = DampedStep(e.hessian, e.gradient, lambda, true, options_);
+  c.step = DampedStep(e.hessian, e.gradient, lambda, options_.damping);
   return c;
 }
 
@@ -565,103 +548,109 @@ std::vector<PhotometricTerm> PhotometricHostSolver::Terms(const Rigid3d& pose,
   return out;
 }
 
-Rigid3d PhotometricHostSolver::Solve(const Rigid3d& init,
-                                     RegistrationSummary* summary_out) const {
+namespace {
+
+// Ends the registration of a pair whose warp leaves too few valid pixels (the
+// pose is kept).
+void StopTooFewValidPixels(int level, int iteration, const char* what,
+                           int num_valid, int min_valid_pixels,
+                           RegistrationSummary* s) {
+  s->termination = TerminationType::kTooFewValidPixels;
+  char msg[160];
+  std::snprintf(msg, sizeof(msg),
+                "level %d iteration %d: %s%d valid pixels < %d", level,
+                iteration, what, num_valid, min_valid_pixels);
+  s->message = msg;
+}
+
+}  // namespace
+
+bool PhotometricHostSolver::SolveOneLevel(int li, Rigid3d* pose,
+                                          RegistrationSummary* s) const {
   const RegistrationOptions& o = options_;
   const int threads = o.num_threads;
+  const HostLevel& level = *host_levels_[li];
+  LevelEval cur = FromSums(AccumulateLevel(level, *pose, true, threads), true);
+  if (cur.num_valid < o.min_valid_pixels) {
+    StopTooFewValidPixels(li, 0, "", cur.num_valid, o.min_valid_pixels, s);
+    return false;
+  }
+  // The current pose always has enough valid pixels: the start was checked
+  // above and a candidate is accepted only with enough.
+  LmStrategy strategy(o);
+  Vector6d step = strategy.ComputeStep(cur.hessian, cur.gradient);
+  bool converged = false;
+  for (int it = 0; it < o.iterations_per_level && !converged; ++it) {
+    const Rigid3d new_pose = PerturbLeft(step, *pose);
+    // The last iteration of a level needs only the candidate's cost.
+    const bool need_step = it + 1 < o.iterations_per_level;
+    const LevelEval cand = FromSums(
+        AccumulateLevel(level, new_pose, need_step, threads), need_step);
+    const double lambda = strategy.lambda();
+    const double step_norm = step.norm();
+    const LmStepVerdict verdict =
+        strategy.Update(cur.cost, cand.cost, cand.num_valid, step_norm);
+    ++s->num_iterations;
+    if (o.record_iterations) {
+      IterationRecord r;
+      r.level = li;
+      r.iteration = it;
+      r.cost = cur.cost;
+      r.new_cost = verdict.accepted ? cand.cost : cur.cost;
+      r.lambda = lambda;
+      r.step_norm = step_norm;
+      r.num_valid = cand.num_valid;
+      r.accepted = verdict.accepted;
+      s->iterations.push_back(r);
+    }
+    if (verdict.accepted) {
+      *pose = new_pose;
+      cur.cost = cand.cost;
+      cur.num_valid = cand.num_valid;
+      if (need_step) {
+        cur.hessian = cand.hessian;
+        cur.gradient = cand.gradient;
+      }
+    }
+    if (verdict.too_few_valid_pixels) {
+      StopTooFewValidPixels(li, it, "the step leaves ", cand.num_valid,
+                            o.min_valid_pixels, s);
+      return false;
+    }
+    if (need_step) step = strategy.ComputeStep(cur.hessian, cur.gradient);
+    converged = verdict.converged;
+  }
+  s->final_cost = cur.cost;
+  s->termination =
+      converged ? TerminationType::kConverged : TerminationType::kMaxIterations;
+  return true;
+}
+
+Rigid3d PhotometricHostSolver::SolveLevels(const Rigid3d& init, int first_level,
+                                           int last_level,
+                                           RegistrationSummary* summary) const {
   RegistrationSummary s;
   Rigid3d pose = init;
+  s.initial_cost = EvaluateCost(init, last_level, nullptr);
   bool active = true;  // not stopped by too few valid pixels
-  const int finest = NumLevels() - 1;
-  s.initial_cost = EvaluateCost(init, finest, nullptr);
-
-  auto too_few = [&](const char* what, int li, int it, int n) {
-    active = false;
-    s.termination = TerminationType::kTooFewValidPixels;
-    char msg[160];
-    std::snprintf(msg, sizeof(msg),
-                  "level %d iteration %d: %s%d valid pixels < %d", li, it, what,
-                  n, o.min_valid_pixels);
-    s.message = msg;
-  };
-
-  for (int li = 0; li < NumLevels() && active; ++li) {
-    const HostLevel& level = *host_levels_[li];
-    const bool last = li == finest;
-    bool converged = false;
-    double lambda = o.initial_lambda;
-    LevelEval cur = FromSums(AccumulateLevel(level, pose, true, threads), true);
-    Vector6d step = DampedStep(cur.hessian, cur.gradient, lambda,
-                               cur.num_valid >= o.min_valid_pixels, o);
-    if (cur.num_valid < o.min_valid_pixels) {
-      too_few("", li, 0, cur.num_valid);
-      break;
-    }
-    for (int it = 0; it < o.iterations_per_level; ++it) {
-      if (converged) break;
-      const Rigid3d new_pose = PerturbLeft(step, pose);
-      // The last iteration of a level needs only the candidate's cost.
-      const bool need_step = it + 1 < o.iterations_per_level;
-      const LevelEval cand = FromSums(
-          AccumulateLevel(level, new_pose, need_step, threads), need_step);
-      const bool enough = cand.num_valid >= o.min_valid_pixels;
-      const bool accept =
-          enough && (!o.adaptive_lambda || cand.cost < cur.cost);
-      const double step_norm = step.norm();
-      ++s.num_iterations;
-      if (o.record_iterations) {
-        IterationRecord r;
-        r.level = li;
-        r.iteration = it;
-        r.cost = cur.cost;
-        r.new_cost = accept ? cand.cost : cur.cost;
-        r.lambda = lambda;
-        r.step_norm = step_norm;
-        r.num_valid = cand.num_valid;
-        r.accepted = accept;
-        s.iterations.push_back(r);
-      }
-      const double old_cost = cur.cost;
-      if (accept) {
-        pose = new_pose;
-        cur.cost = cand.cost;
-        cur.num_valid = cand.num_valid;
-        if (need_step) {
-          cur.hessian = cand.hessian;
-          cur.gradient = cand.gradient;
-        }
-      }
-      if (o.adaptive_lambda) {
-        lambda = std::clamp(
-            accept ? lambda * o.lambda_down : lambda * o.lambda_up,
-            o.min_lambda, std::max(o.max_lambda * 10.0, o.min_lambda));
-      } else if (!enough) {
-        // Fixed mode: a step into too few valid pixels ends the pair (pose
-        // kept).
-        too_few("the step leaves ", li, it, cand.num_valid);
-        break;
-      }
-      if (need_step) {
-        step = DampedStep(cur.hessian, cur.gradient, lambda,
-                          cur.num_valid >= o.min_valid_pixels, o);
-      }
-      if (o.adaptive_lambda &&
-          (step_norm < o.step_tolerance ||
-           (accept && old_cost - cur.cost < o.cost_tolerance * old_cost) ||
-           lambda > o.max_lambda)) {
-        converged = true;
-      }
-    }
-    if (last && active) {
-      s.final_cost = cur.cost;
-      s.termination = converged ? TerminationType::kConverged
-                                : TerminationType::kMaxIterations;
-    }
-  }
+  for (int li = first_level; li <= last_level && active; ++li)
+    active = SolveOneLevel(li, &pose, &s);
   // Stopped early: the final cost at the finest level at the kept pose.
-  if (!active) s.final_cost = EvaluateCost(pose, finest, nullptr);
-  if (summary_out != nullptr) *summary_out = std::move(s);
+  if (!active) s.final_cost = EvaluateCost(pose, last_level, nullptr);
+  if (summary != nullptr) *summary = std::move(s);
   return pose;
+}
+
+Rigid3d PhotometricHostSolver::Solve(const Rigid3d& init,
+                                     RegistrationSummary* summary) const {
+  return SolveLevels(init, 0, NumLevels() - 1, summary);
+}
+
+Rigid3d PhotometricHostSolver::SolveLevel(const Rigid3d& init, int level,
+                                          RegistrationSummary* summary) const {
+  REGNET_CHECK(level >= 0 && level < NumLevels())
+      << "no level " << level << " (the solver has " << NumLevels() << ")";
+  return SolveLevels(init, level, level, summary);
 }
 
 }  // namespace regnet

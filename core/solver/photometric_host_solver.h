@@ -3,12 +3,13 @@
 // The fused host (plain C++, no LibTorch) Levenberg-Marquardt solver of the
 // single-channel photometric problem: the inference path of the
 // `conventional` method. It runs the same algorithm as SolveLm
-// (core/lm_solver_torch.h) on one pair -- residual r = f1 - f2(tau(x, T, D))
+// (core/nn/torch_lm_solver.h) on one pair -- residual r = f1 - f2(tau(x, T, D))
 // (Eq. 1), numerical Jacobian = Eq. 7 central differences of f2 chained with
 // the analytic d(u,v)/d delta of the left perturbation exp(delta) * T (Eq. 5),
-// step -(J^T J + lambda D)^-1 J^T r, the same damping, acceptance test,
-// termination reasons and per-iteration trace -- but in one pass over the
-// pixels per evaluation instead of a chain of tensor operations.
+// step -(J^T J + lambda D)^-1 J^T r, the same LmStrategy (damping,
+// acceptance test, lambda update), termination reasons and per-iteration trace
+// -- but in one pass over the pixels per evaluation instead of a chain of
+// tensor operations.
 //
 // Per level, once: f2 and its central-difference gradient images interleaved
 // (one bilinear tap reads all three), v0's pixels back-projected (X = D K0^-1
@@ -77,12 +78,26 @@ class PhotometricHostSolver {
                                      int level) const;
 
   // Coarse-to-fine LM from `init` (the schedule of SolveLm: initial cost at
-  // the finest level, per level lambda = initial_lambda, accept / reject or
-  // fixed steps, convergence tests, kTooFewValidPixels keeping the pose).
+  // the finest level, per level a fresh LmStrategy (core/solver/lm_strategy.h)
+  // deciding steps, lambda and convergence, kTooFewValidPixels keeping the
+  // pose).
   Rigid3d Solve(const Rigid3d& cam1_from_cam0_init,
                 RegistrationSummary* summary) const;
+  // The same LM at `level` alone, as a solver built on that level only runs
+  // it (the landscape basin at a sliced level).
+  Rigid3d SolveLevel(const Rigid3d& cam1_from_cam0_init, int level,
+                     RegistrationSummary* summary) const;
 
  private:
+  // Levels first_level..last_level in order; the initial and final costs are
+  // at last_level.
+  Rigid3d SolveLevels(const Rigid3d& cam1_from_cam0_init, int first_level,
+                      int last_level, RegistrationSummary* summary) const;
+  // The iterations of one level from *cam1_from_cam0 (moved to the result);
+  // false when the pair stops there with too few valid pixels.
+  bool SolveOneLevel(int level, Rigid3d* cam1_from_cam0,
+                     RegistrationSummary* summary) const;
+
   RegistrationOptions options_;
   std::vector<PhotometricLevel> levels_;
   std::vector<std::unique_ptr<internal::PhotometricHostLevel>> host_levels_;

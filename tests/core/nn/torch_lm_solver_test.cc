@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 #include <torch/csrc/autograd/autograd.h>
 
+#include <map>
 #include <random>
+#include <vector>
 
 #include "core/methods/conventional_method.h"
 #include "core/methods/registration_method.h"
 #include "core/nn/torch_geometry.h"
+#include "core/nn/torch_photometric_problem.h"
+#include "core/solver/lm_strategy.h"
 #include "core/solver/photometric_problem.h"
 #include "tests/core/engine_test_util.h"
 
@@ -139,6 +143,101 @@ TEST(RegisterDirect, MissingDepthIsAFailureNotAThrow) {
   ASSERT_NO_THROW(r = RegisterDirect(pair, Rigid3d(), RegistrationOptions()));
   EXPECT_EQ(r.summary.termination, TerminationType::kFailure);
   EXPECT_NE(r.summary.message.find("depth"), std::string::npos);
+}
+
+// The batched tensor DampedStep and the host one (core/solver/lm_strategy.h)
+// give the same step from the same H, g and lambda, for both damping types,
+// a rank-deficient H included; `ok` = false gives a zero step.
+TEST(DampedStep, TensorAndHostAgreeForBothDampingTypes) {
+  std::mt19937 rng(12);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Matrix6d> hessians;
+  std::vector<Vector6d> gradients;
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Matrix<double, 30, 6> j;
+    for (int r = 0; r < 30; ++r)
+      for (int c = 0; c < 6; ++c) j(r, c) = normal(rng) * (1.0 + 3.0 * c);
+    // The last system has no support on the rotation unknowns.
+    if (k == 3) j.rightCols<3>().setZero();
+    hessians.push_back(j.transpose() * j / 30.0);
+    Vector6d g;
+    for (int c = 0; c < 6; ++c) g(c) = k == 3 && c >= 3 ? 0.0 : normal(rng);
+    gradients.push_back(g);
+  }
+  const std::vector<double> lambdas = {0.0, 1e-3, 0.7, 1e4};
+  const int64_t b = static_cast<int64_t>(hessians.size() * lambdas.size());
+  at::Tensor h = at::empty({b, 6, 6}, kDouble), g = at::empty({b, 6}, kDouble),
+             lam = at::empty({b}, kDouble);
+  for (size_t k = 0; k < hessians.size(); ++k) {
+    for (size_t l = 0; l < lambdas.size(); ++l) {
+      const int64_t i = static_cast<int64_t>(k * lambdas.size() + l);
+      for (int r = 0; r < 6; ++r) {
+        g[i][r] = gradients[k](r);
+        for (int c = 0; c < 6; ++c) h[i][r][c] = hessians[k](r, c);
+      }
+      lam[i] = lambdas[l];
+    }
+  }
+  at::Tensor ok = at::ones({b}, at::kBool);
+  ok[1] = false;
+  for (DampingType d :
+       {DampingType::kIdentity, DampingType::kHessianDiagonal}) {
+    const at::Tensor steps = DampedStep(h, g, lam, ok, d);
+    ASSERT_EQ(steps.scalar_type(), at::kDouble);
+    for (int64_t i = 0; i < b; ++i) {
+      const size_t k = i / lambdas.size(), l = i % lambdas.size();
+      Vector6d tensor_step;
+      for (int r = 0; r < 6; ++r) tensor_step(r) = steps[i][r].item<double>();
+      if (i == 1) {
+        EXPECT_EQ(tensor_step.norm(), 0.0);
+        continue;
+      }
+      const Vector6d host_step =
+          DampedStep(hessians[k], gradients[k], lambdas[l], d);
+      ASSERT_TRUE(host_step.allFinite());
+      EXPECT_LE((tensor_step - host_step).norm(), 1e-12 * host_step.norm())
+          << "system " << k << " lambda " << lambdas[l];
+    }
+  }
+}
+
+// The torch solver's trace replays through LmStrategy as the host solver's
+// does: per level a fresh strategy, the recorded lambda is the strategy's, the
+// acceptance its verdict, and a level ends before its budget only where the
+// strategy said converged.
+TEST(SolveLm, TraceFollowsTheLmStrategy) {
+  const ImagePair pair = test::PlanePair(96, 72);
+  std::mt19937 rng(4);
+  for (bool adaptive : {true, false}) {
+    RegistrationOptions o;
+    o.adaptive_lambda = adaptive;
+    o.iterations_per_level = 8;
+    const TorchPhotometricProblem problem(pair, o);
+    const Rigid3d init =
+        PerturbLeft(RandomPerturbation(&rng, 3.0, 0.08), pair.cam1_from_cam0());
+    RegistrationSummary summary;
+    problem.Solve(init, &summary);
+    std::map<int, std::vector<IterationRecord>> by_level;
+    for (const IterationRecord& r : summary.iterations)
+      by_level[r.level].push_back(r);
+    ASSERT_EQ(by_level.size(), 4u);
+    for (const auto& [level, records] : by_level) {
+      LmStrategy strategy(o);
+      LmStepVerdict verdict;
+      for (size_t k = 0; k < records.size(); ++k) {
+        const IterationRecord& r = records[k];
+        EXPECT_EQ(r.lambda, strategy.lambda()) << level << " " << k;
+        verdict = strategy.Update(r.cost, r.new_cost, r.num_valid, r.step_norm);
+        EXPECT_EQ(verdict.accepted, r.accepted) << level << " " << k;
+        if (k + 1 < records.size()) {
+          EXPECT_FALSE(verdict.converged) << level << " " << k;
+        }
+      }
+      if (static_cast<int>(records.size()) < o.iterations_per_level) {
+        EXPECT_TRUE(verdict.converged) << "level " << level;
+      }
+    }
+  }
 }
 
 // Torch-level: a batch of two where one pair cannot be registered.
