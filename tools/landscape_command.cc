@@ -144,11 +144,404 @@ void AddStepArrows(const LandscapeSlice& slice, ImagePanel* p) {
   }
 }
 
-struct JacobianRun {
-  std::string name;
-  LandscapeSlice slice;
-  Basin basin;
+// The command line of `regnet landscape`.
+struct LandscapeCli {
+  std::string data, pair_name, axes = "rx,tz", range = "10deg,0.2",
+                               jacobians = "numerical", model, out, size,
+                               device = "cpu";
+  int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2,
+      batch = 256;
+  double lambda = 1e-3, basin_max = 10.0;
+  bool no_basin = false, fixed_lambda = false, adaptive_lambda = false;
+  // Whether --lambda / --levels were given (the model's defaults differ).
+  bool lambda_given = false, levels_given = false;
 };
+
+void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
+  app->add_option("DATA", c->data,
+                  "DeMoN .h5 file, TUM directory or pair directory")
+      ->required();
+  app->add_option("--pair", c->pair_name, "the pair")->required();
+  app->add_option("--axes", c->axes, "one or two of tx,ty,tz,rx,ry,rz")
+      ->capture_default_str();
+  app->add_option(
+         "--range", c->range,
+         "half-width per axis: rotations in degrees ('10deg', '10') or "
+         "'0.1rad', translations in depth units; one value for all axes")
+      ->capture_default_str();
+  app->add_option("--grid", c->grid,
+                  "cells per axis (odd: the ground truth is a cell)")
+      ->capture_default_str();
+  app->add_option("--jacobian", c->jacobians,
+                  "comma list of numerical, learned")
+      ->capture_default_str();
+  app->add_option("--model", c->model,
+                  "RegNet model file: the cost is the model's feature-metric "
+                  "cost at --level (its 4 levels, 0 = coarsest = the JPN's "
+                  "level); enables --jacobian learned");
+  app->add_option("--device", c->device,
+                  "with --model: LibTorch device (cpu, cuda, cuda:N)")
+      ->capture_default_str();
+  app->add_option("--level", c->level, "pyramid level to slice (0 = coarsest)")
+      ->capture_default_str();
+  app->add_option("--levels", c->num_levels,
+                  "photometric pyramid levels built (not with --model)")
+      ->capture_default_str();
+  app->add_option("--size", c->size,
+                  "working resolution WxH (default: stored; not with --model)");
+  app->add_option("--lambda", c->lambda,
+                  "LM damping of the step field and first step (default with "
+                  "--model: the model's lm_lambda)")
+      ->capture_default_str();
+  app->add_option("--iterations", c->iterations,
+                  "basin: LM iterations from each cell")
+      ->capture_default_str();
+  app->add_flag(
+      "--fixed-lambda", c->fixed_lambda,
+      "basin: take every step with constant damping (no acceptance test; the "
+      "default with --model at level 0, as the learned methods solve)");
+  app->add_flag("--adaptive-lambda", c->adaptive_lambda,
+                "basin: accept a step only when it lowers the cost and adapt "
+                "the damping (the default without --model)");
+  app->add_option(
+         "--basin-max", c->basin_max,
+         "basin colour scale: reprojection error (% of width) at the top")
+      ->capture_default_str();
+  app->add_flag("--no-basin", c->no_basin, "skip the convergence basin");
+  app->add_option("--threads", c->threads, "CPU threads")
+      ->capture_default_str();
+  app->add_option("--batch", c->batch,
+                  "poses per batched evaluation or solver call (bounds memory)")
+      ->capture_default_str();
+  app->add_option("--out", c->out, "output directory")->required();
+}
+
+// The slice's axes, ranges and grid from --axes, --range and --grid.
+LandscapeGridSpec ParseGridSpec(const LandscapeCli& c) {
+  LandscapeGridSpec spec;
+  spec.axes.clear();
+  spec.half_ranges.clear();
+  for (const std::string& a : SplitList(c.axes))
+    spec.axes.push_back(ParsePoseAxis(a));
+  const auto ranges = SplitList(c.range);
+  REGNET_CHECK(ranges.size() == 1 || ranges.size() == spec.axes.size())
+      << "--range needs one value or one per axis, got '" << c.range << "'";
+  for (size_t k = 0; k < spec.axes.size(); ++k) {
+    spec.half_ranges.push_back(
+        ParseRange(ranges[ranges.size() == 1 ? 0 : k], spec.axes[k]));
+  }
+  spec.grid = c.grid;
+  spec.Check();
+  return spec;
+}
+
+// The kinds of --jacobian, checked against the other options.
+std::vector<std::string> ParseJacobianKinds(const LandscapeCli& c) {
+  REGNET_CHECK(c.basin_max > 0.0) << "--basin-max must be > 0";
+  REGNET_CHECK(c.batch >= 1) << "--batch must be >= 1, got " << c.batch;
+  const std::vector<std::string> kinds = SplitList(c.jacobians);
+  REGNET_CHECK(!kinds.empty()) << "--jacobian needs at least one kind";
+  bool want_learned = false;
+  for (const std::string& k : kinds) {
+    REGNET_CHECK(k == "numerical" || k == "learned")
+        << "--jacobian: unknown kind '" << k
+        << "' (expected numerical, learned)";
+    want_learned = want_learned || k == "learned";
+  }
+  const bool with_model = !c.model.empty();
+  REGNET_CHECK(with_model || !want_learned)
+      << "--jacobian learned needs --model (a RegNet model with a Jacobian "
+         "Prediction Network): the learned Jacobian belongs to the model's "
+         "feature-metric cost; without --model the landscape is the "
+         "photometric cost with the numerical Jacobian";
+  REGNET_CHECK(!with_model || !c.levels_given)
+      << "--levels does not apply with --model (the model has its own 4 "
+         "feature levels; pick one with --level)";
+  REGNET_CHECK(!with_model || c.size.empty())
+      << "--size does not apply with --model (pairs are resized to the "
+         "model's input size)";
+  REGNET_CHECK(with_model || c.device == "cpu")
+      << "--device applies to --model only";
+  REGNET_CHECK(!(c.fixed_lambda && c.adaptive_lambda))
+      << "--fixed-lambda and --adaptive-lambda exclude each other";
+  return kinds;
+}
+
+// The problem being sliced and what owns it.
+struct LandscapeSetup {
+  std::unique_ptr<PhotometricProblem> photometric;
+  std::unique_ptr<ModelProblem> model;
+  LandscapeProblem problem;
+  // Damping of the step field and of the basin's first step.
+  double lambda = 1e-3;
+  // Whether the basin adapts lambda (the solver's mode).
+  bool adaptive = true;
+  std::string cost_name;
+};
+
+// The photometric problem of the pair at --level; the basin runs the host
+// solver `regnet register --method conventional` runs, at that level, with
+// the basin's iterations, first damping and mode.
+void SetUpPhotometric(const ImagePair& pair, const LandscapeCli& c,
+                      int num_cells, LandscapeSetup* setup) {
+  setup->lambda = c.lambda;
+  setup->adaptive = !c.fixed_lambda;
+  setup->cost_name = "photometric cost";
+  RegistrationOptions ro;
+  ro.num_levels = c.num_levels;
+  ro.initial_lambda = c.lambda;
+  ro.iterations_per_level = c.iterations;
+  ro.adaptive_lambda = setup->adaptive;
+  ro.num_threads = c.threads;
+  if (!c.size.empty()) ParseSize(c.size, &ro.width, &ro.height);
+  setup->photometric = std::make_unique<PhotometricProblem>(pair, ro);
+  const PhotometricProblem& p = *setup->photometric;
+  REGNET_CHECK(c.level >= 0 && c.level < p.NumLevels())
+      << "--level " << c.level << " out of range: the pyramid has "
+      << p.NumLevels() << " levels";
+  setup->problem.jacobians = {PhotometricLandscapeJacobian(&p, c.level)};
+  std::printf(
+      "%s: photometric cost of level %d of %d (%dx%d), %d cells, "
+      "lambda %g (%s)\n",
+      pair.name.c_str(), c.level, p.NumLevels(), p.LevelWidth(c.level),
+      p.LevelHeight(c.level), num_cells, setup->lambda,
+      setup->adaptive ? "adaptive" : "fixed");
+}
+
+// One Jacobian kind of the model's feature-metric problem at `level`; the
+// basin runs the learned methods' solver (SolveLm) at that level.
+LandscapeJacobian ModelLandscapeJacobian(const ModelProblem* mp, int level,
+                                         ModelJacobianKind kind,
+                                         const RegistrationOptions& solver) {
+  LandscapeJacobian j;
+  j.name = ModelJacobianKindName(kind);
+  j.evaluate = [mp, level, kind](const std::vector<Rigid3d>& poses,
+                                 double lambda) {
+    return mp->Evaluate(poses, level, lambda, kind);
+  };
+  j.solve = [mp, level, kind, solver](const std::vector<Rigid3d>& starts) {
+    return mp->Solve(starts, level, kind, solver);
+  };
+  return j;
+}
+
+// The model's feature-metric problem at --level, both Jacobian kinds from
+// the same features, with the damping the learned methods solve with: the
+// model's fixed lambda, fixed at level 0, adaptive at finer levels when the
+// model says so.
+void SetUpModel(const ImagePair& pair, const LandscapeCli& c,
+                const std::vector<std::string>& kinds, int num_cells,
+                LandscapeSetup* setup) {
+  ModelProblemOptions mo;
+  mo.device = c.device;
+  mo.num_threads = c.threads;
+  mo.batch_size = c.batch;
+  setup->model = std::make_unique<ModelProblem>(c.model, pair, mo);
+  const ModelProblem& mp = *setup->model;
+  std::printf("landscape: %s\n", mp.info().Brief().c_str());
+  const bool want_learned =
+      std::find(kinds.begin(), kinds.end(), "learned") != kinds.end();
+  REGNET_CHECK(c.level >= 0 && c.level < mp.NumLevels())
+      << "--level " << c.level << " out of range: the model has "
+      << mp.NumLevels() << " feature levels (0 = coarsest, the JPN's "
+      << "level, to " << mp.NumLevels() - 1 << " = finest)";
+  REGNET_CHECK(!want_learned || mp.HasLearnedJacobian())
+      << "--jacobian learned: " << mp.info().path
+      << " has no Jacobian Prediction Network (jacobian "
+      << JacobianModeName(mp.info().config.jacobian_mode)
+      << "); use --jacobian numerical";
+  REGNET_CHECK(!want_learned || c.level == ModelProblem::kLearnedLevel)
+      << "--jacobian learned: the JPN predicts the Jacobian at level "
+      << ModelProblem::kLearnedLevel << " only, not at --level " << c.level;
+  setup->lambda = c.lambda_given ? c.lambda : mp.FixedLambda();
+  setup->adaptive = c.adaptive_lambda ||
+                    (!c.fixed_lambda && c.level > 0 && mp.AdaptiveFineLevels());
+  setup->cost_name = "feature-metric cost";
+  RegistrationOptions solver = mp.SolverOptions();
+  solver.iterations_per_level = c.iterations;
+  solver.initial_lambda = setup->lambda;
+  solver.adaptive_lambda = setup->adaptive;
+  for (const std::string& kind : kinds) {
+    setup->problem.jacobians.push_back(ModelLandscapeJacobian(
+        &mp, c.level,
+        kind == "learned" ? ModelJacobianKind::kLearned
+                          : ModelJacobianKind::kNumerical,
+        solver));
+  }
+  std::printf(
+      "%s: feature-metric cost of model level %d of %d (%dx%d, "
+      "%d channels), %d cells, lambda %g (%s)\n",
+      pair.name.c_str(), c.level, mp.NumLevels(), mp.LevelWidth(c.level),
+      mp.LevelHeight(c.level), mp.info().config.feature_channels[c.level],
+      num_cells, setup->lambda, setup->adaptive ? "adaptive" : "fixed");
+}
+
+void PrintBasins(const LandscapeResult& result, int iterations) {
+  const int cells = result.spec.NumCells();
+  for (const LandscapeRun& run : result.runs) {
+    int success = 0;
+    for (double e : run.basin.final_error_pct)
+      success += e < kSuccessReprojectionPercent;
+    std::printf(
+        "basin %s: %d iterations from %d cells in %.1f ms (%.1f ms with "
+        "the reprojection errors); %.1f %% of cells end below %.0f %% "
+        "reprojection error\n",
+        run.name.c_str(), iterations, cells, run.basin.iterations_ms,
+        run.basin.time_ms, 100.0 * success / cells,
+        kSuccessReprojectionPercent);
+  }
+}
+
+// Heat map of the cost with one step-field panel per Jacobian kind, the 3-D
+// surface and the basin panels.
+void WriteTwoAxisFigures(const LandscapeResult& result,
+                         const std::string& where, const std::string& cost_name,
+                         double cmin, double cmax,
+                         const std::string& basin_title, double basin_max,
+                         const fs::path& out) {
+  const LandscapeGridSpec& spec = result.spec;
+  const LandscapeSlice& cost = result.cost();
+  Figure heat;
+  heat.title = where;
+  ImagePanel cp = ImagePanel::Scalar(cost_name, GridImage(spec, cost.cost),
+                                     ColorMap::kViridis, cmin, cmax, "cost");
+  SetAxes(spec, &cp);
+  AddGroundTruthMarker(spec, &cp);
+  heat.panels.push_back(cp);
+  for (const LandscapeRun& r : result.runs) {
+    ImagePanel sp = cp;
+    sp.title = "LM step, " + r.name + " Jacobian";
+    sp.overlay.clear();
+    AddStepArrows(r.slice, &sp);
+    AddGroundTruthMarker(spec, &sp);
+    heat.panels.push_back(sp);
+  }
+  FigureOptions fo;
+  fo.columns = static_cast<int>(heat.panels.size());
+  fo.panel_width = 360;
+  WriteFigurePng(heat, fo, (out / "cost_heatmap.png").string());
+
+  SurfaceSpec surface;
+  surface.nx = surface.ny = spec.grid;
+  surface.values = cost.cost;
+  surface.x_min = Shown(spec.axes[0], -spec.half_ranges[0]);
+  surface.x_max = Shown(spec.axes[0], spec.half_ranges[0]);
+  surface.y_min = Shown(spec.axes[1], -spec.half_ranges[1]);
+  surface.y_max = Shown(spec.axes[1], spec.half_ranges[1]);
+  surface.x_label = AxisLabel(spec.axes[0]);
+  surface.y_label = AxisLabel(spec.axes[1]);
+  surface.value_label = cost_name;
+  surface.title = where;
+  WritePng(RenderSurface(surface).image, (out / "cost_surface.png").string());
+
+  if (!result.has_basin) return;
+  Figure bf;
+  bf.title = basin_title;
+  for (const LandscapeRun& r : result.runs) {
+    ImagePanel bp = ImagePanel::Scalar(
+        r.name + " Jacobian", GridImage(spec, r.basin.final_error_pct),
+        ColorMap::kTurbo, 0.0, basin_max, "reproj %");
+    SetAxes(spec, &bp);
+    AddGroundTruthMarker(spec, &bp);
+    bf.panels.push_back(bp);
+  }
+  FigureOptions fo2;
+  fo2.columns = static_cast<int>(bf.panels.size());
+  fo2.panel_width = 360;
+  WriteFigurePng(bf, fo2, (out / "basin.png").string());
+}
+
+// A line of the valid (finite) values of `y` over the axis values `xs`.
+LineSeries ValidSeries(const std::string& name, const std::vector<double>& xs,
+                       const std::vector<double>& y) {
+  LineSeries s;
+  s.name = name;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    if (std::isfinite(y[i])) {
+      s.x.push_back(xs[i]);
+      s.y.push_back(y[i]);
+    }
+  }
+  return s;
+}
+
+// 1-D slices as line charts: the cost, the step of each Jacobian kind and the
+// basin.
+void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
+                        const std::string& cost_name,
+                        const std::string& pair_name, int iterations,
+                        const fs::path& out) {
+  const LandscapeGridSpec& spec = result.spec;
+  const int axis = spec.axes[0];
+  std::vector<double> xs(spec.grid);
+  for (int i = 0; i < spec.grid; ++i) xs[i] = Shown(axis, spec.Value(0, i));
+  LineChartSpec cc;
+  cc.title = where;
+  cc.x_label = AxisLabel(axis);
+  cc.y_label = cost_name;
+  cc.series.push_back(ValidSeries(cost_name, xs, result.cost().cost));
+  RenderLineChart(cc, (out / "cost.png").string());
+  LineChartSpec sc;
+  sc.title = pair_name + ": LM step along " + PoseAxisName(axis);
+  sc.x_label = AxisLabel(axis);
+  sc.y_label = "step " + AxisLabel(axis);
+  for (const LandscapeRun& r : result.runs) {
+    std::vector<double> y(spec.grid);
+    for (int i = 0; i < spec.grid; ++i) {
+      y[i] = std::isnan(r.slice.cost[i]) ? NAN
+                                         : Shown(axis, r.slice.step[i][axis]);
+    }
+    sc.series.push_back(ValidSeries(r.name, xs, y));
+  }
+  RenderLineChart(sc, (out / "step.png").string());
+  if (!result.has_basin) return;
+  LineChartSpec bc;
+  bc.title = pair_name + ": reprojection error after " +
+             std::to_string(iterations) + " LM iterations";
+  bc.x_label = "initial offset, " + AxisLabel(axis);
+  bc.y_label = "reprojection error (% of width)";
+  LineSeries init =
+      ValidSeries("initial", xs, result.runs.front().basin.initial_error_pct);
+  init.dashed = true;
+  bc.series.push_back(init);
+  for (const LandscapeRun& r : result.runs)
+    bc.series.push_back(ValidSeries(r.name, xs, r.basin.final_error_pct));
+  RenderLineChart(bc, (out / "basin.png").string());
+}
+
+// landscape.csv and the figures of a 2-D or 1-D slice.
+void WriteLandscapeOutputs(const LandscapeResult& result,
+                           const LandscapeSetup& setup, const LandscapeCli& c,
+                           const std::string& pair_name) {
+  const fs::path out(c.out);
+  fs::create_directories(out);
+  const bool with_model = setup.model != nullptr;
+  WriteLandscapeCsv((out / "landscape.csv").string(), result,
+                    with_model ? "feature_metric_cost" : "photometric_cost");
+  REGNET_CHECK(result.cost().MinCostCell() >= 0)
+      << "pair '" << pair_name
+      << "': no cell of the slice has enough valid pixels";
+  const std::string where = pair_name + ", " + setup.cost_name + ", level " +
+                            std::to_string(c.level) +
+                            (with_model ? " of the model" : "");
+  if (result.spec.axes.size() == 1) {
+    WriteOneAxisCharts(result, where, setup.cost_name, pair_name, c.iterations,
+                       out);
+    return;
+  }
+  double cmin = INFINITY, cmax = -INFINITY;
+  for (double v : result.cost().cost) {
+    if (std::isnan(v)) continue;
+    cmin = std::min(cmin, v);
+    cmax = std::max(cmax, v);
+  }
+  if (!(cmax > cmin)) cmax = cmin + 1e-12;
+  const std::string basin_title =
+      pair_name + ", " + setup.cost_name + ": final reprojection error after " +
+      std::to_string(c.iterations) + " LM iterations (% of width)";
+  WriteTwoAxisFigures(result, where, setup.cost_name, cmin, cmax, basin_title,
+                      c.basin_max, out);
+}
 
 }  // namespace
 
@@ -160,364 +553,48 @@ int RunLandscape(int argc, char** argv) {
       "the model's feature-metric cost at one of its levels) as a heat map and "
       "a 3-D surface, the LM step field of each Jacobian kind (numerical; "
       "learned = the model's JPN at level 0) as arrows over the cost, and the "
-      "convergence basin (K LM iterations from every cell, coloured by the "
-      "final reprojection error, all kinds on one colour scale). Writes PNGs "
-      "and landscape.csv to DIR. Needs an X display for the PNGs.",
+      "convergence basin (the registration's own LM solver, K iterations at "
+      "the sliced level from every cell, coloured by the final reprojection "
+      "error, all kinds on one colour scale). Writes PNGs and landscape.csv "
+      "to DIR. Needs an X display for the PNGs.",
       "regnet landscape"};
-  std::string data, pair_name, axes_text = "rx,tz", range_text = "10deg,0.2",
-                               jacobians_text = "numerical", model, out, size;
-  int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2,
-      batch = 256;
-  double lambda = 1e-3, basin_max = 10.0;
-  bool no_basin = false, fixed_lambda = false, adaptive_lambda = false;
-  std::string device = "cpu";
-  app.add_option("DATA", data,
-                 "DeMoN .h5 file, TUM directory or pair directory")
-      ->required();
-  app.add_option("--pair", pair_name, "the pair")->required();
-  app.add_option("--axes", axes_text, "one or two of tx,ty,tz,rx,ry,rz")
-      ->capture_default_str();
-  app.add_option(
-         "--range", range_text,
-         "half-width per axis: rotations in degrees ('10deg', '10') or "
-         "'0.1rad', translations in depth units; one value for all axes")
-      ->capture_default_str();
-  app.add_option("--grid", grid,
-                 "cells per axis (odd: the ground truth is a cell)")
-      ->capture_default_str();
-  app.add_option("--jacobian", jacobians_text,
-                 "comma list of numerical, learned")
-      ->capture_default_str();
-  app.add_option("--model", model,
-                 "RegNet model file: the cost is the model's feature-metric "
-                 "cost at --level (its 4 levels, 0 = coarsest = the JPN's "
-                 "level); enables --jacobian learned");
-  app.add_option("--device", device,
-                 "with --model: LibTorch device (cpu, cuda, cuda:N)")
-      ->capture_default_str();
-  app.add_option("--level", level, "pyramid level to slice (0 = coarsest)")
-      ->capture_default_str();
-  app.add_option("--levels", num_levels,
-                 "photometric pyramid levels built (not with --model)")
-      ->capture_default_str();
-  app.add_option("--size", size,
-                 "working resolution WxH (default: stored; not with --model)");
-  app.add_option("--lambda", lambda,
-                 "LM damping of the step field and first step (default with "
-                 "--model: the model's lm_lambda)")
-      ->capture_default_str();
-  app.add_option("--iterations", iterations,
-                 "basin: LM iterations from each cell")
-      ->capture_default_str();
-  app.add_flag(
-      "--fixed-lambda", fixed_lambda,
-      "basin: take every step with constant damping (no acceptance test; the "
-      "default with --model at level 0, as the learned methods solve)");
-  app.add_flag("--adaptive-lambda", adaptive_lambda,
-               "basin: accept a step only when it lowers the cost and adapt "
-               "the damping (the default without --model)");
-  app.add_option(
-         "--basin-max", basin_max,
-         "basin colour scale: reprojection error (% of width) at the top")
-      ->capture_default_str();
-  app.add_flag("--no-basin", no_basin, "skip the convergence basin");
-  app.add_option("--threads", threads, "CPU threads")->capture_default_str();
-  app.add_option("--batch", batch,
-                 "basin: poses per batched evaluation (bounds memory)")
-      ->capture_default_str();
-  app.add_option("--out", out, "output directory")->required();
+  LandscapeCli c;
+  AddLandscapeOptions(&app, &c);
   return RunCommand(app, argc, argv, [&]() {
+    c.lambda_given = app.count("--lambda") > 0;
+    c.levels_given = app.count("--levels") > 0;
     RequireDisplay("regnet landscape");
-    LandscapeGridSpec spec;
-    for (const std::string& a : SplitList(axes_text))
-      spec.axes.push_back(ParsePoseAxis(a));
-    const auto ranges = SplitList(range_text);
-    REGNET_CHECK(ranges.size() == 1 || ranges.size() == spec.axes.size())
-        << "--range needs one value or one per axis, got '" << range_text
-        << "'";
-    for (size_t k = 0; k < spec.axes.size(); ++k) {
-      spec.half_ranges.push_back(
-          ParseRange(ranges[ranges.size() == 1 ? 0 : k], spec.axes[k]));
-    }
-    spec.grid = grid;
-    spec.Check();
-    REGNET_CHECK(basin_max > 0.0) << "--basin-max must be > 0";
-    REGNET_CHECK(batch >= 1) << "--batch must be >= 1, got " << batch;
-    const std::vector<std::string> kinds = SplitList(jacobians_text);
-    REGNET_CHECK(!kinds.empty()) << "--jacobian needs at least one kind";
-    bool want_learned = false;
-    for (const std::string& k : kinds) {
-      REGNET_CHECK(k == "numerical" || k == "learned")
-          << "--jacobian: unknown kind '" << k
-          << "' (expected numerical, learned)";
-      want_learned = want_learned || k == "learned";
-    }
-    const bool with_model = !model.empty();
-    REGNET_CHECK(with_model || !want_learned)
-        << "--jacobian learned needs --model (a RegNet model with a Jacobian "
-           "Prediction Network): the learned Jacobian belongs to the model's "
-           "feature-metric cost; without --model the landscape is the "
-           "photometric cost with the numerical Jacobian";
-    REGNET_CHECK(!with_model || app.count("--levels") == 0)
-        << "--levels does not apply with --model (the model has its own 4 "
-           "feature levels; pick one with --level)";
-    REGNET_CHECK(!with_model || size.empty())
-        << "--size does not apply with --model (pairs are resized to the "
-           "model's input size)";
-    REGNET_CHECK(with_model || device == "cpu")
-        << "--device applies to --model only";
-    REGNET_CHECK(!(fixed_lambda && adaptive_lambda))
-        << "--fixed-lambda and --adaptive-lambda exclude each other";
+    LandscapeOptions options;
+    options.spec = ParseGridSpec(c);
+    options.basin = !c.no_basin;
+    options.batch_size = c.batch;
+    const std::vector<std::string> kinds = ParseJacobianKinds(c);
 
-    auto dataset = OpenDataset(data);
-    const ImagePair pair = dataset->ReadPair(dataset->IndexOf(pair_name));
+    auto dataset = OpenDataset(c.data);
+    const ImagePair pair = dataset->ReadPair(dataset->IndexOf(c.pair_name));
     REGNET_CHECK(!pair.v0.depth.empty())
         << "pair '" << pair.name << "': the landscape needs v0's depth";
-    const Rigid3d gt = pair.cam1_from_cam0();
-
-    // The problem: the model's feature-metric one (both Jacobian kinds from
-    // the same features) or the conventional photometric one.
-    std::unique_ptr<ModelProblem> model_problem;
-    std::unique_ptr<PhotometricProblem> photometric;
-    DampingType damping = RegistrationOptions().damping;
-    bool adaptive = !fixed_lambda;
-    std::string cost_name = "photometric cost";
-    if (with_model) {
-      ModelProblemOptions mo;
-      mo.device = device;
-      mo.num_threads = threads;
-      mo.batch_size = batch;
-      model_problem = std::make_unique<ModelProblem>(model, pair, mo);
-      const ModelProblem& mp = *model_problem;
-      std::printf("landscape: %s\n", mp.info().Brief().c_str());
-      REGNET_CHECK(level >= 0 && level < mp.NumLevels())
-          << "--level " << level << " out of range: the model has "
-          << mp.NumLevels() << " feature levels (0 = coarsest, the JPN's "
-          << "level, to " << mp.NumLevels() - 1 << " = finest)";
-      REGNET_CHECK(!want_learned || mp.HasLearnedJacobian())
-          << "--jacobian learned: " << mp.info().path
-          << " has no Jacobian Prediction Network (jacobian "
-          << JacobianModeName(mp.info().config.jacobian_mode)
-          << "); use --jacobian numerical";
-      REGNET_CHECK(!want_learned || level == ModelProblem::kLearnedLevel)
-          << "--jacobian learned: the JPN predicts the Jacobian at level "
-          << ModelProblem::kLearnedLevel << " only, not at --level " << level;
-      damping = mp.options().damping;
-      // The damping the learned methods solve with: the model's fixed lambda,
-      // fixed at level 0, adaptive at finer levels when the model says so.
-      if (app.count("--lambda") == 0) lambda = mp.FixedLambda();
-      if (!fixed_lambda && !adaptive_lambda)
-        adaptive = level > 0 && mp.AdaptiveFineLevels();
-      cost_name = "feature-metric cost";
-      std::printf(
-          "%s: feature-metric cost of model level %d of %d (%dx%d, "
-          "%d channels), %d cells, lambda %g (%s)\n",
-          pair.name.c_str(), level, mp.NumLevels(), mp.LevelWidth(level),
-          mp.LevelHeight(level), mp.info().config.feature_channels[level],
-          spec.NumCells(), lambda, adaptive ? "adaptive" : "fixed");
+    LandscapeSetup setup;
+    if (c.model.empty()) {
+      SetUpPhotometric(pair, c, options.spec.NumCells(), &setup);
     } else {
-      RegistrationOptions ro;
-      ro.num_levels = num_levels;
-      ro.initial_lambda = lambda;
-      ro.num_threads = threads;
-      if (!size.empty()) ParseSize(size, &ro.width, &ro.height);
-      photometric = std::make_unique<PhotometricProblem>(pair, ro);
-      damping = ro.damping;
-      REGNET_CHECK(level >= 0 && level < photometric->NumLevels())
-          << "--level " << level << " out of range: the pyramid has "
-          << photometric->NumLevels() << " levels";
-      std::printf(
-          "%s: photometric cost of level %d of %d (%dx%d), %d cells, "
-          "lambda %g (%s)\n",
-          pair.name.c_str(), level, photometric->NumLevels(),
-          photometric->LevelWidth(level), photometric->LevelHeight(level),
-          spec.NumCells(), lambda, adaptive ? "adaptive" : "fixed");
+      SetUpModel(pair, c, kinds, options.spec.NumCells(), &setup);
     }
     std::fflush(stdout);
-    auto make_evaluator = [&](const std::string& kind) -> CostStepEvaluator {
-      if (!model_problem) return PhotometricEvaluator(photometric.get(), level);
-      const ModelProblem* mp = model_problem.get();
-      const ModelJacobianKind k = kind == "learned"
-                                      ? ModelJacobianKind::kLearned
-                                      : ModelJacobianKind::kNumerical;
-      const int l = level;
-      return [mp, l, k](const std::vector<Rigid3d>& poses, double lam) {
-        return mp->Evaluate(poses, l, lam, k);
-      };
+    setup.problem.cam1_from_cam0_gt = pair.cam1_from_cam0();
+    setup.problem.reprojection_pct = [&pair](const Rigid3d& pose) {
+      return ReprojectionErrorPercent(pair, pose);
     };
+    options.lambda = setup.lambda;
 
-    std::vector<JacobianRun> runs;
-    for (const std::string& kind : kinds) {
-      JacobianRun run;
-      run.name = kind;
-      const CostStepEvaluator evaluator = make_evaluator(kind);
-      run.slice = ComputeLandscapeSlice(spec, gt, evaluator, lambda);
-      if (!no_basin) {
-        BasinOptions bo;
-        bo.iterations = iterations;
-        bo.initial_lambda = lambda;
-        bo.adaptive = adaptive;
-        bo.damping = damping;
-        bo.batch_size = batch;
-        run.basin =
-            ComputeBasin(spec, gt, evaluator, bo, [&](const Rigid3d& pose) {
-              return ReprojectionErrorPercent(pair, pose);
-            });
-        int success = 0;
-        for (double e : run.basin.final_error_pct) {
-          success += e < kSuccessReprojectionPercent;
-        }
-        std::printf(
-            "basin %s: %d iterations from %d cells in %.1f ms (%.1f ms with "
-            "the reprojection errors); %.1f %% of cells end below %.0f %% "
-            "reprojection error\n",
-            kind.c_str(), iterations, spec.NumCells(), run.basin.iterations_ms,
-            run.basin.time_ms, 100.0 * success / spec.NumCells(),
-            kSuccessReprojectionPercent);
-        std::fflush(stdout);
-      }
-      runs.push_back(std::move(run));
-    }
-    const LandscapeSlice& cost = runs.front().slice;
-    const int min_cell = cost.MinCostCell();
-    const int gt_cell = spec.GroundTruthCell();
+    const LandscapeResult result = ComputeLandscape(setup.problem, options);
+    if (result.has_basin) PrintBasins(result, c.iterations);
+    const int min_cell = result.cost().MinCostCell();
     std::printf("%s minimum at cell %d (ground truth cell %d)\n",
-                cost_name.c_str(), min_cell, gt_cell);
-
-    fs::create_directories(out);
-    std::vector<std::pair<std::string, const LandscapeSlice*>> steps;
-    std::vector<std::pair<std::string, const Basin*>> basins;
-    for (const auto& r : runs) {
-      steps.push_back({r.name, &r.slice});
-      if (!no_basin) basins.push_back({r.name, &r.basin});
-    }
-    WriteLandscapeCsv((fs::path(out) / "landscape.csv").string(), cost, steps,
-                      basins,
-                      with_model ? "feature_metric_cost" : "photometric_cost");
-
-    const std::string where = pair.name + ", " + cost_name + ", level " +
-                              std::to_string(level) +
-                              (with_model ? " of the model" : "");
-    double cmin = INFINITY, cmax = -INFINITY;
-    for (double c : cost.cost) {
-      if (std::isnan(c)) continue;
-      cmin = std::min(cmin, c);
-      cmax = std::max(cmax, c);
-    }
-    REGNET_CHECK(std::isfinite(cmin))
-        << "pair '" << pair.name
-        << "': no cell of the slice has enough valid pixels";
-    if (!(cmax > cmin)) cmax = cmin + 1e-12;
-
-    if (spec.axes.size() == 2) {
-      // Heat map, then one step-field panel per Jacobian kind.
-      Figure heat;
-      heat.title = where;
-      ImagePanel cp =
-          ImagePanel::Scalar(cost_name, GridImage(spec, cost.cost),
-                             ColorMap::kViridis, cmin, cmax, "cost");
-      SetAxes(spec, &cp);
-      AddGroundTruthMarker(spec, &cp);
-      heat.panels.push_back(cp);
-      for (const auto& r : runs) {
-        ImagePanel sp = cp;
-        sp.title = "LM step, " + r.name + " Jacobian";
-        sp.overlay.clear();
-        AddStepArrows(r.slice, &sp);
-        AddGroundTruthMarker(spec, &sp);
-        heat.panels.push_back(sp);
-      }
-      FigureOptions fo;
-      fo.columns = static_cast<int>(heat.panels.size());
-      fo.panel_width = 360;
-      WriteFigurePng(heat, fo, (fs::path(out) / "cost_heatmap.png").string());
-
-      SurfaceSpec surface;
-      surface.nx = surface.ny = spec.grid;
-      surface.values = cost.cost;
-      surface.x_min = Shown(spec.axes[0], -spec.half_ranges[0]);
-      surface.x_max = Shown(spec.axes[0], spec.half_ranges[0]);
-      surface.y_min = Shown(spec.axes[1], -spec.half_ranges[1]);
-      surface.y_max = Shown(spec.axes[1], spec.half_ranges[1]);
-      surface.x_label = AxisLabel(spec.axes[0]);
-      surface.y_label = AxisLabel(spec.axes[1]);
-      surface.value_label = cost_name;
-      surface.title = where;
-      WritePng(RenderSurface(surface).image,
-               (fs::path(out) / "cost_surface.png").string());
-
-      if (!no_basin) {
-        Figure bf;
-        bf.title = pair.name + ", " + cost_name +
-                   ": final reprojection error after " +
-                   std::to_string(iterations) + " LM iterations (% of width)";
-        for (const auto& r : runs) {
-          ImagePanel bp = ImagePanel::Scalar(
-              r.name + " Jacobian", GridImage(spec, r.basin.final_error_pct),
-              ColorMap::kTurbo, 0.0, basin_max, "reproj %");
-          SetAxes(spec, &bp);
-          AddGroundTruthMarker(spec, &bp);
-          bf.panels.push_back(bp);
-        }
-        FigureOptions fo2;
-        fo2.columns = static_cast<int>(bf.panels.size());
-        fo2.panel_width = 360;
-        WriteFigurePng(bf, fo2, (fs::path(out) / "basin.png").string());
-      }
-    } else {
-      // 1-D slices as line charts.
-      const int axis = spec.axes[0];
-      std::vector<double> xs(spec.grid);
-      for (int i = 0; i < spec.grid; ++i) xs[i] = Shown(axis, spec.Value(0, i));
-      auto valid_series = [&](const std::string& name,
-                              const std::vector<double>& y) {
-        LineSeries s;
-        s.name = name;
-        for (int i = 0; i < spec.grid; ++i) {
-          if (std::isfinite(y[i])) {
-            s.x.push_back(xs[i]);
-            s.y.push_back(y[i]);
-          }
-        }
-        return s;
-      };
-      LineChartSpec cc;
-      cc.title = where;
-      cc.x_label = AxisLabel(axis);
-      cc.y_label = cost_name;
-      cc.series.push_back(valid_series(cost_name, cost.cost));
-      RenderLineChart(cc, (fs::path(out) / "cost.png").string());
-      LineChartSpec sc;
-      sc.title = pair.name + ": LM step along " + PoseAxisName(axis);
-      sc.x_label = AxisLabel(axis);
-      sc.y_label = "step " + AxisLabel(axis);
-      for (const auto& r : runs) {
-        std::vector<double> y(spec.grid);
-        for (int i = 0; i < spec.grid; ++i) {
-          y[i] = std::isnan(r.slice.cost[i])
-                     ? NAN
-                     : Shown(axis, r.slice.step[i][axis]);
-        }
-        sc.series.push_back(valid_series(r.name, y));
-      }
-      RenderLineChart(sc, (fs::path(out) / "step.png").string());
-      if (!no_basin) {
-        LineChartSpec bc;
-        bc.title = pair.name + ": reprojection error after " +
-                   std::to_string(iterations) + " LM iterations";
-        bc.x_label = "initial offset, " + AxisLabel(axis);
-        bc.y_label = "reprojection error (% of width)";
-        LineSeries init =
-            valid_series("initial", runs.front().basin.initial_error_pct);
-        init.dashed = true;
-        bc.series.push_back(init);
-        for (const auto& r : runs) {
-          bc.series.push_back(valid_series(r.name, r.basin.final_error_pct));
-        }
-        RenderLineChart(bc, (fs::path(out) / "basin.png").string());
-      }
-    }
-    std::printf("wrote %s\n", out.c_str());
+                setup.cost_name.c_str(), min_cell,
+                options.spec.GroundTruthCell());
+    WriteLandscapeOutputs(result, setup, c, pair.name);
+    std::printf("wrote %s\n", c.out.c_str());
     return 0;
   });
 }

@@ -87,26 +87,63 @@ int LandscapeSlice::MinCostCell() const {
   return best;
 }
 
+BasinSolver PhotometricBasinSolver(const PhotometricProblem* problem,
+                                   int level) {
+  REGNET_CHECK(level >= 0 && level < problem->NumLevels())
+      << "pyramid level " << level << " out of range [0, "
+      << problem->NumLevels() << ")";
+  return [problem, level](const std::vector<Rigid3d>& starts) {
+    std::vector<Rigid3d> out;
+    out.reserve(starts.size());
+    for (const Rigid3d& start : starts)
+      out.push_back(problem->SolveLevel(start, level, nullptr));
+    return out;
+  };
+}
+
+LandscapeJacobian PhotometricLandscapeJacobian(
+    const PhotometricProblem* problem, int level) {
+  return {"numerical", PhotometricEvaluator(problem, level),
+          PhotometricBasinSolver(problem, level)};
+}
+
 namespace {
 
-// evaluator(poses, lambda) in chunks of at most `batch` poses.
-std::vector<CostAndStep> EvaluateChunked(const CostStepEvaluator& evaluator,
-                                         const std::vector<Rigid3d>& poses,
-                                         double lambda, int batch) {
-  std::vector<CostAndStep> out;
-  out.reserve(poses.size());
-  for (size_t start = 0; start < poses.size(); start += batch) {
-    const std::vector<Rigid3d> chunk(
-        poses.begin() + start,
-        poses.begin() +
-            std::min(poses.size(), start + static_cast<size_t>(batch)));
-    std::vector<CostAndStep> part = evaluator(chunk, lambda);
+// fn(items) in calls of at most `batch` items, each returning one result per
+// item; `what` names fn in the error.
+template <typename In, typename Out, typename Fn>
+std::vector<Out> CallChunked(const std::vector<In>& items, int batch,
+                             const char* what, const Fn& fn) {
+  REGNET_CHECK(batch >= 1) << "landscape batch size must be >= 1";
+  std::vector<Out> out;
+  out.reserve(items.size());
+  for (size_t start = 0; start < items.size(); start += batch) {
+    const std::vector<In> chunk(
+        items.begin() + start,
+        items.begin() +
+            std::min(items.size(), start + static_cast<size_t>(batch)));
+    std::vector<Out> part = fn(chunk);
     REGNET_CHECK(part.size() == chunk.size())
-        << "landscape evaluator returned " << part.size() << " results for "
-        << chunk.size() << " poses";
+        << "landscape " << what << " returned " << part.size()
+        << " results for " << chunk.size() << " poses";
     out.insert(out.end(), part.begin(), part.end());
   }
   return out;
+}
+
+// The pose of every cell.
+std::vector<Rigid3d> CellPoses(const LandscapeGridSpec& spec,
+                               const Rigid3d& cam1_from_cam0_gt) {
+  std::vector<Rigid3d> poses(spec.NumCells());
+  for (int cell = 0; cell < spec.NumCells(); ++cell)
+    poses[cell] = PerturbLeft(spec.Delta(cell), cam1_from_cam0_gt);
+  return poses;
+}
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 }  // namespace
@@ -114,7 +151,7 @@ std::vector<CostAndStep> EvaluateChunked(const CostStepEvaluator& evaluator,
 LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
                                      const Rigid3d& cam1_from_cam0_gt,
                                      const CostStepEvaluator& evaluator,
-                                     double lambda) {
+                                     double lambda, int batch_size) {
   spec.Check();
   LandscapeSlice slice;
   slice.spec = spec;
@@ -122,12 +159,11 @@ LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
   slice.cost.assign(n, kNaN);
   slice.num_valid.assign(n, 0);
   slice.step.assign(n, Vector6d::Zero());
-  std::vector<Rigid3d> poses(n);
-  for (int cell = 0; cell < n; ++cell) {
-    poses[cell] = PerturbLeft(spec.Delta(cell), cam1_from_cam0_gt);
-  }
-  const std::vector<CostAndStep> out =
-      EvaluateChunked(evaluator, poses, lambda, 256);
+  const std::vector<CostAndStep> out = CallChunked<Rigid3d, CostAndStep>(
+      CellPoses(spec, cam1_from_cam0_gt), batch_size, "evaluator",
+      [&](const std::vector<Rigid3d>& poses) {
+        return evaluator(poses, lambda);
+      });
   for (int cell = 0; cell < n; ++cell) {
     slice.num_valid[cell] = out[cell].num_valid;
     if (!out[cell].valid) continue;
@@ -137,75 +173,65 @@ LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
   return slice;
 }
 
-void BasinOptions::Check() const {
-  REGNET_CHECK(iterations >= 0)
-      << "basin iterations must be >= 0, got " << iterations;
-  REGNET_CHECK(initial_lambda >= 0.0) << "basin lambda must be >= 0";
-  REGNET_CHECK(lambda_up >= 1.0 && lambda_down > 0.0 && lambda_down <= 1.0)
-      << "basin lambda factors must be up >= 1, down in (0, 1]";
-  REGNET_CHECK(batch_size >= 1) << "basin batch size must be >= 1";
-}
-
 Basin ComputeBasin(
     const LandscapeGridSpec& spec, const Rigid3d& cam1_from_cam0_gt,
-    const CostStepEvaluator& evaluator, const BasinOptions& options,
-    const std::function<double(const Rigid3d&)>& reprojection_pct) {
+    const BasinSolver& solver,
+    const std::function<double(const Rigid3d&)>& reprojection_pct,
+    int batch_size) {
   spec.Check();
-  options.Check();
   const auto start = std::chrono::steady_clock::now();
-  const int n = spec.NumCells();
   Basin basin;
   basin.spec = spec;
-  basin.final_pose.resize(n);
-  for (int cell = 0; cell < n; ++cell) {
-    basin.final_pose[cell] = PerturbLeft(spec.Delta(cell), cam1_from_cam0_gt);
-  }
-  std::vector<double> lambda(n, options.initial_lambda);
-  // The evaluation at each cell's current pose (cost, H, g); invalid = stuck.
-  std::vector<CostAndStep> current = EvaluateChunked(
-      evaluator, basin.final_pose, options.initial_lambda, options.batch_size);
-  for (int it = 0; it < options.iterations; ++it) {
-    std::vector<int> cells;
-    std::vector<Rigid3d> proposals;
-    for (int cell = 0; cell < n; ++cell) {
-      if (!current[cell].valid) continue;
-      const Vector6d step =
-          DampedStep(current[cell].hessian, current[cell].gradient,
-                     lambda[cell], options.damping);
-      cells.push_back(cell);
-      proposals.push_back(PerturbLeft(step, basin.final_pose[cell]));
-    }
-    if (cells.empty()) break;
-    const std::vector<CostAndStep> next = EvaluateChunked(
-        evaluator, proposals, options.initial_lambda, options.batch_size);
-    for (size_t k = 0; k < cells.size(); ++k) {
-      const int cell = cells[k];
-      if (!options.adaptive) {
-        basin.final_pose[cell] = proposals[k];
-        current[cell] = next[k];
-      } else if (next[k].valid && next[k].cost < current[cell].cost) {
-        basin.final_pose[cell] = proposals[k];
-        current[cell] = next[k];
-        lambda[cell] *= options.lambda_down;
-      } else {
-        lambda[cell] = std::max(lambda[cell], 1e-12) * options.lambda_up;
-      }
-    }
-  }
-  basin.iterations_ms = std::chrono::duration<double, std::milli>(
-                            std::chrono::steady_clock::now() - start)
-                            .count();
+  const std::vector<Rigid3d> starts = CellPoses(spec, cam1_from_cam0_gt);
+  basin.final_pose =
+      CallChunked<Rigid3d, Rigid3d>(starts, batch_size, "solver", solver);
+  basin.iterations_ms = MillisecondsSince(start);
+  const int n = spec.NumCells();
   basin.initial_error_pct.resize(n);
   basin.final_error_pct.resize(n);
   for (int cell = 0; cell < n; ++cell) {
-    basin.initial_error_pct[cell] =
-        reprojection_pct(PerturbLeft(spec.Delta(cell), cam1_from_cam0_gt));
+    basin.initial_error_pct[cell] = reprojection_pct(starts[cell]);
     basin.final_error_pct[cell] = reprojection_pct(basin.final_pose[cell]);
   }
-  basin.time_ms = std::chrono::duration<double, std::milli>(
-                      std::chrono::steady_clock::now() - start)
-                      .count();
+  basin.time_ms = MillisecondsSince(start);
   return basin;
+}
+
+void LandscapeOptions::Check() const {
+  spec.Check();
+  REGNET_CHECK(lambda >= 0.0 && std::isfinite(lambda))
+      << "landscape lambda must be finite and >= 0, got " << lambda;
+  REGNET_CHECK(batch_size >= 1)
+      << "landscape batch size must be >= 1, got " << batch_size;
+}
+
+LandscapeResult ComputeLandscape(const LandscapeProblem& problem,
+                                 const LandscapeOptions& options) {
+  options.Check();
+  REGNET_CHECK(!problem.jacobians.empty())
+      << "a landscape needs at least one kind of Jacobian";
+  REGNET_CHECK(!options.basin || problem.reprojection_pct)
+      << "the landscape basin needs a reprojection error";
+  LandscapeResult result;
+  result.spec = options.spec;
+  result.has_basin = options.basin;
+  for (const LandscapeJacobian& jacobian : problem.jacobians) {
+    REGNET_CHECK(jacobian.evaluate && (!options.basin || jacobian.solve))
+        << "landscape Jacobian '" << jacobian.name
+        << "' needs an evaluator and, for the basin, a solver";
+    LandscapeRun run;
+    run.name = jacobian.name;
+    run.slice = ComputeLandscapeSlice(options.spec, problem.cam1_from_cam0_gt,
+                                      jacobian.evaluate, options.lambda,
+                                      options.batch_size);
+    if (options.basin) {
+      run.basin =
+          ComputeBasin(options.spec, problem.cam1_from_cam0_gt, jacobian.solve,
+                       problem.reprojection_pct, options.batch_size);
+    }
+    result.runs.push_back(std::move(run));
+  }
+  return result;
 }
 
 std::vector<std::array<double, 2>> ProjectedSteps(const LandscapeSlice& slice) {
@@ -220,12 +246,10 @@ std::vector<std::array<double, 2>> ProjectedSteps(const LandscapeSlice& slice) {
   return out;
 }
 
-void WriteLandscapeCsv(
-    const std::string& path, const LandscapeSlice& slice,
-    const std::vector<std::pair<std::string, const LandscapeSlice*>>& steps,
-    const std::vector<std::pair<std::string, const Basin*>>& basins,
-    const std::string& cost_column) {
-  const LandscapeGridSpec& s = slice.spec;
+void WriteLandscapeCsv(const std::string& path, const LandscapeResult& result,
+                       const std::string& cost_column) {
+  const LandscapeGridSpec& s = result.spec;
+  const LandscapeSlice& slice = result.cost();
   std::ostringstream csv;
   csv.precision(9);
   for (size_t k = 0; k < s.axes.size(); ++k) {
@@ -233,16 +257,18 @@ void WriteLandscapeCsv(
         << ",";
   }
   csv << cost_column << ",num_valid";
-  for (const auto& [name, st] : steps) {
-    REGNET_CHECK(st->step.size() == slice.cost.size())
-        << path << ": step slice '" << name << "' has a different grid";
-    for (int a : s.axes) csv << ",step_" << PoseAxisName(a) << "_" << name;
+  for (const LandscapeRun& run : result.runs) {
+    REGNET_CHECK(run.slice.step.size() == slice.cost.size())
+        << path << ": step slice '" << run.name << "' has a different grid";
+    for (int a : s.axes) csv << ",step_" << PoseAxisName(a) << "_" << run.name;
   }
-  if (!basins.empty()) csv << ",initial_reproj_pct";
-  for (const auto& [name, b] : basins) {
-    REGNET_CHECK(b->final_error_pct.size() == slice.cost.size())
-        << path << ": basin '" << name << "' has a different grid";
-    csv << ",final_reproj_pct_" << name;
+  if (result.has_basin) {
+    csv << ",initial_reproj_pct";
+    for (const LandscapeRun& run : result.runs) {
+      REGNET_CHECK(run.basin.final_error_pct.size() == slice.cost.size())
+          << path << ": basin '" << run.name << "' has a different grid";
+      csv << ",final_reproj_pct_" << run.name;
+    }
   }
   csv << "\n";
   for (int cell = 0; cell < s.NumCells(); ++cell) {
@@ -251,16 +277,17 @@ void WriteLandscapeCsv(
       csv << (IsRotationAxis(a) ? delta[a] * 180.0 / M_PI : delta[a]) << ",";
     }
     csv << slice.cost[cell] << "," << slice.num_valid[cell];
-    for (const auto& [name, st] : steps) {
+    for (const LandscapeRun& run : result.runs) {
       for (int a : s.axes) {
-        csv << ","
-            << (IsRotationAxis(a) ? st->step[cell][a] * 180.0 / M_PI
-                                  : st->step[cell][a]);
+        const double v = run.slice.step[cell][a];
+        csv << "," << (IsRotationAxis(a) ? v * 180.0 / M_PI : v);
       }
     }
-    if (!basins.empty())
-      csv << "," << basins.front().second->initial_error_pct[cell];
-    for (const auto& [name, b] : basins) csv << "," << b->final_error_pct[cell];
+    if (result.has_basin) {
+      csv << "," << result.runs.front().basin.initial_error_pct[cell];
+      for (const LandscapeRun& run : result.runs)
+        csv << "," << run.basin.final_error_pct[cell];
+    }
     csv << "\n";
   }
   WriteFileAtomic(path, csv.str());

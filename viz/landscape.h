@@ -1,17 +1,18 @@
 #pragma once
 
+#include <array>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "core/geometry/rigid3.h"
 #include "core/geometry/se3.h"
-#include "core/solver/lm_strategy.h"
 #include "core/solver/photometric_problem.h"
 
 namespace regnet {
 
-// Slices of the registration energy around the ground-truth pose . A grid cell
+// Slices of the registration energy around the ground-truth pose. A grid cell
 // is the pose SE3Exp(delta) * T_gt, where delta = (rho, phi) (core/se3.h) is
 // zero except along the one or two sliced axes.
 
@@ -25,10 +26,10 @@ inline bool IsRotationAxis(int axis) { return axis >= kRx; }
 
 struct LandscapeGridSpec {
   // One or two distinct axes (kTx ... kRz).
-  std::vector<int> axes;
+  std::vector<int> axes = {kRx, kTz};
   // Per axis, the half-width of the slice: the grid spans [-r, r] (radians for
   // rotation axes, depth units for translation axes).
-  std::vector<double> half_ranges;
+  std::vector<double> half_ranges = {10.0 * M_PI / 180.0, 0.2};
   // Cells per axis; odd puts the ground truth at the centre cell.
   int grid = 41;
 
@@ -49,10 +50,23 @@ struct LandscapeGridSpec {
 using CostStepEvaluator = std::function<std::vector<CostAndStep>(
     const std::vector<Rigid3d>& cam1_from_cam0, double lambda)>;
 
+// The registration's own LM at one pyramid level from each start pose (the
+// solver and the options `regnet register` runs, restricted to that level);
+// returns the final poses, e.g. PhotometricProblem::SolveLevel per start.
+using BasinSolver = std::function<std::vector<Rigid3d>(
+    const std::vector<Rigid3d>& cam1_from_cam0_starts)>;
+
 // An evaluator of the conventional photometric problem (numerical Jacobian, Eq.
 // 7) at `level` of `problem` (which must outlive it).
 CostStepEvaluator PhotometricEvaluator(const PhotometricProblem* problem,
                                        int level);
+
+// The host solver at `level` of `problem` alone (problem->SolveLevel), with
+// the options the problem was built with: its iterations_per_level,
+// initial_lambda and adaptive_lambda make the basin's K iterations, first
+// damping and mode. `problem` must outlive it.
+BasinSolver PhotometricBasinSolver(const PhotometricProblem* problem,
+                                   int level);
 
 // The cost and the LM step at every cell.
 struct LandscapeSlice {
@@ -67,38 +81,13 @@ struct LandscapeSlice {
   int MinCostCell() const;
 };
 
-// Evaluates the slice in batched calls of up to 256 poses.
+// Evaluates the slice in calls of up to `batch_size` poses.
 LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
                                      const Rigid3d& cam1_from_cam0_gt,
                                      const CostStepEvaluator& evaluator,
-                                     double lambda);
+                                     double lambda, int batch_size = 256);
 
-struct BasinOptions {
-  // LM iterations from every cell.
-  int iterations = 5;
-  // Damping of the first step.
-  double initial_lambda = 1e-3;
-  // true: a step is taken only when it lowers the cost, lambda adapts per cell
-  // (x lambda_up on rejection, x lambda_down on acceptance), as the
-  // conventional method's solver does. false: every step is taken with constant
-  // lambda (the learned methods' fixed damping).
-  bool adaptive = true;
-  double lambda_up = 10.0;
-  double lambda_down = 0.1;
-  // How the steps are damped; must match the evaluator's problem (the engine's
-  // RegistrationOptions::damping) so that a step equals the evaluator's own.
-  DampingType damping = DampingType::kHessianDiagonal;
-  // Poses per evaluator call (bounds memory).
-  int batch_size = 256;
-
-  void Check() const;
-};
-
-// The convergence basin: K iterations from every cell, batched across cells:
-// one evaluator call (in batch_size chunks) per iteration, the damped steps of
-// all cells solved on the host from the returned H and g with the engine's
-// DampedStep (core/solver/lm_strategy.h), so cells with different lambda share
-// a call.
+// The convergence basin: the registration's LM from every cell.
 struct Basin {
   LandscapeGridSpec spec;
   std::vector<Rigid3d> final_pose;
@@ -106,32 +95,95 @@ struct Basin {
   // after.
   std::vector<double> initial_error_pct;
   std::vector<double> final_error_pct;
-  // Wall time of the LM iterations (evaluator calls and host solves), ms.
+  // Wall time of the LM (the solver calls), ms.
   double iterations_ms = 0.0;
   // Wall time of everything, including the reprojection errors, ms.
   double time_ms = 0.0;
 };
 
+// Runs `solver` from every cell in calls of up to `batch_size` starts;
 // `reprojection_pct(pose)` scores a pose, e.g. ReprojectionErrorPercent of the
 // pair.
 Basin ComputeBasin(
     const LandscapeGridSpec& spec, const Rigid3d& cam1_from_cam0_gt,
-    const CostStepEvaluator& evaluator, const BasinOptions& options,
-    const std::function<double(const Rigid3d&)>& reprojection_pct);
+    const BasinSolver& solver,
+    const std::function<double(const Rigid3d&)>& reprojection_pct,
+    int batch_size = 256);
+
+// One kind of Jacobian of the problem a landscape slices.
+struct LandscapeJacobian {
+  // Name in the CSV columns and figure titles: "numerical", "learned".
+  std::string name;
+  // The cost and the LM step at poses (the slice and its step field).
+  CostStepEvaluator evaluate;
+  // The registration's LM with this Jacobian (the basin).
+  BasinSolver solve;
+};
+
+// The numerical Jacobian of `level` of `problem` (PhotometricEvaluator and
+// PhotometricBasinSolver); `problem` must outlive it.
+LandscapeJacobian PhotometricLandscapeJacobian(
+    const PhotometricProblem* problem, int level);
+
+// What a landscape slices: one cost at one pyramid level of one pair, with
+// one or more kinds of Jacobian.
+struct LandscapeProblem {
+  // The pose the slice is centred on.
+  Rigid3d cam1_from_cam0_gt;
+  // The kinds of Jacobian, in output order; the cost is the first kind's.
+  std::vector<LandscapeJacobian> jacobians;
+  // Scores a pose for the basin: reprojection error in % of the width (e.g.
+  // ReprojectionErrorPercent of the pair).
+  std::function<double(const Rigid3d&)> reprojection_pct;
+};
+
+struct LandscapeOptions {
+  // The slice: one or two axes, their half-ranges and the cells per axis.
+  LandscapeGridSpec spec;
+  // Damping of the step field (the basin's first damping is the solver's).
+  double lambda = 1e-3;
+  // Run the convergence basin of every kind of Jacobian.
+  bool basin = true;
+  // Poses per evaluator or solver call (bounds memory).
+  int batch_size = 256;
+
+  void Check() const;
+};
+
+// One kind of Jacobian's slice and basin.
+struct LandscapeRun {
+  std::string name;
+  LandscapeSlice slice;
+  // Empty (no cells) without LandscapeOptions::basin.
+  Basin basin;
+};
+
+struct LandscapeResult {
+  LandscapeGridSpec spec;
+  // One per LandscapeProblem::jacobians, in that order.
+  std::vector<LandscapeRun> runs;
+  // Whether the runs have basins.
+  bool has_basin = false;
+
+  // The first kind's slice: the cost the landscape shows.
+  const LandscapeSlice& cost() const { return runs.front().slice; }
+};
+
+// The slice (and with options.basin the basin) of every kind of Jacobian of
+// `problem`.
+LandscapeResult ComputeLandscape(const LandscapeProblem& problem,
+                                 const LandscapeOptions& options);
 
 // The slice's step projected on the sliced axes, in grid cells per step (for
 // arrows over a heat map): {du, dv} per cell, dv = 0 for 1-D slices.
 std::vector<std::array<double, 2>> ProjectedSteps(const LandscapeSlice& slice);
 
-// CSV: one row per cell with the axis values, the cost (column `cost_column`,
-// e.g. "photometric_cost" or "feature_metric_cost") and num_valid of `slice`,
-// then for each (name, slice) in `steps` the step components on the sliced
-// axes, then for each (name, basin) the final reprojection error (and the
-// initial one once). Written atomically.
-void WriteLandscapeCsv(
-    const std::string& path, const LandscapeSlice& slice,
-    const std::vector<std::pair<std::string, const LandscapeSlice*>>& steps,
-    const std::vector<std::pair<std::string, const Basin*>>& basins,
-    const std::string& cost_column = "cost");
+// CSV: one row per cell with the axis values, the cost of result.cost()
+// (column `cost_column`, e.g. "photometric_cost" or "feature_metric_cost") and
+// its num_valid, then for each run the step components on the sliced axes,
+// then with basins the initial reprojection error once and each run's final
+// one. Written atomically.
+void WriteLandscapeCsv(const std::string& path, const LandscapeResult& result,
+                       const std::string& cost_column = "cost");
 
 }  // namespace regnet

@@ -145,9 +145,28 @@ bool ModelProblem::AdaptiveFineLevels() const {
   return impl_->info.MetadataValue("lm_adaptive_fine_levels") == "1";
 }
 
-std::vector<CostAndStep> ModelProblem::Evaluate(
-    const std::vector<Rigid3d>& poses, int level_index, double lambda,
-    ModelJacobianKind kind) const {
+namespace {
+
+// The pair's level repeated along a batch of `batch` poses with the pose
+// Jacobian of `kind`, as RunPipeline chooses it: the JPN at level 0 for
+// kLearned; for kNumerical at a JPN model's level 0 the JPN's own numerical
+// base (what `regnet-nj` runs), elsewhere the solver's fast path.
+LmLevel BatchLevel(const LmLevel& base, int64_t batch, ModelJacobianKind kind,
+                   LearnedJacobian* learned, NumericalJacobian* jpn_base) {
+  LmLevel level = RepeatLevel(base, batch);
+  level.jacobian = nullptr;
+  if (kind == ModelJacobianKind::kLearned) {
+    level.jacobian = learned;
+  } else if (base.index == ModelProblem::kLearnedLevel && learned != nullptr) {
+    level.jacobian = jpn_base;
+  }
+  return level;
+}
+
+}  // namespace
+
+void ModelProblem::CheckLevelAndKind(int level_index,
+                                     ModelJacobianKind kind) const {
   const Impl& m = *impl_;
   REGNET_CHECK(level_index >= 0 && level_index < NumLevels())
       << m.info.path << ": no feature level " << level_index
@@ -162,6 +181,13 @@ std::vector<CostAndStep> ModelProblem::Evaluate(
         << m.info.path << ": the learned Jacobian exists only at level "
         << kLearnedLevel << " (the JPN's level), not at level " << level_index;
   }
+}
+
+std::vector<CostAndStep> ModelProblem::Evaluate(
+    const std::vector<Rigid3d>& poses, int level_index, double lambda,
+    ModelJacobianKind kind) const {
+  const Impl& m = *impl_;
+  CheckLevelAndKind(level_index, kind);
   REGNET_CHECK(lambda >= 0.0 && std::isfinite(lambda))
       << "LM damping lambda must be finite and >= 0, got " << lambda;
   std::vector<CostAndStep> out(poses.size());
@@ -173,17 +199,8 @@ std::vector<CostAndStep> ModelProblem::Evaluate(
   for (size_t start = 0; start < poses.size(); start += batch) {
     const int64_t b =
         std::min<int64_t>(batch, static_cast<int64_t>(poses.size() - start));
-    // The pair's level repeated along the batch (one pose per element).
-    LmLevel level = RepeatLevel(base, b);
-    // As RunPipeline: the numerical kind at a JPN model's level 0 is the
-    // JPN's own base (what `regnet-nj` runs), elsewhere the fast path.
     NumericalJacobian jpn_base;
-    level.jacobian = nullptr;
-    if (kind == ModelJacobianKind::kLearned) {
-      level.jacobian = m.learned.get();
-    } else if (level_index == kLearnedLevel && m.learned != nullptr) {
-      level.jacobian = &jpn_base;
-    }
+    const LmLevel level = BatchLevel(base, b, kind, m.learned.get(), &jpn_base);
     const std::vector<Rigid3d> chunk(poses.begin() + start,
                                      poses.begin() + start + b);
     const torch::Tensor pose = tg::PosesToTensor(chunk, base.f1.options());
@@ -191,6 +208,46 @@ std::vector<CostAndStep> ModelProblem::Evaluate(
     const std::vector<CostAndStep> part =
         ToCostAndSteps(step, m.solver.min_valid_pixels);
     std::copy(part.begin(), part.end(), out.begin() + start);
+  }
+  return out;
+}
+
+RegistrationOptions ModelProblem::SolverOptions() const {
+  return impl_->solver;
+}
+
+std::vector<Rigid3d> ModelProblem::Solve(
+    const std::vector<Rigid3d>& starts, int level_index, ModelJacobianKind kind,
+    const RegistrationOptions& solver,
+    std::vector<RegistrationSummary>* summaries) const {
+  const Impl& m = *impl_;
+  CheckLevelAndKind(level_index, kind);
+  solver.Check();
+  RegistrationOptions ro = solver;
+  ro.differentiable = false;
+  std::vector<Rigid3d> out(starts.size());
+  if (summaries != nullptr) summaries->assign(starts.size(), {});
+  if (starts.empty()) return out;
+  m.SetThreads();
+  torch::NoGradGuard no_grad;
+  const LmLevel& base = m.levels[level_index];
+  const int64_t batch = m.options.batch_size;
+  for (size_t start = 0; start < starts.size(); start += batch) {
+    const int64_t b =
+        std::min<int64_t>(batch, static_cast<int64_t>(starts.size() - start));
+    NumericalJacobian jpn_base;
+    const LmLevel level = BatchLevel(base, b, kind, m.learned.get(), &jpn_base);
+    const std::vector<Rigid3d> chunk(starts.begin() + start,
+                                     starts.begin() + start + b);
+    const LmOutput lm =
+        SolveLm({level}, tg::PosesToTensor(chunk, base.f1.options()), ro);
+    const std::vector<Rigid3d> poses =
+        tg::TensorToPoses(lm.cam1_from_cam0.to(torch::kFloat64));
+    std::copy(poses.begin(), poses.end(), out.begin() + start);
+    if (summaries != nullptr) {
+      std::copy(lm.summaries.begin(), lm.summaries.end(),
+                summaries->begin() + start);
+    }
   }
   return out;
 }

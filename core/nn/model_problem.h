@@ -21,6 +21,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/nn/regnet_model.h"
 #include "core/solver/lm_options.h"
+#include "core/solver/registration_summary.h"
 
 namespace regnet {
 
@@ -102,7 +103,26 @@ class ModelProblem {
   CostAndStep Evaluate(const Rigid3d& cam1_from_cam0, int level, double lambda,
                        ModelJacobianKind kind) const;
 
+  // The solver settings of Evaluate: the problem's damping, min_valid_pixels
+  // and min_z, fixed lambda, no autograd. Start from these for Solve so that
+  // its steps are Evaluate's.
+  RegistrationOptions SolverOptions() const;
+  // The LM the learned methods run at one level, from each start pose:
+  // SolveLm on that level alone (as RunPipeline solves each level), with the
+  // Jacobian `kind` as in Evaluate and `solver`'s iterations_per_level,
+  // initial_lambda, adaptive_lambda and the rest of its LM settings, batched
+  // in chunks of options().batch_size. Returns the final poses and, when
+  // `summaries` is given, one summary per start.
+  std::vector<Rigid3d> Solve(
+      const std::vector<Rigid3d>& cam1_from_cam0_starts, int level,
+      ModelJacobianKind kind, const RegistrationOptions& solver,
+      std::vector<RegistrationSummary>* summaries = nullptr) const;
+
  private:
+  // Throws regnet::Error for a level out of range, or kLearned on a model
+  // without a JPN or at a level other than kLearnedLevel.
+  void CheckLevelAndKind(int level, ModelJacobianKind kind) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

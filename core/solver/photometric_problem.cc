@@ -51,20 +51,34 @@ CostAndStep PhotometricProblem::Evaluate(const Rigid3d& pose, int level,
   return Evaluate(std::vector<Rigid3d>{pose}, level, lambda)[0];
 }
 
+namespace {
+
+// Never hands out a non-finite pose: `init` with a kFailure summary instead.
+Rigid3d FinitePoseOrInit(const Rigid3d& pose, const Rigid3d& init,
+                         RegistrationSummary s, RegistrationSummary* summary) {
+  const bool finite = pose.rotation.allFinite() && pose.translation.allFinite();
+  if (!finite) {
+    s.termination = TerminationType::kFailure;
+    s.message = "non-finite pose";
+  }
+  if (summary != nullptr) *summary = std::move(s);
+  return finite ? pose : init;
+}
+
+}  // namespace
+
 Rigid3d PhotometricProblem::Solve(const Rigid3d& init,
                                   RegistrationSummary* summary) const {
   RegistrationSummary s;
   const Rigid3d pose = impl_->host->Solve(init, &s);
-  if (summary != nullptr) *summary = std::move(s);
-  // Never hand out a non-finite pose.
-  if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
-    if (summary != nullptr) {
-      summary->termination = TerminationType::kFailure;
-      summary->message = "non-finite pose";
-    }
-    return init;
-  }
-  return pose;
+  return FinitePoseOrInit(pose, init, std::move(s), summary);
+}
+
+Rigid3d PhotometricProblem::SolveLevel(const Rigid3d& init, int level,
+                                       RegistrationSummary* summary) const {
+  RegistrationSummary s;
+  const Rigid3d pose = impl_->host->SolveLevel(init, level, &s);
+  return FinitePoseOrInit(pose, init, std::move(s), summary);
 }
 
 }  // namespace regnet

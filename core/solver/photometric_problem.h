@@ -39,6 +39,10 @@ class PhotometricProblem {
   // Coarse-to-fine LM from `init` with the options given at construction.
   Rigid3d Solve(const Rigid3d& cam1_from_cam0_init,
                 RegistrationSummary* summary) const;
+  // The same LM at `level` alone (PhotometricHostSolver::SolveLevel): what
+  // Solve gives on a problem whose pyramid is that level only.
+  Rigid3d SolveLevel(const Rigid3d& cam1_from_cam0_init, int level,
+                     RegistrationSummary* summary) const;
 
  private:
   struct Impl;

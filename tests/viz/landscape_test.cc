@@ -5,6 +5,9 @@
 #include <fstream>
 
 #include "core/eval/metrics.h"
+#include "core/solver/lm_strategy.h"
+#include "core/solver/photometric_host_solver.h"
+#include "core/solver/photometric_pyramid.h"
 #include "core/util/check.h"
 #include "tests/test_util.h"
 #include "tests/viz/synthetic_pair.h"
@@ -40,11 +43,21 @@ TEST(LandscapeTest, MinimumAtGroundTruthAndBasinConverges) {
   const ImagePair pair = test::SyntheticPlanePair();
   RegistrationOptions options;
   options.num_levels = 1;
+  options.initial_lambda = 1e-3;
   const PhotometricProblem problem(pair, options);
-  const LandscapeGridSpec spec = RxTzSpec(9);
-  const CostStepEvaluator eval = PhotometricEvaluator(&problem, 0);
-  const LandscapeSlice slice =
-      ComputeLandscapeSlice(spec, pair.cam1_from_cam0(), eval, 1e-3);
+  LandscapeProblem lp;
+  lp.cam1_from_cam0_gt = pair.cam1_from_cam0();
+  lp.jacobians = {PhotometricLandscapeJacobian(&problem, 0)};
+  lp.reprojection_pct = [&](const Rigid3d& pose) {
+    return ReprojectionErrorPercent(pair, pose);
+  };
+  LandscapeOptions lo;
+  lo.spec = RxTzSpec(9);
+  lo.lambda = 1e-3;
+  const LandscapeGridSpec& spec = lo.spec;
+  const LandscapeResult result = ComputeLandscape(lp, lo);
+  ASSERT_EQ(result.runs.size(), 1u);
+  const LandscapeSlice& slice = result.cost();
   ASSERT_EQ(slice.cost.size(), 81u);
   EXPECT_EQ(slice.MinCostCell(), spec.GroundTruthCell());
   // Steps next to the minimum point back towards it along the sliced axes.
@@ -52,21 +65,15 @@ TEST(LandscapeTest, MinimumAtGroundTruthAndBasinConverges) {
   EXPECT_LT(steps[spec.CellIndex(6, 4)][0], 0.0);
   EXPECT_GT(steps[spec.CellIndex(2, 4)][0], 0.0);
   EXPECT_LT(steps[spec.CellIndex(4, 6)][1], 0.0);
-  // The host-side damped step (what the basin uses) equals the engine's.
-  const std::vector<CostAndStep> at =
-      eval({PerturbLeft(spec.Delta(3), pair.cam1_from_cam0())}, 0.1);
+  // The step field is the LM strategy's damped step of the engine's H and g.
+  const std::vector<CostAndStep> at = lp.jacobians[0].evaluate(
+      {PerturbLeft(spec.Delta(3), pair.cam1_from_cam0())}, 0.1);
   ASSERT_TRUE(at[0].valid);
-  EXPECT_LT((DampedStep(at[0].hessian, at[0].gradient, 0.1, options.damping) -
-             at[0].step)
-                .norm(),
-            1e-6 * (1.0 + at[0].step.norm()));
+  EXPECT_EQ(DampedStep(at[0].hessian, at[0].gradient, 0.1, options.damping),
+            at[0].step);
 
-  BasinOptions bo;
-  bo.iterations = 5;
-  const Basin basin = ComputeBasin(
-      spec, pair.cam1_from_cam0(), eval, bo, [&](const Rigid3d& pose) {
-        return ReprojectionErrorPercent(pair, pose);
-      });
+  ASSERT_TRUE(result.has_basin);
+  const Basin& basin = result.runs[0].basin;
   ASSERT_EQ(basin.final_error_pct.size(), 81u);
   EXPECT_LT(basin.final_error_pct[spec.GroundTruthCell()], 0.2);
   int improved = 0;
@@ -76,8 +83,7 @@ TEST(LandscapeTest, MinimumAtGroundTruthAndBasinConverges) {
   EXPECT_GT(improved, 60);
 
   const std::string path = test::MakeTempDir("regnet_landscape") + "/l.csv";
-  WriteLandscapeCsv(path, slice, {{"numerical", &slice}},
-                    {{"numerical", &basin}});
+  WriteLandscapeCsv(path, result);
   std::ifstream in(path);
   std::string header;
   std::getline(in, header);
@@ -87,6 +93,81 @@ TEST(LandscapeTest, MinimumAtGroundTruthAndBasinConverges) {
   int rows = 0;
   for (std::string line; std::getline(in, line);) ++rows;
   EXPECT_EQ(rows, 81);
+
+  // Without the basin: no basin columns.
+  lo.basin = false;
+  const LandscapeResult no_basin = ComputeLandscape(lp, lo);
+  EXPECT_FALSE(no_basin.has_basin);
+  EXPECT_EQ(no_basin.cost().cost, slice.cost);
+  WriteLandscapeCsv(path, no_basin, "photometric_cost");
+  std::ifstream in2(path);
+  std::getline(in2, header);
+  EXPECT_EQ(header,
+            "rx_deg,tz,photometric_cost,num_valid,step_rx_numerical,"
+            "step_tz_numerical");
+}
+
+// Every basin cell ends exactly where the registration's solver ends from
+// that start with the same options: PhotometricProblem::Solve on a one-level
+// problem, and a host solver built on the sliced level of a deeper pyramid.
+TEST(LandscapeTest, BasinEndsWhereTheSolverEnds) {
+  const ImagePair pair = test::SyntheticPlanePair();
+  const LandscapeGridSpec spec = RxTzSpec(5);
+  const auto reprojection = [&](const Rigid3d& pose) {
+    return ReprojectionErrorPercent(pair, pose);
+  };
+  for (bool adaptive : {true, false}) {
+    RegistrationOptions options;
+    options.num_levels = 1;
+    options.iterations_per_level = 4;
+    options.initial_lambda = 1e-2;
+    options.adaptive_lambda = adaptive;
+    const PhotometricProblem problem(pair, options);
+    const Basin basin =
+        ComputeBasin(spec, pair.cam1_from_cam0(),
+                     PhotometricBasinSolver(&problem, 0), reprojection, 7);
+    int moved = 0;
+    for (int cell = 0; cell < spec.NumCells(); ++cell) {
+      const Rigid3d start =
+          PerturbLeft(spec.Delta(cell), pair.cam1_from_cam0());
+      const Rigid3d solved = problem.Solve(start, nullptr);
+      EXPECT_EQ(basin.final_pose[cell].ToMatrix(), solved.ToMatrix())
+          << "cell " << cell << (adaptive ? " adaptive" : " fixed");
+      moved += basin.final_pose[cell].ToMatrix() != start.ToMatrix();
+    }
+    EXPECT_GT(moved, spec.NumCells() / 2);
+  }
+
+  RegistrationOptions options;
+  options.num_levels = 3;
+  options.iterations_per_level = 3;
+  const PhotometricProblem problem(pair, options);
+  constexpr int kLevel = 1;
+  const std::vector<PhotometricLevel> pyramid =
+      BuildPhotometricPyramid(pair, options.num_levels, 0, 0);
+  const PhotometricHostSolver alone({pyramid[kLevel]}, options);
+  const Basin basin =
+      ComputeBasin(spec, pair.cam1_from_cam0(),
+                   PhotometricBasinSolver(&problem, kLevel), reprojection);
+  for (int cell = 0; cell < spec.NumCells(); ++cell) {
+    const Rigid3d start = PerturbLeft(spec.Delta(cell), pair.cam1_from_cam0());
+    EXPECT_EQ(basin.final_pose[cell].ToMatrix(),
+              alone.Solve(start, nullptr).ToMatrix())
+        << "cell " << cell;
+  }
+}
+
+TEST(LandscapeTest, OptionsCheckRejectsBadValues) {
+  LandscapeOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.batch_size = 0;
+  EXPECT_THROW(o.Check(), Error);
+  o = LandscapeOptions();
+  o.lambda = -1.0;
+  EXPECT_THROW(o.Check(), Error);
+  o = LandscapeOptions();
+  o.spec.grid = 1;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 TEST(LandscapeTest, SurfaceRendersTheGrid) {

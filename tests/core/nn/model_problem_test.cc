@@ -276,6 +276,72 @@ TEST(ModelProblem, StepLowersTheCostNearTheGroundTruth) {
   }
 }
 
+// Solve is the learned methods' LM of one level: RunPipeline with that level
+// alone (one pair; both Jacobian kinds at level 0 with the model's fixed
+// lambda), and SolveLm on the pipeline's level 2 with adaptive lambda. The
+// problem solves in batches of 2 poses.
+TEST(ModelProblem, SolveIsTheLearnedMethodsSolveOfOneLevel) {
+  const std::string path =
+      SaveFreshModel(TestConfig(), "jpn_solve", /*jpn_scale=*/10.0);
+  const ImagePair pair = TestPair();
+  ModelProblemOptions o;
+  o.batch_size = 2;
+  const ModelProblem problem(path, pair, o);
+  RegNetModel model = LoadModel(path, torch::kCPU);
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const std::vector<Rigid3d> starts = PosesAround(pair.cam1_from_cam0());
+  RegistrationOptions ro = problem.SolverOptions();
+  ro.iterations_per_level = 3;
+  ro.initial_lambda = problem.FixedLambda();
+  const NetworkConfig& c = model->config();
+  const PairBatch batch =
+      MakePairBatch({&pair}, c.input_width, c.input_height, torch::kCPU);
+  auto expect_same = [](const Rigid3d& got, const Rigid3d& want,
+                        const Rigid3d& start, const std::string& what) {
+    EXPECT_LT((got.ToMatrix() - want.ToMatrix()).norm(), 1e-6) << what;
+    EXPECT_GT((got.ToMatrix() - start.ToMatrix()).norm(), 1e-6)
+        << what << ": the LM should move the pose";
+  };
+  for (ModelJacobianKind kind :
+       {ModelJacobianKind::kLearned, ModelJacobianKind::kNumerical}) {
+    std::vector<RegistrationSummary> summaries;
+    const std::vector<Rigid3d> got =
+        problem.Solve(starts, 0, kind, ro, &summaries);
+    ASSERT_EQ(got.size(), starts.size());
+    ASSERT_EQ(summaries.size(), starts.size());
+    PipelineOptions po;
+    po.num_levels = 1;
+    po.learned_jacobian = kind == ModelJacobianKind::kLearned;
+    po.solver = ro;
+    for (size_t k = 0; k < starts.size(); ++k) {
+      const PipelineOutput out = RunPipeline(
+          model, batch, tg::PosesToTensor({starts[k]}, batch.pose_gt.options()),
+          po);
+      const std::string what = std::string(ModelJacobianKindName(kind)) +
+                               " pose " + std::to_string(k);
+      expect_same(
+          got[k],
+          tg::TensorToPoses(out.lm.cam1_from_cam0.to(torch::kDouble))[0],
+          starts[k], what);
+      EXPECT_EQ(summaries[k].num_iterations, out.lm.summaries[0].num_iterations)
+          << what;
+    }
+  }
+  ro.adaptive_lambda = true;
+  ro.initial_lambda = 1e-3;
+  const LmLevel level = DirectLevel(model, pair, 2);
+  const std::vector<Rigid3d> got =
+      problem.Solve(starts, 2, ModelJacobianKind::kNumerical, ro);
+  for (size_t k = 0; k < starts.size(); ++k) {
+    const LmOutput lm = SolveLm(
+        {level}, tg::PosesToTensor({starts[k]}, level.f1.options()), ro);
+    expect_same(got[k],
+                tg::TensorToPoses(lm.cam1_from_cam0.to(torch::kDouble))[0],
+                starts[k], "level 2 pose " + std::to_string(k));
+  }
+}
+
 TEST(ModelProblem, BadInputsThrowClearErrors) {
   const ImagePair pair = TestPair();
   const ModelProblem jpn(SaveFreshModel(TestConfig(), "jpn"), pair);
@@ -294,6 +360,12 @@ TEST(ModelProblem, BadInputsThrowClearErrors) {
             std::string::npos);
   EXPECT_THROW(jpn.Evaluate(gt, -1, 0.01, ModelJacobianKind::kNumerical),
                Error);
+  EXPECT_THROW(
+      jpn.Solve({gt}, 1, ModelJacobianKind::kLearned, jpn.SolverOptions()),
+      Error);
+  EXPECT_THROW(
+      jpn.Solve({gt}, 4, ModelJacobianKind::kNumerical, jpn.SolverOptions()),
+      Error);
   EXPECT_NE(message([&] {
               jpn.Evaluate(gt, 1, 0.01, ModelJacobianKind::kLearned);
             }).find("only at level 0"),
