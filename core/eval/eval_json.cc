@@ -98,6 +98,7 @@ json TrialToJson(const TrialRecord& r) {
   j["translation_error_deg"] = JsonNumber(r.translation_error_deg);
   j["time_ms"] = JsonNumber(r.time_ms);
   j["termination"] = r.termination;
+  if (!r.kept_stage.empty()) j["kept_stage"] = r.kept_stage;
   if (std::isfinite(r.depth_l1_inv) || std::isfinite(r.depth_sc_inv) ||
       std::isfinite(r.depth_l1_rel)) {
     j["depth_errors"] = {{"l1_inv", JsonNumber(r.depth_l1_inv)},
@@ -127,6 +128,7 @@ TrialRecord TrialFromJson(const json& j) {
   r.translation_error_deg = JsonNumberOr(j, "translation_error_deg", kNaN);
   r.time_ms = JsonNumberOr(j, "time_ms", kNaN);
   r.termination = j.at("termination").get<std::string>();
+  r.kept_stage = j.value("kept_stage", std::string());
   if (j.contains("depth_errors")) {
     const json& d = j["depth_errors"];
     r.depth_l1_inv = JsonNumberOr(d, "l1_inv", kNaN);
@@ -149,6 +151,9 @@ json SummaryToJson(const MethodFileSummary& s) {
   e["recall"] = {{"1", JsonNumber(s.recall_1)},
                  {"2", JsonNumber(s.recall_2)},
                  {"5", JsonNumber(s.recall_5)}};
+  e["verdict"] = {{"trusted", s.num_trusted},
+                  {"precision", JsonNumber(s.verdict_precision)},
+                  {"recall", JsonNumber(s.verdict_recall)}};
   e["bins"] = json::array();
   for (const auto& b : s.bins) {
     e["bins"].push_back({{"lo", b.lo},

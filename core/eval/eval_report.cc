@@ -109,14 +109,16 @@ void RunMarkdown(const EvaluationReport& report, const json& config,
   md << "| trials recorded | " << report.records.size() << " |\n\n";
 }
 
-// The methods' motion errors, success, recall and time on one data file.
+// The methods' motion errors, success, recall, verdict and time on one data
+// file.
 void MethodsMarkdown(const EvaluationSummary& s, const std::string& file,
                      std::ostringstream& md) {
   md << "| method | pairs | rot. err. mean (deg) | rot. err. median | transl. "
         "err. mean (deg) | transl. err. median | trials | success | recall 1 "
-        "% | recall 2 % | recall 5 % | time / trial (ms, mean) |\n";
+        "% | recall 2 % | recall 5 % | trusted | verdict precision | verdict "
+        "recall | time / trial (ms, mean) |\n";
   md << "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
-        "| ---: | ---: |\n";
+        "| ---: | ---: | ---: | ---: | ---: |\n";
   for (const auto& m : s.methods) {
     const MethodFileSummary* e = FindSummary(s, m, file);
     if (!e) continue;
@@ -127,7 +129,9 @@ void MethodsMarkdown(const EvaluationSummary& s, const std::string& file,
        << Fixed(e->translation_error_deg.median, 3) << " | " << e->num_trials
        << " | " << Fixed(e->success_ratio, 3) << " | " << Fixed(e->recall_1, 3)
        << " | " << Fixed(e->recall_2, 3) << " | " << Fixed(e->recall_5, 3)
-       << " | " << Fixed(e->time_ms.mean, 1) << " |\n";
+       << " | " << e->num_trusted << " | " << Fixed(e->verdict_precision, 3)
+       << " | " << Fixed(e->verdict_recall, 3) << " | "
+       << Fixed(e->time_ms.mean, 1) << " |\n";
   }
 }
 

@@ -22,7 +22,7 @@ double Ratio(int num, int den) {
 // The values one method's trials on one file contribute to its summary.
 struct TrialTotals {
   std::vector<double> rot, trans, time, l1_inv, sc_inv, l1_rel;
-  int trials = 0, success = 0, above_100 = 0;
+  int trials = 0, success = 0, above_100 = 0, trusted = 0, trusted_success = 0;
   int recall[3] = {0, 0, 0};
   int bin_count[kNumBins] = {0};
   int bin_success[kNumBins] = {0};
@@ -46,6 +46,11 @@ void AddTrial(const TrialRecord& r, double success_threshold_pct,
   // NaN and inf compare false: never a success.
   const bool success = r.final_error_pct < success_threshold_pct;
   a->success += success;
+  const bool trusted = r.termination != "failure" &&
+                       r.termination != "exception" &&
+                       r.termination != "non_finite_pose";
+  a->trusted += trusted;
+  a->trusted_success += trusted && success;
   for (int k = 0; k < 3; ++k) a->recall[k] += r.final_error_pct < kRecallPct[k];
   const int b = InitialErrorBin(r.initial_error_pct);
   ++a->bin_count[b];
@@ -63,6 +68,9 @@ MethodFileSummary SummaryOf(const TrialTotals& a) {
   out.recall_1 = Ratio(a.recall[0], a.trials);
   out.recall_2 = Ratio(a.recall[1], a.trials);
   out.recall_5 = Ratio(a.recall[2], a.trials);
+  out.num_trusted = a.trusted;
+  out.verdict_precision = Ratio(a.trusted_success, a.trusted);
+  out.verdict_recall = Ratio(a.trusted_success, a.success);
   out.bins = EmptyErrorBins();
   for (int b = 0; b < kNumBins; ++b) {
     out.bins[b].count = a.bin_count[b];

@@ -47,6 +47,13 @@ struct MethodFileSummary {
   double recall_2 = 0.0;
   double recall_5 = 0.0;
   std::vector<ErrorBin> bins;
+  // The verdict as a classifier of the distorted trials (a trial is trusted
+  // unless its termination is failure, exception or non_finite_pose): the
+  // number trusted, the fraction of those that succeeded (precision) and of
+  // the successes that were trusted (recall); NaN when undefined.
+  int num_trusted = 0;
+  double verdict_precision = 0.0;
+  double verdict_recall = 0.0;
   // Distorted trials whose initial error exceeds 100 % (inside the last bin).
   int initial_above_100 = 0;
   // Mean DeMoN depth errors over the identity trials that returned depth; NaN

@@ -32,6 +32,11 @@ RegistrationResult RunTrial(RegistrationMethod* method, const ImagePair& input,
   try {
     result = method->Register(input, start);
     r->termination = TerminationTypeName(result.summary.termination);
+    if (!result.stages.empty()) {
+      r->kept_stage = result.kept_stage < 0
+                          ? std::string("init")
+                          : result.stages[result.kept_stage].method;
+    }
   } catch (const std::exception&) {
     // The contract says methods never throw for a pair; record it as a
     // failure.

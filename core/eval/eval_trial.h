@@ -39,7 +39,12 @@ struct TrialRecord {
   // Wall time of Register(), ms.
   double time_ms = 0.0;
   // TerminationTypeName of the method's summary, or "exception" when it threw.
+  // "failure" also when the registration's verdict did not trust the pose
+  // (core/methods/registration_verdict.h).
   std::string termination;
+  // Composed methods (A+B): the stage whose pose is the result ("init" when
+  // the start pose was kept); "" for single methods.
+  std::string kept_stage;
   // DeMoN depth errors of the depth the method returned (identity start only;
   // NaN when the method returned no depth).
   double depth_l1_inv = std::numeric_limits<double>::quiet_NaN();

@@ -81,6 +81,16 @@ TEST(TrialJson, RoundTripsWithNonFiniteValues) {
   EXPECT_THROW(TrialFromJson(bad), Error);
 }
 
+TEST(TrialJson, KeptStageOfAComposedMethodRoundTrips) {
+  TrialRecord r = SomeTrial();
+  EXPECT_FALSE(TrialToJson(r).contains("kept_stage"));
+  r.method = "sift-pnp+regnet";
+  r.kept_stage = "sift-pnp";
+  const nlohmann::json j = TrialToJson(r);
+  EXPECT_EQ(j["kept_stage"], "sift-pnp");
+  EXPECT_EQ(TrialFromJson(j).kept_stage, "sift-pnp");
+}
+
 TEST(ConfigJson, DifferenceNamesTheFirstDifferingField) {
   EvaluationOptions o = test::FakeOptions({"keep"}, 3);
   const nlohmann::json a = ConfigJson(o, "");

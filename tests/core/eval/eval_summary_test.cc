@@ -69,6 +69,27 @@ TEST(Summarize, SuccessIsStrictlyBelowTheThreshold) {
   EXPECT_EQ(e.bins[1].count, 0);
 }
 
+// The verdict as a classifier: trusted = not a failure; precision over the
+// trusted trials, recall over the successes.
+TEST(Summarize, VerdictPrecisionAndRecall) {
+  std::vector<TrialRecord> records = {
+      Rec("m", "f", 0, 9.0, 1.0),    // trusted success
+      Rec("m", "f", 1, 9.0, 2.0),    // trusted success
+      Rec("m", "f", 2, 9.0, 30.0),   // trusted failure: lowers precision
+      Rec("m", "f", 3, 9.0, 3.0),    // untrusted success: lowers recall
+      Rec("m", "f", 4, 9.0, 40.0),   // untrusted failure
+      Rec("m", "f", 5, 9.0, 50.0)};  // threw
+  records[3].termination = "failure";
+  records[4].termination = "failure";
+  records[5].termination = "exception";
+  const MethodFileSummary& e =
+      Summarize(records, {"m"}).summaries.at("m").at("f");
+  EXPECT_EQ(e.num_trials, 6);
+  EXPECT_EQ(e.num_trusted, 3);
+  EXPECT_DOUBLE_EQ(e.verdict_precision, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(e.verdict_recall, 2.0 / 3.0);
+}
+
 TEST(Summarize, BinsRecallAndMotionErrors) {
   std::vector<TrialRecord> records;
   // Identity trials: motion errors (rot 1, 2, 6 -> mean 3, median 2).
