@@ -84,6 +84,29 @@ class PhotometricCheck {
   std::unique_ptr<PhotometricHostSolver> solver_;
 };
 
+// Mean displacement, in % of v1's width, between the projections of v0's
+// pixels with depth under two poses (a grid of at most 64 x 48 samples).
+double DisplacementPercent(const ImagePair& pair, const ImageF& depth0,
+                           const Rigid3d& a, const Rigid3d& b) {
+  const int w = depth0.width(), h = depth0.height();
+  if (w <= 0 || h <= 0 || pair.v1.image.width() <= 0) return 0.0;
+  const int step = std::max(1, std::max(w / 64, h / 48));
+  double sum = 0.0;
+  int n = 0;
+  for (int y = step / 2; y < h; y += step) {
+    for (int x = step / 2; x < w; x += step) {
+      const double z = depth0.at(x, y);
+      if (!(z > 0.0) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p = pair.v0.camera.Unproject({x + 0.5, y + 0.5}, z);
+      const Eigen::Vector3d pa = a * p, pb = b * p;
+      if (pa.z() <= 0.0 || pb.z() <= 0.0) continue;
+      sum += (pair.v1.camera.Project(pa) - pair.v1.camera.Project(pb)).norm();
+      ++n;
+    }
+  }
+  return n > 0 ? 100.0 * sum / n / pair.v1.image.width() : 0.0;
+}
+
 // True when `b` is better than `a` by the check: enough valid pixels and a
 // cost at least `margin` (a fraction) below a's.
 bool Improves(const Candidate& b, const Candidate& a,
@@ -113,6 +136,8 @@ void ComposedMethodOptions::Check() const {
       << "check_width must be >= 8, got " << check_width;
   REGNET_CHECK(min_valid_ratio >= 0.0 && min_valid_ratio <= 1.0)
       << "min_valid_ratio must be in [0, 1], got " << min_valid_ratio;
+  REGNET_CHECK(max_refinement_percent > 0.0)
+      << "max_refinement_percent must be > 0, got " << max_refinement_percent;
   REGNET_CHECK(min_improvement >= 0.0 && min_improvement < 1.0)
       << "min_improvement must be in [0, 1), got " << min_improvement;
 }
@@ -160,7 +185,14 @@ RegistrationResult ComposedMethod::Register(const ImagePair& pair,
   check_b.Compare(&start_b, &cand_b);
   // B's pose replaces a trusted A's only when it is clearly better; from the
   // initial pose (A failed) any success of B is kept unless clearly worse.
-  const bool b_kept = b.summary.usable() &&
+  // A refinement of a trusted A is a correction inside A's basin: a B that
+  // moves v0's pixels by more than max_refinement_percent on average has
+  // left it.
+  const bool b_in_basin =
+      !a_trusted || depth_b.empty() ||
+      DisplacementPercent(pair, depth_b, b_start, b.cam1_from_cam0) <=
+          options_.max_refinement_percent;
+  const bool b_kept = b.summary.usable() && b_in_basin &&
                       (!check_b.enabled() ||
                        (a_trusted ? Improves(cand_b, start_b, options_)
                                   : !Improves(start_b, cand_b, options_)));

@@ -25,6 +25,10 @@ struct ComposedMethodOptions {
   // differ by more than a feature method's error, so a refinement that barely
   // lowers the cost is not evidence that it moved towards the truth.
   double min_improvement = 0.3;
+  // B's pose replaces a trusted A's only when it moves v0's pixels (with
+  // depth) by at most this mean displacement, in % of the width, from A's
+  // projections: a refinement stays in A's basin.
+  double max_refinement_percent = 2.0;
 
   void Check() const;
 };
@@ -36,9 +40,10 @@ struct ComposedMethodOptions {
 // - A's pose is B's start unless A failed or the initial pose's photometric
 //   cost is clearly (min_improvement) below A's: then B starts from the
 //   initial pose, as B alone would;
-// - B's pose replaces A's only when B succeeded and its photometric cost is
-//   clearly below A's; when B started from the initial pose its success is
-//   kept unless clearly worse than the initial pose.
+// - B's pose replaces A's only when B succeeded, stayed in A's basin
+//   (max_refinement_percent) and its photometric cost is clearly below A's;
+//   when B started from the initial pose its success is kept unless clearly
+//   worse than the initial pose.
 // The photometric cost is the variance of the grey-level residual of v0
 // warped into v1 on the pixels valid at both poses compared (the conventional
 // problem, one level at check_width), never the ground truth. The result's

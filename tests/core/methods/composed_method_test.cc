@@ -40,11 +40,12 @@ class FixedMethod : public RegistrationMethod {
   Rigid3d* start_;
 };
 
-// A pose about 1.4 deg and 2 cm from the plane pair's ground truth: its
-// photometric cost is clearly above the ground truth's.
+// A pose about 0.8 deg and 1 cm from the plane pair's ground truth: its
+// photometric cost is clearly above the ground truth's, and it moves the
+// pixels by about 1 % of the width (inside a refinement's basin).
 Rigid3d Off(const Rigid3d& gt) {
   Vector6d d;
-  d << 0.02, 0.0, 0.0, 0.0, 0.025, 0.0;
+  d << 0.01, 0.0, 0.0, 0.0, 0.014, 0.0;
   return PerturbLeft(d, gt);
 }
 
@@ -120,6 +121,20 @@ TEST_F(ComposedMethodTest, SecondStageThatRaisesTheCostKeepsTheFirst) {
   EXPECT_NE(r.summary.message.find("b raised the photometric cost"),
             std::string::npos)
       << r.summary.message;
+}
+
+TEST_F(ComposedMethodTest, SecondStageThatLeavesTheBasinKeepsTheFirst) {
+  // A is about 3 deg off and trusted (better than the initial pose); B's
+  // ground truth is cheaper but moves the pixels by more than 2 % of the
+  // width: not a refinement of A, so A is kept.
+  Vector6d d;
+  d << 0.0, 0.0, 0.0, 0.0, 0.05, 0.0;
+  const Rigid3d a = PerturbLeft(d, gt);
+  const RegistrationResult r =
+      RunComposed(pair, init, {a, gt, false, false}, nullptr);
+  EXPECT_EQ(r.stages[1].start, "a");
+  EXPECT_EQ(r.kept_stage, 0);
+  EXPECT_LT(RotationErrorDeg(r.cam1_from_cam0, a), 1e-9);
 }
 
 TEST_F(ComposedMethodTest, FailedSecondStageKeepsTheFirst) {
