@@ -24,8 +24,9 @@ target_link_libraries(regnet_test_main PUBLIC GTest::gtest regnet_util)
 # One suite per library; a suite links only the libraries it tests (and
 # LibTorch only where it includes the engine's internal torch headers).
 regnet_add_test(NAME core_util_test
-  SOURCES core/util/fnv1a_test.cc core/util/parallel_test.cc
-          core/util/progress_bar_test.cc core/util/zip_integrity_test.cc
+  SOURCES core/util/file_util_test.cc core/util/fnv1a_test.cc
+          core/util/parallel_test.cc core/util/progress_bar_test.cc
+          core/util/string_util_test.cc core/util/zip_integrity_test.cc
   LIBS regnet_util)
 regnet_add_test(NAME core_geometry_test
   SOURCES core/geometry/camera_test.cc core/geometry/image_ops_test.cc
@@ -107,11 +108,12 @@ regnet_add_test(NAME viz_test
   LIBS regnet_viz regnet_eval)
 
 regnet_add_test(NAME tools_test
-  SOURCES tools/convert_test.cc tools/eval_command_test.cc
+  SOURCES tools/command_test_util.cc tools/command_util_test.cc
+          tools/convert_command_test.cc tools/eval_command_test.cc
           tools/info_command_test.cc tools/landscape_command_test.cc
           tools/register_command_test.cc tools/render_command_test.cc
           tools/synth_command_test.cc tools/train_command_test.cc
-  LIBS regnet_tools nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+  LIBS regnet_tools CLI11::CLI11 nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
 
 # No include runs from a lower library to a higher one; LibTorch stays in
 # core/nn and core/methods.

@@ -64,4 +64,32 @@ Shard ParseShard(const std::string& text) {
   return shard;
 }
 
+void AddDatasetOptions(CLI::App& app, DatasetOptions* options) {
+  app.add_option("--tum-stride", options->tum_stride,
+                 "TUM input: pair frame i with frame i + stride")
+      ->capture_default_str();
+  app.add_option("--tum-pairs", options->tum_pairs,
+                 "TUM input: explicit pairs \"t0:t1,t0:t1\" of rgb timestamps");
+  app.add_option(
+      "--tum-intrinsics", options->tum_intrinsics,
+      "TUM input: \"fx,fy,cx,cy\" (default: fr1/fr2/fr3 from the path)");
+}
+
+void CheckDatasetOptions(const DatasetOptions& options) {
+  REGNET_CHECK(options.tum_stride >= 1)
+      << "--tum-stride must be >= 1, got " << options.tum_stride;
+  options.Check();
+}
+
+std::vector<size_t> PairIndices(const PairDataset& dataset,
+                                const std::vector<std::string>& names) {
+  std::vector<size_t> indices;
+  if (names.empty()) {
+    for (size_t i = 0; i < dataset.NumPairs(); ++i) indices.push_back(i);
+  }
+  for (const std::string& name : names)
+    indices.push_back(dataset.IndexOf(name));
+  return indices;
+}
+
 }  // namespace regnet

@@ -3,6 +3,9 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
+#include <vector>
+
+#include "loaders/io/dataset.h"
 
 namespace regnet {
 
@@ -26,5 +29,17 @@ struct Shard {
   }
 };
 Shard ParseShard(const std::string& text);
+
+// Adds the flags of DatasetOptions (how a TUM RGB-D sequence is paired:
+// --tum-stride, --tum-pairs, --tum-intrinsics) to `app`. Every command that
+// reads pairs declares them through here.
+void AddDatasetOptions(CLI::App& app, DatasetOptions* options);
+// DatasetOptions::Check with messages that name those flags.
+void CheckDatasetOptions(const DatasetOptions& options);
+
+// Indices of the pairs named in `names`, in that order, or of every pair when
+// `names` is empty (--pair NAME). Throws regnet::Error naming a missing pair.
+std::vector<size_t> PairIndices(const PairDataset& dataset,
+                                const std::vector<std::string>& names);
 
 }  // namespace regnet

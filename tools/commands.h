@@ -3,9 +3,11 @@
 namespace regnet {
 
 // One function per `regnet` subcommand (COLMAP's pattern). argv[0] is the
-// subcommand name; each returns the process exit code, prints `--help`, and
-// turns a regnet::Error into one line on stderr and a non-zero code. Tests call
-// them directly.
+// subcommand name; each parses its flags into the command's options struct and
+// calls the function that does the work (XxxCommand in tools/xxx_command.h,
+// which tests also call directly). Each returns the process exit code, prints
+// `--help`, and turns a regnet::Error into one line on stderr and a non-zero
+// code.
 int RunInfo(int argc, char** argv);
 int RunConvert(int argc, char** argv);
 int RunSynth(int argc, char** argv);

@@ -1,10 +1,64 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/eval/evaluation.h"
+#include "loaders/io/dataset.h"
 
 namespace regnet {
+
+// `regnet eval --data FILES --methods M --out DIR`: docs/PROTOCOL.md's
+// evaluation.
+struct EvalCommandOptions {
+  // Datasets, comma separated (--data).
+  std::string data;
+  // Method names, comma separated (--methods).
+  std::string methods;
+  // rgbd (D0 given) or mono (--mode).
+  std::string mode = "rgbd";
+  // Distortion preset of the starts (--preset): paper or wide.
+  std::string preset = "paper";
+  // Working size "WxH" handed to the methods (--size); "" = the stored size.
+  std::string size;
+  // "k/n" (--shard): evaluate share k of n of the pairs.
+  std::string shard = "1/1";
+  // Only pairs whose name matches this glob (--pairs); "" = all.
+  std::string pairs;
+  // Output directory (--out), created, or resumed when present.
+  std::string out;
+  // No PNG charts (--no-charts).
+  bool no_charts = false;
+  // The evaluation's other settings: --trials, --iters, --max-points, --seed,
+  // --model, --jobs, --threads and --quiet set them one to one. Its method
+  // list, mode, preset, size, shard and glob come from the fields above. Tests
+  // inject their methods through evaluation.method_factory.
+  EvaluationOptions evaluation;
+  // How TUM sequences are paired (--tum-*).
+  DatasetOptions dataset;
+
+  void Check() const;
+};
+
+// Runs the evaluation into options.out, draws the charts (when asked and a
+// display is there) and prints a brief summary per file on stdout.
+EvaluationReport EvalCommand(const EvalCommandOptions& options);
+
+// `regnet eval-merge DIR... --out DIR`: sharded evaluations into one report.
+struct EvalMergeCommandOptions {
+  // `regnet eval` output directories of one configuration.
+  std::vector<std::string> dirs;
+  // Output directory (--out).
+  std::string out;
+  // No PNG charts (--no-charts).
+  bool no_charts = false;
+
+  void Check() const;
+};
+
+// Merges the directories into options.out, draws the charts and prints the
+// brief summary, as EvalCommand does.
+EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options);
 
 // `regnet eval` with the methods created by `factory` (empty = the registered
 // methods, CreateRegistrationMethod). RunEval calls it with an empty factory;

@@ -1,4 +1,5 @@
-// `regnet info PATH [--json]`: what a dataset holds, pair by pair.
+#include "tools/info_command.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -79,105 +80,109 @@ std::string DepthText(const DepthStats& s) {
   return buf;
 }
 
+void PrintJson(const std::vector<PairInfo>& infos) {
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const PairInfo& p : infos) {
+    pairs.push_back(
+        {{"name", p.name},
+         {"width", p.width},
+         {"height", p.height},
+         {"fx", p.camera.fx},
+         {"fy", p.camera.fy},
+         {"cx", p.camera.cx},
+         {"cy", p.camera.cy},
+         {"valid_depth_fraction", p.depth0.valid_fraction},
+         {"rotation_deg", p.rotation_deg},
+         {"translation",
+          {p.translation.x(), p.translation.y(), p.translation.z()}}});
+  }
+  std::printf("%s\n", nlohmann::json{{"pairs", pairs}}.dump(2).c_str());
+}
+
+void PrintTable(const std::string& path, const std::vector<PairInfo>& infos) {
+  const int n = static_cast<int>(infos.size());
+  std::printf("%s: %d pairs\n", path.c_str(), n);
+  std::printf("%-28s %-9s %-36s %-24s %-24s %8s  %s\n", "pair", "size",
+              "v0 intrinsics fx fy cx cy", "v0 depth valid [range]",
+              "v1 depth valid [range]", "rot deg",
+              "translation (cam1_from_cam0)");
+  double sum_valid = 0, sum_rot = 0, max_rot = 0, sum_t = 0;
+  float depth_lo = std::numeric_limits<float>::infinity(), depth_hi = 0;
+  for (const PairInfo& p : infos) {
+    char intr[64], size[24];
+    std::snprintf(size, sizeof(size), "%dx%d", p.width, p.height);
+    std::snprintf(intr, sizeof(intr), "%.2f %.2f %.2f %.2f", p.camera.fx,
+                  p.camera.fy, p.camera.cx, p.camera.cy);
+    std::printf("%-28s %-9s %-36s %-24s %-24s %8.3f  [%.4f %.4f %.4f]\n",
+                p.name.c_str(), size, intr, DepthText(p.depth0).c_str(),
+                DepthText(p.depth1).c_str(), p.rotation_deg, p.translation.x(),
+                p.translation.y(), p.translation.z());
+    sum_valid += p.depth0.valid_fraction + p.depth1.valid_fraction;
+    sum_rot += p.rotation_deg;
+    max_rot = std::max(max_rot, p.rotation_deg);
+    sum_t += p.translation.norm();
+    for (const DepthStats* s : {&p.depth0, &p.depth1}) {
+      if (s->valid_fraction > 0) {
+        depth_lo = std::min(depth_lo, s->min);
+        depth_hi = std::max(depth_hi, s->max);
+      }
+    }
+  }
+  if (n > 0) {
+    std::printf(
+        "total: %d pairs, mean valid depth %.1f%% (range [%.3g, %.3g]), "
+        "rotation mean %.3f deg max %.3f deg, mean |t| %.4f\n",
+        n, 100 * sum_valid / (2 * n), depth_hi > 0 ? depth_lo : 0.f, depth_hi,
+        sum_rot / n, max_rot, sum_t / n);
+  } else {
+    std::printf("total: 0 pairs\n");
+  }
+}
+
 }  // namespace
+
+void InfoCommandOptions::Check() const {
+  REGNET_CHECK(!path.empty()) << "the dataset PATH is required";
+  REGNET_CHECK(jobs >= 1 && jobs <= 1024)
+      << "--jobs must be in [1, 1024], got " << jobs;
+  CheckDatasetOptions(dataset);
+}
+
+void InfoCommand(const InfoCommandOptions& options) {
+  options.Check();
+  auto dataset = OpenDataset(options.path, options.dataset);
+  const int n = static_cast<int>(dataset->NumPairs());
+  std::vector<PairInfo> infos(n);
+  ParallelFor(n, options.jobs,
+              [&](int i) { infos[i] = Describe(dataset->ReadPair(i)); });
+  if (options.json) {
+    PrintJson(infos);
+  } else {
+    PrintTable(dataset->path(), infos);
+  }
+}
 
 int RunInfo(int argc, char** argv) {
   CLI::App app{
       "Print the pairs of a dataset (DeMoN .h5, TUM RGB-D directory or "
-      "converted "
-      "directory): image size, v0's intrinsics, valid depth fraction and range "
-      "of "
-      "both views, and the ground-truth motion cam1_from_cam0 (rotation angle "
-      "and "
-      "translation); then totals. --json prints {\"pairs\": [{\"name\", "
-      "\"width\", "
-      "\"height\", \"fx\", \"fy\", \"cx\", \"cy\", \"valid_depth_fraction\", "
+      "converted directory): image size, v0's intrinsics, valid depth "
+      "fraction and range of both views, and the ground-truth motion "
+      "cam1_from_cam0 (rotation angle and translation); then totals. "
+      "--json prints {\"pairs\": [{\"name\", \"width\", \"height\", "
+      "\"fx\", \"fy\", \"cx\", \"cy\", \"valid_depth_fraction\", "
       "\"rotation_deg\", \"translation\": [x, y, z]}, ...]} where the "
-      "intrinsics and "
-      "valid_depth_fraction are v0's (the source view, whose depth is warped).",
+      "intrinsics and valid_depth_fraction are v0's "
+      "(the source view, whose depth is warped).",
       "regnet info"};
-  std::string path;
-  bool json = false;
-  int jobs = 1;
-  DatasetOptions dataset_options;
-  app.add_option("path", path, "dataset file or directory")->required();
-  app.add_flag("--json", json, "machine-readable output on stdout");
-  app.add_option("--jobs", jobs, "decoding threads")
+  InfoCommandOptions options;
+  app.add_option("path", options.path, "dataset file or directory")->required();
+  app.add_flag("--json", options.json, "machine-readable output on stdout");
+  app.add_option("--jobs", options.jobs, "decoding threads")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
-  app.add_option("--tum-stride", dataset_options.tum_stride,
-                 "TUM input: pair frame i with frame i + stride")
-      ->capture_default_str();
-  app.add_option("--tum-pairs", dataset_options.tum_pairs,
-                 "TUM input: explicit pairs \"t0:t1,t0:t1\" of rgb timestamps");
-  app.add_option(
-      "--tum-intrinsics", dataset_options.tum_intrinsics,
-      "TUM input: \"fx,fy,cx,cy\" (default: fr1/fr2/fr3 from the path)");
-
+  AddDatasetOptions(app, &options.dataset);
   return RunCommand(app, argc, argv, [&]() {
-    auto dataset = OpenDataset(path, dataset_options);
-    const int n = static_cast<int>(dataset->NumPairs());
-    std::vector<PairInfo> infos(n);
-    ParallelFor(n, jobs,
-                [&](int i) { infos[i] = Describe(dataset->ReadPair(i)); });
-
-    if (json) {
-      nlohmann::json pairs = nlohmann::json::array();
-      for (const PairInfo& p : infos) {
-        pairs.push_back(
-            {{"name", p.name},
-             {"width", p.width},
-             {"height", p.height},
-             {"fx", p.camera.fx},
-             {"fy", p.camera.fy},
-             {"cx", p.camera.cx},
-             {"cy", p.camera.cy},
-             {"valid_depth_fraction", p.depth0.valid_fraction},
-             {"rotation_deg", p.rotation_deg},
-             {"translation",
-              {p.translation.x(), p.translation.y(), p.translation.z()}}});
-      }
-      std::printf("%s\n", nlohmann::json{{"pairs", pairs}}.dump(2).c_str());
-      return 0;
-    }
-
-    std::printf("%s: %d pairs\n", dataset->path().c_str(), n);
-    std::printf("%-28s %-9s %-36s %-24s %-24s %8s  %s\n", "pair", "size",
-                "v0 intrinsics fx fy cx cy", "v0 depth valid [range]",
-                "v1 depth valid [range]", "rot deg",
-                "translation (cam1_from_cam0)");
-    double sum_valid = 0, sum_rot = 0, max_rot = 0, sum_t = 0;
-    float depth_lo = std::numeric_limits<float>::infinity(), depth_hi = 0;
-    for (const PairInfo& p : infos) {
-      char intr[64], size[24];
-      std::snprintf(size, sizeof(size), "%dx%d", p.width, p.height);
-      std::snprintf(intr, sizeof(intr), "%.2f %.2f %.2f %.2f", p.camera.fx,
-                    p.camera.fy, p.camera.cx, p.camera.cy);
-      std::printf("%-28s %-9s %-36s %-24s %-24s %8.3f  [%.4f %.4f %.4f]\n",
-                  p.name.c_str(), size, intr, DepthText(p.depth0).c_str(),
-                  DepthText(p.depth1).c_str(), p.rotation_deg,
-                  p.translation.x(), p.translation.y(), p.translation.z());
-      sum_valid += p.depth0.valid_fraction + p.depth1.valid_fraction;
-      sum_rot += p.rotation_deg;
-      max_rot = std::max(max_rot, p.rotation_deg);
-      sum_t += p.translation.norm();
-      for (const DepthStats* s : {&p.depth0, &p.depth1}) {
-        if (s->valid_fraction > 0) {
-          depth_lo = std::min(depth_lo, s->min);
-          depth_hi = std::max(depth_hi, s->max);
-        }
-      }
-    }
-    if (n > 0) {
-      std::printf(
-          "total: %d pairs, mean valid depth %.1f%% (range [%.3g, %.3g]), "
-          "rotation "
-          "mean %.3f deg max %.3f deg, mean |t| %.4f\n",
-          n, 100 * sum_valid / (2 * n), depth_hi > 0 ? depth_lo : 0.f, depth_hi,
-          sum_rot / n, max_rot, sum_t / n);
-    } else {
-      std::printf("total: 0 pairs\n");
-    }
+    InfoCommand(options);
     return 0;
   });
 }

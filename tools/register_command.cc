@@ -1,6 +1,7 @@
-// `regnet register DATA --method M ...`: registers pairs with one method and
-// prints the DeMoN errors and the reprojection error before and after
-// (docs/PROTOCOL.md sections 1 and 3).
+// The DeMoN errors and the reprojection error of docs/PROTOCOL.md sections 1
+// and 3, before and after registration.
+#include "tools/register_command.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -146,161 +147,177 @@ void PrintTable(const std::vector<PairOutcome>& outcomes,
   }
   if (outcomes.empty()) return;
   std::printf(
-      "rotation error deg mean %.3f median %.3f; translation error deg mean "
-      "%.3f "
-      "median %.3f; reprojection %% median %.3f; success (< %.0f %%) %d/%d; "
-      "failures %d; time ms mean %.1f\n",
+      "rotation error deg mean %.3f median %.3f; translation error deg "
+      "mean %.3f median %.3f; reprojection %% median %.3f; success "
+      "(< %.0f %%) %d/%d; failures %d; time ms mean %.1f\n",
       Mean(rot), Median(rot), Mean(tra), Median(tra), Median(rep),
       kSuccessReprojectionPercent, successes, with_reprojection, failures,
       Mean(ms));
 }
 
+// Registers `pair` from `start` (without depth in mono mode) and measures the
+// errors of the start and the estimate.
+PairOutcome RegisterPair(const ImagePair& pair, const Rigid3d& start,
+                         DepthMode mode, RegistrationMethod* method) {
+  RegistrationResult result;
+  if (mode == DepthMode::kMono) {
+    ImagePair no_depth = pair;
+    no_depth.v0.depth = ImageF();
+    no_depth.v1.depth = ImageF();
+    result = method->Register(no_depth, start);
+  } else {
+    result = method->Register(pair, start);
+  }
+  const Rigid3d gt = pair.cam1_from_cam0();
+  PairOutcome o;
+  o.name = pair.name;
+  o.pose = result.cam1_from_cam0;
+  o.summary = result.summary;
+  o.time_ms = result.summary.time_ms;
+  o.initial_errors = ComputeMotionErrors(gt, start);
+  o.final_errors = ComputeMotionErrors(gt, o.pose);
+  o.reprojection_initial = SafeReprojection(pair, start, ImageF());
+  o.reprojection_final = SafeReprojection(pair, o.pose, result.depth0);
+  return o;
+}
+
+void PrintJson(const std::vector<PairOutcome>& outcomes,
+               const RegisterCommandOptions& options,
+               const MethodOptions& method_options, const std::string& method,
+               const std::string& path) {
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const PairOutcome& o : outcomes) pairs.push_back(ToJson(o, method));
+  nlohmann::json doc = {
+      {"data", path},
+      {"method", method},
+      {"init", options.init},
+      {"iterations_per_level", method_options.iterations_per_level},
+      {"width", method_options.width},
+      {"height", method_options.height},
+      {"mode", options.mode},
+      {"pairs", pairs}};
+  if (method == "conventional")
+    doc["conventional_max_points"] = method_options.conventional_max_points;
+  std::printf("%s\n", doc.dump(2).c_str());
+}
+
+// What the method is created with: options.method_options with the working
+// size and the input mode.
+MethodOptions MethodOptionsFor(const RegisterCommandOptions& options) {
+  MethodOptions m = options.method_options;
+  if (!options.size.empty()) ParseSize(options.size, &m.width, &m.height);
+  m.mode = options.mode == "mono" ? DepthMode::kMono : DepthMode::kRgbd;
+  return m;
+}
+
 }  // namespace
+
+void RegisterCommandOptions::Check() const {
+  REGNET_CHECK(!data.empty()) << "the dataset DATA is required";
+  REGNET_CHECK(!method.empty()) << "--method is required";
+  ParseInit(init);
+  REGNET_CHECK(mode == "rgbd" || mode == "mono")
+      << "--mode must be rgbd or mono, got '" << mode << "'";
+  const MethodOptions m = MethodOptionsFor(*this);
+  REGNET_CHECK(m.iterations_per_level >= 0 && m.iterations_per_level <= 100000)
+      << "--iters must be in [0, 100000], got " << m.iterations_per_level;
+  REGNET_CHECK(m.conventional_max_points >= 0)
+      << "--max-points must be >= 0, got " << m.conventional_max_points;
+  REGNET_CHECK(m.num_threads >= 1 && m.num_threads <= 1024)
+      << "--threads must be in [1, 1024], got " << m.num_threads;
+  m.Check();
+  CheckDatasetOptions(dataset);
+}
+
+void RegisterCommand(const RegisterCommandOptions& options) {
+  options.Check();
+  const MethodOptions method_options = MethodOptionsFor(options);
+  const InitSpec init = ParseInit(options.init);
+  auto method = CreateRegistrationMethod(options.method, method_options);
+  auto dataset = OpenDataset(options.data, options.dataset);
+  const std::vector<size_t> indices = PairIndices(*dataset, options.pairs);
+
+  std::vector<PairOutcome> outcomes;
+  ProgressBar progress("register " + options.method,
+                       static_cast<int64_t>(indices.size()),
+                       options.quiet || indices.size() < kProgressBarMinPairs);
+  for (size_t index : indices) {
+    const ImagePair pair = dataset->ReadPair(index);
+    outcomes.push_back(RegisterPair(pair, InitialPose(pair, init),
+                                    method_options.mode, method.get()));
+    progress.Increment();
+  }
+  progress.Finish();
+  if (options.json) {
+    PrintJson(outcomes, options, method_options, method->Name(),
+              dataset->path());
+  } else {
+    PrintTable(outcomes, method->Name(), dataset->path(), options.init);
+  }
+}
 
 int RunRegister(int argc, char** argv) {
   CLI::App app{
       "Register image pairs of a dataset with one method (docs/PROTOCOL.md "
-      "section "
-      "4) "
-      "and print, per pair, the DeMoN rotation and translation-angle errors "
-      "and "
-      "the reprojection error (% of the image width) of the initial and the "
-      "estimated pose. The reprojection error uses v0's ground-truth depth D0 "
-      "for "
-      "the initial pose and the method's depth (RegistrationResult::depth0, D0 "
-      "in "
-      "RGB-D mode) for the final one; it is undefined (NaN, JSON null) without "
-      "D0 "
-      "and infinite (null) when a point falls behind v1. Note: `sift` returns "
-      "a "
-      "unit translation, so its reprojection error is not meaningful. In mono "
+      "section 4) and print, per pair, the DeMoN rotation and "
+      "translation-angle errors and the reprojection error (% of the image "
+      "width) of the initial and the estimated pose. The reprojection error "
+      "uses v0's ground-truth depth D0 for the initial pose and the method's "
+      "depth (RegistrationResult::depth0, D0 in RGB-D mode) for the final "
+      "one; it is undefined (NaN, JSON null) without D0 and infinite (null) "
+      "when a point falls behind v1. Note: `sift` returns a unit "
+      "translation, so its reprojection error is not meaningful. In mono "
       "mode the method sees the pair without any depth. --json prints "
       "{\"pairs\": [{\"name\", \"method\", \"R\": 3x3, \"t\": [3], "
       "\"rotation_error_deg\", \"translation_error_deg\", "
       "\"rotation_error_initial_deg\", \"translation_error_initial_deg\", "
       "\"reprojection_error_initial\", \"reprojection_error_final\", "
-      "\"time_ms\", "
-      "\"termination\", \"num_iterations\", \"message\"}, ...]} with R, t the "
-      "estimated cam1_from_cam0. A pair the method cannot register is reported "
-      "with termination \"failure\" and its initial pose.",
+      "\"time_ms\", \"termination\", \"num_iterations\", \"message\"}, ...]} "
+      "with R, t the estimated cam1_from_cam0. A pair the method cannot "
+      "register is reported with termination \"failure\" "
+      "and its initial pose.",
       "regnet register"};
-  std::string path, method_name, init_text = "identity", size_text,
-                                 mode_text = "rgbd";
-  std::vector<std::string> pair_names;
-  bool json = false, quiet = false;
-  MethodOptions options;
-  DatasetOptions dataset_options;
+  RegisterCommandOptions options;
+  MethodOptions& method = options.method_options;
   std::string methods_help = "registration method:";
   for (const auto& n : RegistrationMethodNames()) methods_help += " " + n;
-  app.add_option("data", path, "dataset file or directory")->required();
-  app.add_option("--pair", pair_names,
+  app.add_option("data", options.data, "dataset file or directory")->required();
+  app.add_option("--pair", options.pairs,
                  "only these pairs (by name; repeatable)");
-  app.add_option("--method", method_name, methods_help)->required();
-  app.add_option(
-         "--init", init_text,
-         "initial pose: identity, or distorted:A_DEG,B,SEED (rotation "
-         "components uniform in [-A, A] deg, translation norm uniform in "
-         "[0, B * mean(D0)]; also distorted:paper[,SEED] = 10,0.1 and "
-         "distorted:wide[,SEED] = 20,0.25); trial 0 of `regnet eval`'s "
-         "trials")
+  app.add_option("--method", options.method, methods_help)->required();
+  app.add_option("--init", options.init,
+                 "initial pose: identity, or distorted:A_DEG,B,SEED (rotation "
+                 "components uniform in [-A, A] deg, translation norm uniform "
+                 "in [0, B * mean(D0)]; also distorted:paper[,SEED] = 10,0.1 "
+                 "and distorted:wide[,SEED] = 20,0.25); trial 0 of "
+                 "`regnet eval`'s trials")
       ->capture_default_str();
-  app.add_option("--size", size_text,
+  app.add_option("--size", options.size,
                  "working resolution WxH (default: the stored size; learned "
                  "methods use their model's size)");
-  app.add_option("--mode", mode_text, "input mode: rgbd (D0 given) or mono")
+  app.add_option("--mode", options.mode, "input mode: rgbd (D0 given) or mono")
       ->capture_default_str()
       ->check(CLI::IsMember({"rgbd", "mono"}));
-  app.add_option("--model", options.model_path, "model file (learned methods)");
-  app.add_option("--iters", options.iterations_per_level,
+  app.add_option("--model", method.model_path, "model file (learned methods)");
+  app.add_option("--iters", method.iterations_per_level,
                  "iterations per pyramid level")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
-  app.add_option("--max-points", options.conventional_max_points,
+  app.add_option("--max-points", method.conventional_max_points,
                  "conventional: at most about N points per pyramid level (the "
                  "pixel of largest gradient of each block); 0 = every pixel "
                  "with depth, else at least 32")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--threads", options.num_threads,
+  app.add_option("--threads", method.num_threads,
                  "CPU threads the method may use")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
-  app.add_option("--tum-stride", dataset_options.tum_stride,
-                 "TUM input: pair frame i with frame i + stride")
-      ->capture_default_str();
-  app.add_option("--tum-pairs", dataset_options.tum_pairs,
-                 "TUM input: explicit pairs \"t0:t1,t0:t1\" of rgb timestamps");
-  app.add_option("--tum-intrinsics", dataset_options.tum_intrinsics,
-                 "TUM input: \"fx,fy,cx,cy\"");
-  app.add_flag("--json", json, "machine-readable output on stdout");
-  app.add_flag("--quiet", quiet, "no progress bar");
-
+  AddDatasetOptions(app, &options.dataset);
+  app.add_flag("--json", options.json, "machine-readable output on stdout");
+  app.add_flag("--quiet", options.quiet, "no progress bar");
   return RunCommand(app, argc, argv, [&]() {
-    if (!size_text.empty())
-      ParseSize(size_text, &options.width, &options.height);
-    options.mode = mode_text == "mono" ? DepthMode::kMono : DepthMode::kRgbd;
-    const InitSpec init = ParseInit(init_text);
-    auto method = CreateRegistrationMethod(method_name, options);
-    auto dataset = OpenDataset(path, dataset_options);
-
-    std::vector<size_t> indices;
-    if (pair_names.empty()) {
-      for (size_t i = 0; i < dataset->NumPairs(); ++i) indices.push_back(i);
-    } else {
-      for (const auto& name : pair_names)
-        indices.push_back(dataset->IndexOf(name));
-    }
-
-    std::vector<PairOutcome> outcomes;
-    ProgressBar progress("register " + method_name,
-                         static_cast<int64_t>(indices.size()),
-                         quiet || indices.size() < kProgressBarMinPairs);
-    for (size_t index : indices) {
-      const ImagePair pair = dataset->ReadPair(index);
-      const Rigid3d gt = pair.cam1_from_cam0();
-      const Rigid3d start = InitialPose(pair, init);
-      RegistrationResult result;
-      if (options.mode == DepthMode::kMono) {
-        ImagePair no_depth = pair;
-        no_depth.v0.depth = ImageF();
-        no_depth.v1.depth = ImageF();
-        result = method->Register(no_depth, start);
-      } else {
-        result = method->Register(pair, start);
-      }
-      PairOutcome o;
-      o.name = pair.name;
-      o.pose = result.cam1_from_cam0;
-      o.summary = result.summary;
-      o.time_ms = result.summary.time_ms;
-      o.initial_errors = ComputeMotionErrors(gt, start);
-      o.final_errors = ComputeMotionErrors(gt, o.pose);
-      o.reprojection_initial = SafeReprojection(pair, start, ImageF());
-      o.reprojection_final = SafeReprojection(pair, o.pose, result.depth0);
-      outcomes.push_back(std::move(o));
-      progress.Increment();
-    }
-    progress.Finish();
-
-    if (json) {
-      nlohmann::json pairs = nlohmann::json::array();
-      for (const PairOutcome& o : outcomes)
-        pairs.push_back(ToJson(o, method->Name()));
-      nlohmann::json doc = {
-          {"data", dataset->path()},
-          {"method", method->Name()},
-          {"init", init_text},
-          {"iterations_per_level", options.iterations_per_level},
-          {"width", options.width},
-          {"height", options.height},
-          {"mode", mode_text},
-          {"pairs", pairs}};
-      if (method->Name() == "conventional")
-        doc["conventional_max_points"] = options.conventional_max_points;
-      std::printf("%s\n", doc.dump(2).c_str());
-    } else {
-      PrintTable(outcomes, method->Name(), dataset->path(), init_text);
-    }
+    RegisterCommand(options);
     return 0;
   });
 }

@@ -1,5 +1,7 @@
 // `regnet render` (the paper's qualitative figure, optionally the point clouds)
 // and `regnet view` (the registered pair's point cloud, interactive or to PNG).
+#include "tools/render_command.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,7 +9,6 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -42,20 +43,7 @@ struct PoseEstimate {
   bool is_ground_truth = false;
 };
 
-// Options shared by render and view for obtaining poses.
-struct PoseArgs {
-  std::string data;
-  std::string pair;
-  std::string method;
-  std::string result;
-  std::string model;
-  std::string mode = "rgbd";
-  int iterations = 5;
-  std::string size;
-  int threads = 2;
-};
-
-void AddPoseOptions(CLI::App& app, PoseArgs* a) {
+void AddPoseOptions(CLI::App& app, PairPoseOptions* a) {
   app.add_option("DATA", a->data,
                  "DeMoN .h5 file, TUM directory or pair directory")
       ->required();
@@ -72,6 +60,7 @@ void AddPoseOptions(CLI::App& app, PoseArgs* a) {
   app.add_option("--size", a->size, "working resolution WxH (default: stored)");
   app.add_option("--threads", a->threads, "CPU threads of the method")
       ->capture_default_str();
+  AddDatasetOptions(app, &a->dataset);
 }
 
 void FillErrors(const ImagePair& pair, PoseEstimate* e) {
@@ -92,7 +81,7 @@ PoseEstimate GroundTruth(const ImagePair& pair) {
 }
 
 PoseEstimate RunMethod(const std::string& name, const ImagePair& pair,
-                       const PoseArgs& a) {
+                       const PairPoseOptions& a) {
   MethodOptions options;
   options.mode = ParseDepthMode(a.mode);
   options.iterations_per_level = a.iterations;
@@ -175,14 +164,18 @@ PoseEstimate ReadResult(const std::string& path, const ImagePair& pair) {
   REGNET_THROW() << path << ": no entry for pair '" << pair.name << "'";
 }
 
-ImagePair LoadPair(const PoseArgs& a) {
-  auto dataset = OpenDataset(a.data);
+ImagePair LoadPair(const PairPoseOptions& a) {
+  auto dataset = OpenDataset(a.data, a.dataset);
   return dataset->ReadPair(dataset->IndexOf(a.pair));
 }
 
-PoseEstimate PrimaryEstimate(const ImagePair& pair, const PoseArgs& a) {
+void CheckOnePoseSource(const PairPoseOptions& a) {
   REGNET_CHECK(a.method.empty() != a.result.empty())
       << "give exactly one of --method M and --result FILE";
+}
+
+PoseEstimate PrimaryEstimate(const ImagePair& pair, const PairPoseOptions& a) {
+  CheckOnePoseSource(a);
   return a.method.empty() ? ReadResult(a.result, pair)
                           : RunMethod(a.method, pair, a);
 }
@@ -247,19 +240,7 @@ PointCloud PairCloud(const ImagePair& pair, const PoseEstimate& e, int stride,
   return cloud;
 }
 
-struct CloudArgs {
-  std::string png;
-  std::string ply;
-  int stride = 2;
-  double tint = 0.0;
-  double azimuth = 30.0;
-  double elevation = 20.0;
-  double distance = 1.5;
-  int width = 480;
-  int height = 360;
-};
-
-void AddCloudOptions(CLI::App& app, CloudArgs* c) {
+void AddCloudOptions(CLI::App& app, CloudOptions* c) {
   app.add_option("--stride", c->stride, "back-project every n-th pixel")
       ->capture_default_str();
   app.add_option("--tint", c->tint,
@@ -279,7 +260,7 @@ void AddCloudOptions(CLI::App& app, CloudArgs* c) {
       ->capture_default_str();
 }
 
-PointCloudViewOptions ViewOptions(const CloudArgs& c,
+PointCloudViewOptions ViewOptions(const CloudOptions& c,
                                   const std::string& title) {
   PointCloudViewOptions v;
   v.width = c.width;
@@ -291,154 +272,213 @@ PointCloudViewOptions ViewOptions(const CloudArgs& c,
   return v;
 }
 
+// The figure: I1, I2, I2 warped with the estimate and its error map, the depth
+// used, the error map of the identity start, I2 warped with the comparison and
+// its error map. Prints the errors of each pose.
+Figure QualitativeFigure(const ImagePair& pair, const PoseEstimate& primary,
+                         const PoseEstimate& second, double error_max,
+                         double* identity_reprojection_pct) {
+  PoseEstimate initial;
+  initial.label = "identity (initial)";
+  FillErrors(pair, &initial);
+  *identity_reprojection_pct = initial.reprojection_pct;
+  const WarpedTarget w_primary =
+      WarpTargetIntoSource(pair, primary.cam1_from_cam0, primary.depth0);
+  const WarpedTarget w_second =
+      WarpTargetIntoSource(pair, second.cam1_from_cam0, second.depth0);
+  const WarpedTarget w_initial =
+      WarpTargetIntoSource(pair, initial.cam1_from_cam0);
+  auto error_panel = [&](const std::string& label, const WarpedTarget& w) {
+    return ImagePanel::Scalar(
+        "|I1 - I2w| " + label + ", mean " + Fmt("%.3f", w.mean_error), w.error,
+        ColorMap::kInferno, 0.0, error_max, "error");
+  };
+  Figure figure;
+  figure.title =
+      pair.name + "   " + ErrorText(primary) + "   |   " + ErrorText(second);
+  figure.panels = {
+      ImagePanel::Rgb("I1 (v0)", pair.v0.image),
+      ImagePanel::Rgb("I2 (v1)", pair.v1.image),
+      ImagePanel::Rgb("I2 warped, " + primary.label, w_primary.image),
+      error_panel(primary.label, w_primary),
+      DepthPanel(primary.depth0.empty() ? pair.v0.depth : primary.depth0),
+      error_panel("identity", w_initial),
+      ImagePanel::Rgb("I2 warped, " + second.label, w_second.image),
+      error_panel(second.label, w_second),
+  };
+  return figure;
+}
+
+// The clouds of the estimate and the comparison side by side, to `path`.
+void WriteCloudFigure(const ImagePair& pair, const PoseEstimate& primary,
+                      const PoseEstimate& second, const CloudOptions& cloud,
+                      const std::string& path) {
+  Figure clouds;
+  clouds.title = pair.name + ": v0 and v1 back-projected, v1 moved into v0";
+  for (const PoseEstimate* e : {&primary, &second}) {
+    const PointCloud c = PairCloud(pair, *e, cloud.stride, cloud.tint);
+    clouds.panels.push_back(ImagePanel::Rgb(
+        ErrorText(*e), RenderPointCloud(c, ViewOptions(cloud, "")).image));
+  }
+  FigureOptions options;
+  options.columns = 2;
+  options.panel_width = cloud.width;
+  options.panel_title_font_size = 13;
+  WriteFigurePng(clouds, options, path);
+}
+
 }  // namespace
+
+void PairPoseOptions::Check() const {
+  REGNET_CHECK(!data.empty()) << "the dataset DATA is required";
+  REGNET_CHECK(!pair.empty()) << "--pair is required";
+  REGNET_CHECK(mode == "rgbd" || mode == "mono")
+      << "--mode must be rgbd or mono, got '" << mode << "'";
+  REGNET_CHECK(iterations >= 0)
+      << "--iterations must be >= 0, got " << iterations;
+  REGNET_CHECK(threads >= 1) << "--threads must be >= 1, got " << threads;
+  int width = 0, height = 0;
+  if (!size.empty()) ParseSize(size, &width, &height);
+  CheckDatasetOptions(dataset);
+}
+
+void CloudOptions::Check() const {
+  REGNET_CHECK(stride >= 1) << "--stride must be >= 1, got " << stride;
+  REGNET_CHECK(tint >= 0.0 && tint <= 1.0)
+      << "--tint must be in [0, 1], got " << tint;
+  REGNET_CHECK(distance > 0.0) << "--distance must be > 0, got " << distance;
+  REGNET_CHECK(width >= 1 && height >= 1)
+      << "--view-width and --view-height must be >= 1, got " << width << "x"
+      << height;
+}
+
+void RenderCommandOptions::Check() const {
+  pose.Check();
+  CheckOnePoseSource(pose);
+  REGNET_CHECK(!out.empty()) << "--out is required";
+  REGNET_CHECK(error_max > 0.0) << "--error-max must be > 0, got " << error_max;
+  REGNET_CHECK(panel_width >= 1)
+      << "--panel-width must be >= 1, got " << panel_width;
+  cloud.Check();
+}
+
+void RenderCommand(const RenderCommandOptions& options) {
+  options.Check();
+  RequireDisplay("regnet render");
+  const ImagePair pair = LoadPair(options.pose);
+  REGNET_CHECK(!pair.v0.depth.empty())
+      << "pair '" << pair.name
+      << "': v0 has no depth; the warped panels need it";
+  const PoseEstimate primary = PrimaryEstimate(pair, options.pose);
+  const PoseEstimate second =
+      options.compare == "gt" ? GroundTruth(pair)
+                              : RunMethod(options.compare, pair, options.pose);
+  double identity_pct = 0.0;
+  const Figure figure = QualitativeFigure(pair, primary, second,
+                                          options.error_max, &identity_pct);
+  FigureOptions figure_options;
+  figure_options.columns = 4;
+  figure_options.panel_width = options.panel_width;
+  figure_options.title_font_size = 16;
+  figure_options.panel_title_font_size = 13;
+  WriteFigurePng(figure, figure_options, options.out);
+  std::printf("wrote %s\n  %s\n  %s\n  identity: reproj %.2f %%\n",
+              options.out.c_str(), ErrorText(primary).c_str(),
+              ErrorText(second).c_str(), identity_pct);
+
+  if (!options.ply.empty()) {
+    const PointCloud c =
+        PairCloud(pair, primary, options.cloud.stride, options.cloud.tint);
+    WritePly(c, options.ply);
+    std::printf("wrote %s (%zu points)\n", options.ply.c_str(), c.size());
+  }
+  if (!options.cloud_png.empty()) {
+    WriteCloudFigure(pair, primary, second, options.cloud, options.cloud_png);
+    std::printf("wrote %s\n", options.cloud_png.c_str());
+  }
+}
+
+void ViewCommandOptions::Check() const {
+  pose.Check();
+  if (!gt) CheckOnePoseSource(pose);
+  cloud.Check();
+}
+
+void ViewCommand(const ViewCommandOptions& options) {
+  options.Check();
+  RequireDisplay("regnet view");
+  const ImagePair pair = LoadPair(options.pose);
+  const PoseEstimate e =
+      options.gt ? GroundTruth(pair) : PrimaryEstimate(pair, options.pose);
+  const PointCloud c =
+      PairCloud(pair, e, options.cloud.stride, options.cloud.tint);
+  std::printf("%s: %zu points; %s\n", pair.name.c_str(), c.size(),
+              ErrorText(e).c_str());
+  if (!options.ply.empty()) {
+    WritePly(c, options.ply);
+    std::printf("wrote %s\n", options.ply.c_str());
+  }
+  const PointCloudViewOptions view =
+      ViewOptions(options.cloud, pair.name + ": " + ErrorText(e));
+  if (!options.out.empty()) {
+    WritePng(RenderPointCloud(c, view).image, options.out);
+    std::printf("wrote %s\n", options.out.c_str());
+  } else {
+    ShowPointCloud(c, view);
+  }
+}
 
 int RunRender(int argc, char** argv) {
   CLI::App app{
-      "Render the qualitative figure of one pair: I1, I2, I2 warped into I1's "
-      "frame "
-      "with the estimated pose and depth beside the same with the ground truth "
-      "(or a "
-      "second method), and the photometric error maps |I1 - warped I2| (grey "
-      "levels "
-      "in [0, 1]) with colour bars. Needs an X display (run under xvfb-run).",
+      "Render the qualitative figure of one pair: I1, I2, I2 warped into "
+      "I1's frame with the estimated pose and depth beside the same with the "
+      "ground truth (or a second method), and the photometric error maps "
+      "|I1 - warped I2| (grey levels in [0, 1]) with colour bars. Needs an X "
+      "display (run under xvfb-run).",
       "regnet render"};
-  PoseArgs a;
-  AddPoseOptions(app, &a);
-  std::string compare = "gt", out;
-  double error_max = 1.0;
-  int panel_width = 300;
-  CloudArgs cloud;
-  app.add_option("--compare", compare,
+  RenderCommandOptions options;
+  AddPoseOptions(app, &options.pose);
+  app.add_option("--compare", options.compare,
                  "second column: gt (ground truth) or another method")
       ->capture_default_str();
-  app.add_option("--out", out, "output PNG of the figure")->required();
+  app.add_option("--out", options.out, "output PNG of the figure")->required();
   app.add_option(
-         "--error-max", error_max,
+         "--error-max", options.error_max,
          "upper end of the error maps' colour range (errors are in [0, 1])")
       ->capture_default_str();
-  app.add_option("--panel-width", panel_width, "width of each panel in pixels")
+  app.add_option("--panel-width", options.panel_width,
+                 "width of each panel in pixels")
       ->capture_default_str();
   app.add_option(
-      "--cloud", cloud.png,
+      "--cloud", options.cloud_png,
       "also render the point clouds (estimate | comparison) to this PNG");
-  app.add_option("--ply", cloud.ply,
+  app.add_option("--ply", options.ply,
                  "also write the estimated point cloud (v0 + moved v1) as PLY");
-  AddCloudOptions(app, &cloud);
+  AddCloudOptions(app, &options.cloud);
   return RunCommand(app, argc, argv, [&]() {
-    RequireDisplay("regnet render");
-    REGNET_CHECK(error_max > 0.0)
-        << "--error-max must be > 0, got " << error_max;
-    const ImagePair pair = LoadPair(a);
-    REGNET_CHECK(!pair.v0.depth.empty())
-        << "pair '" << pair.name
-        << "': v0 has no depth; the warped panels need it";
-    const PoseEstimate primary = PrimaryEstimate(pair, a);
-    const PoseEstimate second =
-        compare == "gt" ? GroundTruth(pair) : RunMethod(compare, pair, a);
-    PoseEstimate initial;
-    initial.label = "identity (initial)";
-    FillErrors(pair, &initial);
-
-    const WarpedTarget w_primary =
-        WarpTargetIntoSource(pair, primary.cam1_from_cam0, primary.depth0);
-    const WarpedTarget w_second =
-        WarpTargetIntoSource(pair, second.cam1_from_cam0, second.depth0);
-    const WarpedTarget w_initial =
-        WarpTargetIntoSource(pair, initial.cam1_from_cam0);
-    auto error_panel = [&](const std::string& label, const WarpedTarget& w) {
-      return ImagePanel::Scalar(
-          "|I1 - I2w| " + label + ", mean " + Fmt("%.3f", w.mean_error),
-          w.error, ColorMap::kInferno, 0.0, error_max, "error");
-    };
-    Figure figure;
-    figure.title =
-        pair.name + "   " + ErrorText(primary) + "   |   " + ErrorText(second);
-    figure.panels = {
-        ImagePanel::Rgb("I1 (v0)", pair.v0.image),
-        ImagePanel::Rgb("I2 (v1)", pair.v1.image),
-        ImagePanel::Rgb("I2 warped, " + primary.label, w_primary.image),
-        error_panel(primary.label, w_primary),
-        DepthPanel(primary.depth0.empty() ? pair.v0.depth : primary.depth0),
-        error_panel("identity", w_initial),
-        ImagePanel::Rgb("I2 warped, " + second.label, w_second.image),
-        error_panel(second.label, w_second),
-    };
-    FigureOptions options;
-    options.columns = 4;
-    options.panel_width = panel_width;
-    options.title_font_size = 16;
-    options.panel_title_font_size = 13;
-    WriteFigurePng(figure, options, out);
-    std::printf("wrote %s\n  %s\n  %s\n  identity: reproj %.2f %%\n",
-                out.c_str(), ErrorText(primary).c_str(),
-                ErrorText(second).c_str(), initial.reprojection_pct);
-
-    if (!cloud.ply.empty()) {
-      const PointCloud c = PairCloud(pair, primary, cloud.stride, cloud.tint);
-      WritePly(c, cloud.ply);
-      std::printf("wrote %s (%zu points)\n", cloud.ply.c_str(), c.size());
-    }
-    if (!cloud.png.empty()) {
-      Figure clouds;
-      clouds.title = pair.name + ": v0 and v1 back-projected, v1 moved into v0";
-      for (const PoseEstimate* e : {&primary, &second}) {
-        const PointCloud c = PairCloud(pair, *e, cloud.stride, cloud.tint);
-        clouds.panels.push_back(ImagePanel::Rgb(
-            ErrorText(*e), RenderPointCloud(c, ViewOptions(cloud, "")).image));
-      }
-      FigureOptions co;
-      co.columns = 2;
-      co.panel_width = cloud.width;
-      co.panel_title_font_size = 13;
-      WriteFigurePng(clouds, co, cloud.png);
-      std::printf("wrote %s\n", cloud.png.c_str());
-    }
+    RenderCommand(options);
     return 0;
   });
 }
 
 int RunView(int argc, char** argv) {
   CLI::App app{
-      "Show a registered pair's point cloud: v0 back-projected with its depth "
-      "and v1 "
-      "moved into v0's frame by the estimated pose (or the ground truth). "
-      "Opens an "
-      "interactive window (mouse: rotate, zoom, pan); with --out it renders "
-      "the "
-      "viewpoint to a PNG instead. Needs an X display.",
+      "Show a registered pair's point cloud: v0 back-projected with its "
+      "depth and v1 moved into v0's frame by the estimated pose (or the "
+      "ground truth). Opens an interactive window (mouse: rotate, zoom, "
+      "pan); with --out it renders the viewpoint to a PNG instead. "
+      "Needs an X display.",
       "regnet view"};
-  PoseArgs a;
-  CloudArgs cloud;
-  bool use_gt = false;
-  std::string out, ply;
-  AddPoseOptions(app, &a);
-  AddCloudOptions(app, &cloud);
-  app.add_flag("--gt", use_gt,
+  ViewCommandOptions options;
+  AddPoseOptions(app, &options.pose);
+  AddCloudOptions(app, &options.cloud);
+  app.add_flag("--gt", options.gt,
                "use the ground-truth pose (no --method needed)");
-  app.add_option("--out", out,
+  app.add_option("--out", options.out,
                  "render offscreen to this PNG instead of a window");
-  app.add_option("--ply", ply, "also write the cloud as PLY");
+  app.add_option("--ply", options.ply, "also write the cloud as PLY");
   return RunCommand(app, argc, argv, [&]() {
-    RequireDisplay("regnet view");
-    const ImagePair pair = LoadPair(a);
-    const PoseEstimate e =
-        use_gt ? GroundTruth(pair) : PrimaryEstimate(pair, a);
-    const PointCloud c = PairCloud(pair, e, cloud.stride, cloud.tint);
-    std::printf("%s: %zu points; %s\n", pair.name.c_str(), c.size(),
-                ErrorText(e).c_str());
-    if (!ply.empty()) {
-      WritePly(c, ply);
-      std::printf("wrote %s\n", ply.c_str());
-    }
-    const PointCloudViewOptions view =
-        ViewOptions(cloud, pair.name + ": " + ErrorText(e));
-    if (!out.empty()) {
-      WritePng(RenderPointCloud(c, view).image, out);
-      std::printf("wrote %s\n", out.c_str());
-    } else {
-      ShowPointCloud(c, view);
-    }
+    ViewCommand(options);
     return 0;
   });
 }

@@ -1,5 +1,6 @@
-// `regnet train`: trains RegNet's networks (core/trainer.h) on DeMoN-format
-// files and / or synthetic pairs made in memory by the synth generator.
+// Trains RegNet's networks (core/nn/trainer.h) on datasets and / or synthetic
+// pairs made in memory by the synth generator.
+#include "tools/train_command.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "core/nn/regnet_model.h"
 #include "core/nn/trainer.h"
 #include "core/util/check.h"
+#include "core/util/string_util.h"
 #include "loaders/io/dataset.h"
 #include "loaders/synth/synth_generator.h"
 #include "tools/command_util.h"
@@ -56,57 +58,194 @@ class SynthPairSource : public PairSource {
   std::vector<std::unique_ptr<SynthGenerator>> generators_;
 };
 
-std::vector<std::string> SplitComma(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream s(text);
-  std::string item;
-  while (std::getline(s, item, ',')) {
-    if (!item.empty()) out.push_back(item);
+// A count of --stage-steps: digits only.
+int64_t ParseStageSteps(const std::string& text, const std::string& list) {
+  REGNET_CHECK(!text.empty() && text.size() <= 18 &&
+               std::all_of(text.begin(), text.end(),
+                           [](char ch) { return ch >= '0' && ch <= '9'; }))
+      << "--stage-steps needs four counts S0,S1,S2,S3, got '" << list << "'";
+  return std::stoll(text);
+}
+
+std::vector<uint64_t> ParseSeeds(const std::string& text) {
+  std::vector<uint64_t> seeds;
+  for (const std::string& t : SplitList(text)) {
+    // Digits only: std::stoull would wrap "-1" around to 2^64 - 1.
+    const bool digits =
+        t.size() <= 19 && std::all_of(t.begin(), t.end(), [](char ch) {
+          return ch >= '0' && ch <= '9';
+        });
+    REGNET_CHECK(digits) << "--synth-seed: '" << t
+                         << "' is not a non-negative integer";
+    seeds.push_back(std::stoull(t));
   }
-  return out;
+  REGNET_CHECK(!seeds.empty()) << "--synth-seed needs at least one seed";
+  return seeds;
+}
+
+// The trainer's options: options.train with the Jacobian, the schedule and the
+// solver flags.
+TrainOptions TrainerOptions(const TrainCommandOptions& options) {
+  TrainOptions o = options.train;
+  o.adaptive_fine_levels = !options.fixed_lambda_fine;
+  o.detach_between_levels = !options.no_detach;
+  o.jacobian_mode = ParseJacobianMode(options.jacobian);
+  const int64_t steps = options.steps;
+  if (steps > 0) {
+    REGNET_CHECK(options.stage_steps.empty())
+        << "give --steps or --stage-steps, not both";
+    o.stage_steps = {steps * 4 / 10, steps * 2 / 10, steps * 2 / 10, 0};
+    o.stage_steps[3] =
+        steps - o.stage_steps[0] - o.stage_steps[1] - o.stage_steps[2];
+  } else if (!options.stage_steps.empty()) {
+    const std::vector<std::string> parts = SplitList(options.stage_steps);
+    REGNET_CHECK(parts.size() == 4)
+        << "--stage-steps needs four counts S0,S1,S2,S3, got '"
+        << options.stage_steps << "'";
+    for (int i = 0; i < 4; ++i)
+      o.stage_steps[i] = ParseStageSteps(parts[i], options.stage_steps);
+  }
+  return o;
+}
+
+// The pair sources of the run and their description for the model's metadata.
+ConcatPairSource OpenSources(const TrainCommandOptions& options,
+                             std::string* description) {
+  std::vector<std::unique_ptr<PairSource>> sources;
+  std::ostringstream text;
+  for (const std::string& path : SplitList(options.data)) {
+    auto dataset = OpenDataset(path, options.dataset);
+    text << (text.tellp() > 0 ? "; " : "") << path << " ("
+         << dataset->NumPairs() << " pairs)";
+    sources.push_back(std::make_unique<DatasetPairSource>(std::move(dataset)));
+  }
+  if (options.synth > 0) {
+    const NetworkConfig config = NetworkConfig::Preset(options.train.config);
+    SynthOptions so;
+    so.width = config.input_width;
+    so.height = config.input_height;
+    so.motion = SynthMotionPreset::ByName(options.synth_motion);
+    sources.push_back(std::make_unique<SynthPairSource>(
+        options.synth, ParseSeeds(options.synth_seed), so));
+    text << (text.tellp() > 0 ? "; " : "") << "synth " << options.synth
+         << " pairs seed(s) " << options.synth_seed << " motion "
+         << options.synth_motion << " " << so.width << "x" << so.height;
+  }
+  REGNET_CHECK(!sources.empty())
+      << "no training data: give --data and/or --synth";
+  *description = text.str();
+  return ConcatPairSource(std::move(sources));
+}
+
+void PrintSummary(const TrainSummary& s, const std::string& out) {
+  std::printf("trained %lld batches (%lld pairs) in %.1f s, %.2f pairs/s\n",
+              static_cast<long long>(s.steps), static_cast<long long>(s.pairs),
+              s.wall_seconds, s.pairs_per_second);
+  for (size_t i = 0; i < s.stage_first_loss.size(); ++i) {
+    std::printf("stage loss %zu: %.4f -> %.4f\n", i, s.stage_first_loss[i],
+                s.stage_last_loss[i]);
+  }
+  if (!s.validations.empty()) {
+    const ValidationRecord& v = s.validations.back();
+    std::printf(
+        "validation (%d pairs): reprojection error %.2f%% -> %.2f%%, "
+        "success %.1f%%\n",
+        v.num_pairs, v.initial_error_percent, v.final_error_percent,
+        100 * v.success_ratio);
+  }
+  std::printf("%s\n", ReadModelInfo(out).Brief().c_str());
 }
 
 }  // namespace
 
+void TrainCommandOptions::Check() const {
+  REGNET_CHECK(!out.empty()) << "--out is required";
+  REGNET_CHECK(!data.empty() || synth > 0)
+      << "no training data: give --data and/or --synth";
+  REGNET_CHECK(synth >= 0) << "--synth must be >= 0, got " << synth;
+  REGNET_CHECK(steps >= 0) << "--steps must be >= 0, got " << steps;
+  if (synth > 0) {
+    ParseSeeds(synth_seed);
+    SynthMotionPreset::ByName(synth_motion);
+  }
+  const TrainOptions& t = train;
+  REGNET_CHECK(t.batch_size >= 1)
+      << "--batch must be >= 1, got " << t.batch_size;
+  REGNET_CHECK(t.learning_rate > 0)
+      << "--lr must be > 0, got " << t.learning_rate;
+  REGNET_CHECK(t.lm_iterations >= 1)
+      << "--lm-iterations must be >= 1, got " << t.lm_iterations;
+  REGNET_CHECK(t.lm_lambda >= 0)
+      << "--lm-lambda must be >= 0, got " << t.lm_lambda;
+  REGNET_CHECK(t.max_pixel_error_percent > 0)
+      << "--max-error must be > 0, got " << t.max_pixel_error_percent;
+  REGNET_CHECK(t.bootstrap_fraction >= 0 && t.bootstrap_fraction <= 1)
+      << "--bootstrap must be in [0, 1], got " << t.bootstrap_fraction;
+  REGNET_CHECK(t.val_fraction >= 0 && t.val_fraction < 1)
+      << "--val-fraction must be in [0, 1), got " << t.val_fraction;
+  REGNET_CHECK(t.max_val_pairs >= 0)
+      << "--max-val-pairs must be >= 0, got " << t.max_val_pairs;
+  REGNET_CHECK(t.val_every >= 0)
+      << "--val-every must be >= 0, got " << t.val_every;
+  REGNET_CHECK(t.checkpoint_every >= 0)
+      << "--checkpoint-every must be >= 0, got " << t.checkpoint_every;
+  REGNET_CHECK(t.num_threads >= 1)
+      << "--threads must be >= 1, got " << t.num_threads;
+  TrainerOptions(*this).Check();
+  CheckDatasetOptions(dataset);
+}
+
+TrainSummary TrainCommand(const TrainCommandOptions& options) {
+  options.Check();
+  TrainOptions o = TrainerOptions(options);
+  ConcatPairSource source = OpenSources(options, &o.data_description);
+  if (!o.quiet) {
+    std::fprintf(stderr,
+                 "training %s (%s, jacobian %s) on %s: %lld batches of %d, "
+                 "seed %llu, %d threads\n",
+                 options.out.c_str(), o.config.c_str(),
+                 JacobianModeName(o.jacobian_mode), o.data_description.c_str(),
+                 static_cast<long long>(o.TotalSteps()), o.batch_size,
+                 static_cast<unsigned long long>(o.seed), o.num_threads);
+  }
+  const TrainSummary summary = Train(source, o, options.out);
+  PrintSummary(summary, options.out);
+  return summary;
+}
+
 int RunTrain(int argc, char** argv) {
   CLI::App app{
       "Train RegNet's networks (FLN + JPN + depth basis) through the "
-      "differentiable "
-      "LM, with the paper's hierarchical schedule (level 0 with the JPN, then "
-      "levels "
-      "1, 2 with the numerical Jacobian, then level 3 with depth).",
+      "differentiable LM, with the paper's hierarchical schedule (level 0 "
+      "with the JPN, then levels 1, 2 with the numerical Jacobian, then "
+      "level 3 with depth).",
       "regnet train"};
-  TrainOptions o;
-  std::string data, out, jacobian = "learned", stage_steps, device = "cpu";
-  int64_t synth = 0, steps = 0;
-  std::string synth_seed = "1";
-  std::string synth_motion = "demon";
+  TrainCommandOptions options;
+  TrainOptions& o = options.train;
   app.add_option("--config", o.config,
                  "network configuration: paper, cpu, tiny")
       ->capture_default_str();
-  app.add_option("--data", data,
+  app.add_option("--data", options.data,
                  "training data: DeMoN .h5 files (comma-separated)");
-  app.add_option("--synth", synth,
+  app.add_option("--synth", options.synth,
                  "also train on N synthetic pairs rendered in memory at the "
                  "config's input size");
-  app.add_option(
-         "--synth-seed", synth_seed,
-         "seed of the synthetic pairs, or a comma list of seeds (pairs are "
-         "split round robin over them)")
+  app.add_option("--synth-seed", options.synth_seed,
+                 "seed of the synthetic pairs, or a comma list of seeds "
+                 "(pairs are split round robin over them)")
       ->capture_default_str();
-  app.add_option("--synth-motion", synth_motion,
+  app.add_option("--synth-motion", options.synth_motion,
                  "motion preset of synthetic pairs")
       ->capture_default_str();
-  app.add_option(
-         "--jacobian", jacobian,
-         "learned (RegNet, JPN), numerical (the learned-feature model) or "
-         "feature-gradient (JPN predicts df/du, df/dv)")
+  app.add_option("--jacobian", options.jacobian,
+                 "learned (RegNet, JPN), numerical (the learned-feature "
+                 "model) or feature-gradient (JPN predicts df/du, df/dv)")
       ->capture_default_str();
-  app.add_option("--out", out, "output model file (.pt)")->required();
-  app.add_option("--steps", steps,
+  app.add_option("--out", options.out, "output model file (.pt)")->required();
+  app.add_option("--steps", options.steps,
                  "total batches, split 40/20/20/20 % over the four stages "
                  "(default: --stage-steps)");
-  app.add_option("--stage-steps", stage_steps,
+  app.add_option("--stage-steps", options.stage_steps,
                  "batches per stage S0,S1,S2,S3 (default 400,200,200,200)");
   app.add_option("--batch", o.batch_size, "pairs per batch")
       ->capture_default_str();
@@ -116,11 +255,10 @@ int RunTrain(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--lm-lambda", o.lm_lambda, "fixed LM damping")
       ->capture_default_str();
-  bool fixed_fine = false, no_detach = false;
-  app.add_flag("--fixed-lambda-fine", fixed_fine,
+  app.add_flag("--fixed-lambda-fine", options.fixed_lambda_fine,
                "levels >= 1 also take every step with the fixed damping "
                "(default: they accept only steps that lower their cost)");
-  app.add_flag("--no-detach", no_detach,
+  app.add_flag("--no-detach", options.no_detach,
                "let the loss of a finer level train the coarser levels "
                "through the pose it starts from");
   app.add_option("--max-error", o.max_pixel_error_percent,
@@ -150,91 +288,13 @@ int RunTrain(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", o.num_threads, "LibTorch threads")
       ->capture_default_str();
-  app.add_option("--device", device, "LibTorch device")->capture_default_str();
+  app.add_option("--device", o.device, "LibTorch device")
+      ->capture_default_str();
   app.add_option("--log", o.log_path, "CSV log of the training curves");
+  AddDatasetOptions(app, &options.dataset);
   app.add_flag("--quiet", o.quiet, "no progress bar");
-
-  return RunCommand(app, argc, argv, [&]() -> int {
-    o.device = device;
-    o.adaptive_fine_levels = !fixed_fine;
-    o.detach_between_levels = !no_detach;
-    o.jacobian_mode = ParseJacobianMode(jacobian);
-    const NetworkConfig config = NetworkConfig::Preset(o.config);
-    if (steps > 0) {
-      REGNET_CHECK(stage_steps.empty())
-          << "give --steps or --stage-steps, not both";
-      o.stage_steps = {steps * 4 / 10, steps * 2 / 10, steps * 2 / 10, 0};
-      o.stage_steps[3] =
-          steps - o.stage_steps[0] - o.stage_steps[1] - o.stage_steps[2];
-    } else if (!stage_steps.empty()) {
-      const std::vector<std::string> parts = SplitComma(stage_steps);
-      REGNET_CHECK(parts.size() == 4)
-          << "--stage-steps needs four counts S0,S1,S2,S3, got '" << stage_steps
-          << "'";
-      for (int i = 0; i < 4; ++i) o.stage_steps[i] = std::stoll(parts[i]);
-    }
-    std::vector<std::unique_ptr<PairSource>> sources;
-    std::ostringstream description;
-    for (const std::string& path : SplitComma(data)) {
-      auto dataset = OpenDataset(path);
-      description << (description.tellp() > 0 ? "; " : "") << path << " ("
-                  << dataset->NumPairs() << " pairs)";
-      sources.push_back(
-          std::make_unique<DatasetPairSource>(std::move(dataset)));
-    }
-    if (synth > 0) {
-      SynthOptions so;
-      so.width = config.input_width;
-      so.height = config.input_height;
-      so.motion = SynthMotionPreset::ByName(synth_motion);
-      std::vector<uint64_t> seeds;
-      for (const std::string& t : SplitComma(synth_seed)) {
-        // Digits only: std::stoull would wrap "-1" around to 2^64 - 1.
-        const bool digits =
-            t.size() <= 19 && std::all_of(t.begin(), t.end(), [](char ch) {
-              return ch >= '0' && ch <= '9';
-            });
-        REGNET_CHECK(digits)
-            << "--synth-seed: '" << t << "' is not a non-negative integer";
-        seeds.push_back(std::stoull(t));
-      }
-      REGNET_CHECK(!seeds.empty()) << "--synth-seed needs at least one seed";
-      sources.push_back(std::make_unique<SynthPairSource>(synth, seeds, so));
-      description << (description.tellp() > 0 ? "; " : "") << "synth " << synth
-                  << " pairs seed(s) " << synth_seed << " motion "
-                  << synth_motion << " " << so.width << "x" << so.height;
-    }
-    REGNET_CHECK(!sources.empty())
-        << "no training data: give --data and/or --synth";
-    o.data_description = description.str();
-    ConcatPairSource source(std::move(sources));
-    if (!o.quiet) {
-      std::fprintf(
-          stderr,
-          "training %s (%s, jacobian %s) on %s: %lld batches of %d, "
-          "seed %llu, %d threads\n",
-          out.c_str(), o.config.c_str(), JacobianModeName(o.jacobian_mode),
-          o.data_description.c_str(), static_cast<long long>(o.TotalSteps()),
-          o.batch_size, static_cast<unsigned long long>(o.seed), o.num_threads);
-    }
-    const TrainSummary s = Train(source, o, out);
-    std::printf("trained %lld batches (%lld pairs) in %.1f s, %.2f pairs/s\n",
-                static_cast<long long>(s.steps),
-                static_cast<long long>(s.pairs), s.wall_seconds,
-                s.pairs_per_second);
-    for (size_t i = 0; i < s.stage_first_loss.size(); ++i) {
-      std::printf("stage loss %zu: %.4f -> %.4f\n", i, s.stage_first_loss[i],
-                  s.stage_last_loss[i]);
-    }
-    if (!s.validations.empty()) {
-      const ValidationRecord& v = s.validations.back();
-      std::printf(
-          "validation (%d pairs): reprojection error %.2f%% -> %.2f%%, "
-          "success %.1f%%\n",
-          v.num_pairs, v.initial_error_percent, v.final_error_percent,
-          100 * v.success_ratio);
-    }
-    std::printf("%s\n", ReadModelInfo(out).Brief().c_str());
+  return RunCommand(app, argc, argv, [&]() {
+    TrainCommand(options);
     return 0;
   });
 }

@@ -1,10 +1,12 @@
-# regnet_util: errors, files, hashing, parallel-for, progress bars, malloc tuning.
+# regnet_util: errors, files, strings, hashing, parallel-for, progress bars,
+# malloc tuning.
 add_library(regnet_util
   file_util.cc
   fnv1a.cc
   malloc_tuning.cc
   parallel.cc
   progress_bar.cc
+  string_util.cc
   zip_integrity.cc
 )
 target_include_directories(regnet_util PUBLIC

@@ -62,4 +62,14 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+bool IsFile(const fs::path& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+bool IsDir(const fs::path& path) {
+  std::error_code ec;
+  return fs::is_directory(path, ec);
+}
+
 }  // namespace regnet

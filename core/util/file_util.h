@@ -1,5 +1,6 @@
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 namespace regnet {
@@ -33,5 +34,10 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 // is missing, not a regular file (a FIFO, a device, a directory) or
 // unreadable.
 std::string ReadFile(const std::string& path);
+
+// Non-throwing file tests: a permission error reads as "absent", so that the
+// caller's message names the path instead of the filesystem error.
+bool IsFile(const std::filesystem::path& path);
+bool IsDir(const std::filesystem::path& path);
 
 }  // namespace regnet

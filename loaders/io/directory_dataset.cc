@@ -24,17 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Non-throwing file tests (a permission error reads as "absent", and the
-// caller's message then names the path).
-bool IsFile(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
-}
-bool IsDir(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_directory(p, ec);
-}
-
 constexpr const char* kCamerasFile = "cameras.json";
 // Tolerance for "R is a rotation": loose, because DeMoN's own files store
 // rotations rounded to float precision and worse (rgbd_dev.h5: |R R^T - I| up

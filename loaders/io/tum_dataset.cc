@@ -17,21 +17,11 @@
 #include <vector>
 
 #include "core/util/check.h"
+#include "core/util/file_util.h"
 
 namespace regnet {
 namespace {
 namespace fs = std::filesystem;
-
-// Non-throwing file tests (a permission error reads as "absent", and the
-// caller's message then names the path).
-bool IsFile(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
-}
-bool IsDir(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_directory(p, ec);
-}
 
 // The benchmark's association window (associate.py's default max_difference).
 constexpr double kMaxDepthOffset = 0.02;

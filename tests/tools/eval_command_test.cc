@@ -15,17 +15,15 @@
 #include "core/util/file_util.h"
 #include "loaders/io/dataset.h"
 #include "tests/test_util.h"
-#include "tools/commands.h"
+#include "tests/tools/command_test_util.h"
 
 namespace regnet {
 namespace {
 
 namespace fs = std::filesystem;
 
-int RunCli(int (*fn)(int, char**), std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return fn(static_cast<int>(argv.size()), argv.data());
+int RunCli(const std::vector<std::string>& args) {
+  return test::RunCommand(args).exit_code;
 }
 
 // Test-local methods: "keep" returns the start; "half" moves it halfway to the
@@ -71,11 +69,11 @@ MethodFactory Factory() {
   };
 }
 
-int RunFakeEval(std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return RunEvalWithFactory(static_cast<int>(argv.size()), argv.data(),
-                            Factory());
+int RunFakeEval(const std::vector<std::string>& args) {
+  const auto eval = [](int argc, char** argv) {
+    return RunEvalWithFactory(argc, argv, Factory());
+  };
+  return test::RunCommand(eval, args).exit_code;
 }
 
 // A small DeMoN .h5 file: 5 pairs of a textured plane at z = 2 with different
@@ -179,15 +177,15 @@ TEST_F(EvalCommandTest, ResumeAndShardsGiveTheSummaryOfOneRun) {
     merge.push_back(out);
   }
   merge.insert(merge.end(), {"--out", dir_ + "/merged", "--no-charts"});
-  ASSERT_EQ(RunCli(RunEvalMerge, merge), 0);
+  ASSERT_EQ(RunCli(merge), 0);
   EXPECT_EQ(ReadFile(dir_ + "/merged/summary.json"), reference);
 
   // A shard with another seed does not merge.
   auto other = Args(dir_ + "/other");
   other[8] = "4";  // --seed
   ASSERT_EQ(RunFakeEval(other), 0);
-  EXPECT_EQ(RunCli(RunEvalMerge, {"eval-merge", one, dir_ + "/other", "--out",
-                                  dir_ + "/bad", "--no-charts"}),
+  EXPECT_EQ(RunCli({"eval-merge", one, dir_ + "/other", "--out", dir_ + "/bad",
+                    "--no-charts"}),
             1);
   // Nor does resuming into a directory of another configuration.
   auto resume_other = Args(one);
@@ -231,9 +229,85 @@ TEST_F(EvalCommandTest, BadArgumentsFailWithACode) {
   auto missing = Args(dir_ + "/bad");
   missing[2] = dir_ + "/absent.h5";
   EXPECT_EQ(RunFakeEval(missing), 1);
-  EXPECT_EQ(RunCli(RunEvalMerge,
-                   {"eval-merge", dir_ + "/empty", "--out", dir_ + "/m"}),
-            1);
+  EXPECT_EQ(RunCli({"eval-merge", dir_ + "/empty", "--out", dir_ + "/m"}), 1);
+}
+
+TEST_F(EvalCommandTest, CallableWithOptions) {
+  EvalCommandOptions options;
+  options.data = data_;
+  options.methods = "keep";
+  options.out = dir_ + "/direct";
+  options.pairs = "pair[12]";
+  options.no_charts = true;
+  options.evaluation.num_trials = 2;
+  options.evaluation.quiet = true;
+  options.evaluation.method_factory = Factory();
+  EvaluationReport report;
+  const test::CommandOutput run = test::CaptureOutput([&]() {
+    report = EvalCommand(options);
+    return 0;
+  });
+  EXPECT_EQ(report.pairs_evaluated, 2 * 2);  // 2 files x 2 pairs
+  EXPECT_EQ(report.records.size(), 2u * 2 * 3);
+  EXPECT_NE(run.out.find("summary: "), std::string::npos) << run.out;
+
+  EvalMergeCommandOptions merge;
+  merge.dirs = {options.out};
+  merge.out = dir_ + "/direct_merged";
+  merge.no_charts = true;
+  const test::CommandOutput merged = test::CaptureOutput([&]() {
+    EXPECT_EQ(EvalMergeCommand(merge).records.size(), report.records.size());
+    return 0;
+  });
+  EXPECT_NE(merged.out.find("merged 1 directories"), std::string::npos);
+}
+
+TEST(EvalCommandOptions, CheckRefusesBadValues) {
+  EvalCommandOptions options;
+  options.data = "a.h5";
+  options.methods = "conventional";
+  options.out = "out";
+  EXPECT_NO_THROW(options.Check());
+  EvalCommandOptions bad = options;
+  bad.data = ",";
+  test::ExpectRefused(bad, "--data");
+  bad = options;
+  bad.methods = "";
+  test::ExpectRefused(bad, "--methods");
+  bad = options;
+  bad.mode = "stereo";
+  test::ExpectRefused(bad, "--mode");
+  bad = options;
+  bad.preset = "huge";
+  test::ExpectRefused(bad, "--preset");
+  bad = options;
+  bad.size = "320";
+  test::ExpectRefused(bad, "--size");
+  bad = options;
+  bad.shard = "3/2";
+  test::ExpectRefused(bad, "--shard");
+  bad = options;
+  bad.evaluation.num_trials = -1;
+  test::ExpectRefused(bad, "--trials");
+  bad = options;
+  bad.evaluation.conventional_max_points = -1;
+  test::ExpectRefused(bad, "--max-points");
+  bad = options;
+  bad.evaluation.num_jobs = 0;
+  test::ExpectRefused(bad, "--jobs");
+  bad = options;
+  bad.evaluation.threads_per_method = 0;
+  test::ExpectRefused(bad, "--threads");
+  bad = options;
+  bad.dataset.tum_stride = 0;
+  test::ExpectRefused(bad, "--tum-stride");
+
+  EvalMergeCommandOptions merge;
+  merge.dirs = {"a"};
+  merge.out = "m";
+  EXPECT_NO_THROW(merge.Check());
+  merge.out = "";
+  test::ExpectRefused(merge, "--out");
 }
 
 // The registered `conventional` method on one real DeMoN pair, through RunEval.
@@ -241,11 +315,10 @@ TEST(EvalCommandRealData, ConventionalOnOneSun3dPair) {
   REGNET_REQUIRE_SHARED(path, "data/demon/sun3d_dev.h5");
   const std::string first = OpenDataset(path)->PairNames().front();
   const std::string out = test::MakeTempDir("eval_real");
-  ASSERT_EQ(
-      RunCli(RunEval, {"eval", "--data", path, "--methods", "conventional",
-                       "--trials", "3", "--size", "160x120", "--pairs", first,
-                       "--out", out, "--quiet", "--no-charts"}),
-      0);
+  ASSERT_EQ(RunCli({"eval", "--data", path, "--methods", "conventional",
+                    "--trials", "3", "--size", "160x120", "--pairs", first,
+                    "--out", out, "--quiet", "--no-charts"}),
+            0);
   const auto report = nlohmann::json::parse(ReadFile(out + "/report.json"));
   ASSERT_EQ(report["trials"].size(), 4u);
   for (const auto& t : report["trials"]) {

@@ -1,11 +1,15 @@
+#include "tools/info_command.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "core/util/check.h"
 #include "loaders/io/dataset.h"
 #include "tests/test_util.h"
-#include "tools/commands.h"
+#include "tests/tools/command_test_util.h"
+#include "tests/tools/synthetic_file.h"
 
 namespace regnet {
 namespace {
@@ -31,13 +35,9 @@ TEST(InfoCommand, JsonDescribesEveryPair) {
     w->Write(p);
     w->Commit();
   }
-  std::vector<std::string> args = {"info", path, "--json"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  ASSERT_EQ(RunInfo(3, argv.data()), 0);
-  const nlohmann::json j =
-      nlohmann::json::parse(testing::internal::GetCapturedStdout());
+  const test::CommandOutput json = test::RunCommand({"info", path, "--json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
   ASSERT_EQ(j.size(), 1u);
   ASSERT_EQ(j.at("pairs").size(), 1u);
   const auto& q = j["pairs"][0];
@@ -55,14 +55,42 @@ TEST(InfoCommand, JsonDescribesEveryPair) {
   EXPECT_NEAR(q["translation"][1].get<double>(), 0.0, 1e-12);
 
   // The text form names the pair and the totals.
-  args = {"info", path};
-  argv.clear();
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  ASSERT_EQ(RunInfo(2, argv.data()), 0);
-  const std::string text = testing::internal::GetCapturedStdout();
-  EXPECT_NE(text.find("only"), std::string::npos);
-  EXPECT_NE(text.find("total: 1 pairs"), std::string::npos) << text;
+  const test::CommandOutput text = test::RunCommand({"info", path});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("only"), std::string::npos);
+  EXPECT_NE(text.out.find("total: 1 pairs"), std::string::npos) << text.out;
+}
+
+TEST(InfoCommand, CallableWithOptions) {
+  InfoCommandOptions options;
+  options.path = test::WriteSyntheticFile(
+      test::MakeTempDir("info_command") + "/s.h5", 32, 24, 1, 2);
+  options.jobs = 2;
+  const test::CommandOutput text = test::CaptureOutput([&]() {
+    InfoCommand(options);
+    return 0;
+  });
+  EXPECT_NE(text.out.find("total: 2 pairs"), std::string::npos) << text.out;
+  options.json = true;
+  const test::CommandOutput json = test::CaptureOutput([&]() {
+    InfoCommand(options);
+    return 0;
+  });
+  EXPECT_EQ(nlohmann::json::parse(json.out)["pairs"].size(), 2u);
+}
+
+TEST(InfoCommandOptions, CheckRefusesBadValues) {
+  InfoCommandOptions options;
+  options.path = "data.h5";
+  EXPECT_NO_THROW(options.Check());
+  InfoCommandOptions bad = options;
+  bad.jobs = 0;
+  test::ExpectRefused(bad, "--jobs");
+  bad = options;
+  bad.dataset.tum_stride = 0;
+  test::ExpectRefused(bad, "--tum-stride");
+  // The command checks before it opens anything.
+  EXPECT_THROW(InfoCommand(bad), Error);
 }
 
 }  // namespace

@@ -16,9 +16,9 @@
 #include "loaders/io/dataset.h"
 #include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
+#include "tests/tools/command_test_util.h"
 #include "tests/tools/synthetic_file.h"
 #include "tests/viz/viz_test_util.h"
-#include "tools/commands.h"
 #include "viz/landscape.h"
 
 namespace regnet {
@@ -26,15 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int RunTool(std::vector<std::string> args, std::string* out) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = RunLandscape(static_cast<int>(argv.size()), argv.data());
-  *out = testing::internal::GetCapturedStdout() +
-         testing::internal::GetCapturedStderr();
-  return code;
+// Runs `regnet ARGS...`; `out` gets stdout and stderr.
+int RunTool(const std::vector<std::string>& args, std::string* out) {
+  const test::CommandOutput run = test::RunCommand(args);
+  *out = run.out + run.err;
+  return run.exit_code;
 }
 
 const std::string& Dir() {

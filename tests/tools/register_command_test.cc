@@ -1,3 +1,5 @@
+#include "tools/register_command.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -9,21 +11,17 @@
 #include "loaders/io/dataset.h"
 #include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
+#include "tests/tools/command_test_util.h"
 #include "tests/tools/synthetic_file.h"
-#include "tools/commands.h"
 
 namespace regnet {
 namespace {
 
 int Register(std::vector<std::string> args, std::string* out = nullptr) {
   args.insert(args.begin(), "register");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  const int code = RunRegister(static_cast<int>(argv.size()), argv.data());
-  const std::string text = testing::internal::GetCapturedStdout();
-  if (out) *out = text;
-  return code;
+  const test::CommandOutput run = test::RunCommand(args);
+  if (out) *out = run.out;
+  return run.exit_code;
 }
 
 // Three small synthetic pairs with ground-truth depth, written once.
@@ -186,6 +184,53 @@ TEST(RegisterCommand, RealPairsImproveFromDistortedStarts) {
     }
   }
   EXPECT_GE(improved, 2) << out;
+}
+
+TEST(RegisterCommand, CallableWithOptions) {
+  RegisterCommandOptions options;
+  options.data = SyntheticData();
+  options.method = "sift";
+  options.pairs = {OpenDataset(SyntheticData())->PairNames()[2]};
+  options.json = true;
+  const test::CommandOutput run = test::CaptureOutput([&]() {
+    RegisterCommand(options);
+    return 0;
+  });
+  const nlohmann::json doc = nlohmann::json::parse(run.out);
+  ASSERT_EQ(doc["pairs"].size(), 1u);
+  EXPECT_EQ(doc["pairs"][0]["name"], options.pairs[0]);
+  EXPECT_EQ(doc["method"], "sift");
+}
+
+TEST(RegisterCommandOptions, CheckRefusesBadValues) {
+  RegisterCommandOptions options;
+  options.data = "data.h5";
+  options.method = "sift";
+  EXPECT_NO_THROW(options.Check());
+  RegisterCommandOptions bad = options;
+  bad.method = "";
+  test::ExpectRefused(bad, "--method");
+  bad = options;
+  bad.init = "random";
+  test::ExpectRefused(bad, "--init");
+  bad = options;
+  bad.size = "64";
+  test::ExpectRefused(bad, "--size");
+  bad = options;
+  bad.mode = "stereo";
+  test::ExpectRefused(bad, "--mode");
+  bad = options;
+  bad.method_options.iterations_per_level = -1;
+  test::ExpectRefused(bad, "--iters");
+  bad = options;
+  bad.method_options.conventional_max_points = -5;
+  test::ExpectRefused(bad, "--max-points");
+  bad = options;
+  bad.method_options.num_threads = 0;
+  test::ExpectRefused(bad, "--threads");
+  bad = options;
+  bad.dataset.tum_stride = 0;
+  test::ExpectRefused(bad, "--tum-stride");
 }
 
 }  // namespace

@@ -1,4 +1,6 @@
 // regnet render / view / landscape end to end on a small synthetic data file.
+#include "tools/render_command.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -9,9 +11,9 @@
 #include "loaders/io/dataset.h"
 #include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
+#include "tests/tools/command_test_util.h"
 #include "tests/tools/synthetic_file.h"
 #include "tests/viz/viz_test_util.h"
-#include "tools/commands.h"
 #include "viz/png.h"
 #include "viz/point_cloud.h"
 
@@ -20,17 +22,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int RunTool(int (*command)(int, char**), std::vector<std::string> args,
-            std::string* out = nullptr) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = command(static_cast<int>(argv.size()), argv.data());
-  const std::string text = testing::internal::GetCapturedStdout() +
-                           testing::internal::GetCapturedStderr();
-  if (out) *out = text;
-  return code;
+// Runs `regnet ARGS...`; `out` gets stdout and stderr.
+int RunTool(const std::vector<std::string>& args, std::string* out = nullptr) {
+  const test::CommandOutput run = test::RunCommand(args);
+  if (out) *out = run.out + run.err;
+  return run.exit_code;
 }
 
 // One small synthetic pair with ground-truth depth, written once.
@@ -47,8 +43,7 @@ TEST(RenderCommand, FigureCloudAndPly) {
   const std::string dir = test::MakeTempDir("render_out");
   std::string out;
   ASSERT_EQ(
-      RunTool(RunRender,
-              {"render", SyntheticData(), "--pair", FirstPair(), "--method",
+      RunTool({"render", SyntheticData(), "--pair", FirstPair(), "--method",
                "conventional", "--out", dir + "/fig.png", "--cloud",
                dir + "/cloud.png", "--ply", dir + "/cloud.ply", "--stride", "3",
                "--view-width", "200", "--view-height", "150"},
@@ -86,22 +81,19 @@ TEST(RenderCommand, ResultJsonAndErrors) {
       << gt.rotation(2, 2) << "]], \"t\": [" << gt.translation.x() << ","
       << gt.translation.y() << "," << gt.translation.z() << "]}]}";
   std::string out;
-  ASSERT_EQ(RunTool(RunRender,
-                    {"render", SyntheticData(), "--pair", pair.name, "--result",
+  ASSERT_EQ(RunTool({"render", SyntheticData(), "--pair", pair.name, "--result",
                      dir + "/r.json", "--out", dir + "/f.png"},
                     &out),
             0)
       << out;
   EXPECT_NE(out.find("file: rot 0.00 deg"), std::string::npos) << out;
   // Exactly one pose source; a missing pair in the file names it.
-  EXPECT_EQ(RunTool(RunRender,
-                    {"render", SyntheticData(), "--pair", pair.name, "--out",
+  EXPECT_EQ(RunTool({"render", SyntheticData(), "--pair", pair.name, "--out",
                      dir + "/g.png"},
                     &out),
             1);
   std::ofstream(dir + "/empty.json") << "{\"pairs\": []}";
-  EXPECT_EQ(RunTool(RunRender,
-                    {"render", SyntheticData(), "--pair", pair.name, "--result",
+  EXPECT_EQ(RunTool({"render", SyntheticData(), "--pair", pair.name, "--result",
                      dir + "/empty.json", "--out", dir + "/g.png"},
                     &out),
             1);
@@ -114,8 +106,7 @@ TEST(ViewCommand, RendersOffscreenWithOut) {
   const std::string dir = test::MakeTempDir("view_out");
   std::string out;
   ASSERT_EQ(
-      RunTool(RunView,
-              {"view", SyntheticData(), "--pair", FirstPair(), "--gt", "--out",
+      RunTool({"view", SyntheticData(), "--pair", FirstPair(), "--gt", "--out",
                dir + "/v.png", "--view-width", "160", "--view-height", "120"},
               &out),
       0)
@@ -123,12 +114,107 @@ TEST(ViewCommand, RendersOffscreenWithOut) {
   EXPECT_EQ(ReadPng(dir + "/v.png").width(), 160);
 }
 
+TEST(RenderCommand, CallableWithOptions) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = test::MakeTempDir("render_direct");
+  RenderCommandOptions options;
+  options.pose.data = SyntheticData();
+  options.pose.pair = FirstPair();
+  options.pose.method = "open3d";
+  options.out = dir + "/fig.png";
+  options.panel_width = 120;
+  const test::CommandOutput run = test::CaptureOutput([&]() {
+    RenderCommand(options);
+    return 0;
+  });
+  EXPECT_NE(run.out.find("open3d: rot"), std::string::npos) << run.out;
+  EXPECT_GT(ReadPng(options.out).width(), 4 * 120);
+}
+
+TEST(ViewCommand, CallableWithOptions) {
+  REGNET_REQUIRE_DISPLAY();
+  ViewCommandOptions options;
+  options.pose.data = SyntheticData();
+  options.pose.pair = FirstPair();
+  options.gt = true;
+  options.out = test::MakeTempDir("view_direct") + "/v.png";
+  options.cloud.width = 64;
+  options.cloud.height = 48;
+  const test::CommandOutput run = test::CaptureOutput([&]() {
+    ViewCommand(options);
+    return 0;
+  });
+  EXPECT_NE(run.out.find("points; ground truth"), std::string::npos) << run.out;
+  EXPECT_EQ(ReadPng(options.out).height(), 48);
+}
+
+TEST(RenderCommandOptions, CheckRefusesBadValues) {
+  RenderCommandOptions options;
+  options.pose.data = "data.h5";
+  options.pose.pair = "p";
+  options.pose.method = "sift";
+  options.out = "fig.png";
+  EXPECT_NO_THROW(options.Check());
+  RenderCommandOptions bad = options;
+  bad.pose.result = "r.json";  // two pose sources
+  test::ExpectRefused(bad, "--result");
+  bad = options;
+  bad.pose.mode = "stereo";
+  test::ExpectRefused(bad, "--mode");
+  bad = options;
+  bad.pose.iterations = -1;
+  test::ExpectRefused(bad, "--iterations");
+  bad = options;
+  bad.pose.threads = 0;
+  test::ExpectRefused(bad, "--threads");
+  bad = options;
+  bad.pose.size = "1x";
+  test::ExpectRefused(bad, "--size");
+  bad = options;
+  bad.pose.dataset.tum_stride = 0;
+  test::ExpectRefused(bad, "--tum-stride");
+  bad = options;
+  bad.error_max = 0.0;
+  test::ExpectRefused(bad, "--error-max");
+  bad = options;
+  bad.panel_width = 0;
+  test::ExpectRefused(bad, "--panel-width");
+  bad = options;
+  bad.cloud.stride = 0;
+  test::ExpectRefused(bad, "--stride");
+  bad = options;
+  bad.cloud.tint = 1.5;
+  test::ExpectRefused(bad, "--tint");
+  bad = options;
+  bad.cloud.distance = 0.0;
+  test::ExpectRefused(bad, "--distance");
+  bad = options;
+  bad.cloud.height = 0;
+  test::ExpectRefused(bad, "--view-height");
+}
+
+TEST(ViewCommandOptions, CheckRefusesBadValues) {
+  ViewCommandOptions options;
+  options.pose.data = "data.h5";
+  options.pose.pair = "p";
+  options.gt = true;  // no pose source needed
+  EXPECT_NO_THROW(options.Check());
+  ViewCommandOptions bad = options;
+  bad.gt = false;
+  test::ExpectRefused(bad, "--method");
+  bad = options;
+  bad.pose.pair = "";
+  test::ExpectRefused(bad, "--pair");
+  bad = options;
+  bad.cloud.width = 0;
+  test::ExpectRefused(bad, "--view-width");
+}
+
 TEST(LandscapeCommand, TwoAxesWritesGridsAndFigures) {
   REGNET_REQUIRE_DISPLAY();
   const std::string dir = test::MakeTempDir("landscape_out") + "/l";
   std::string out;
-  ASSERT_EQ(RunTool(RunLandscape,
-                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+  ASSERT_EQ(RunTool({"landscape", SyntheticData(), "--pair", FirstPair(),
                      "--axes", "rx,tz", "--range", "4deg,0.05", "--grid", "9",
                      "--iterations", "2", "--levels", "2", "--out", dir},
                     &out),
@@ -154,8 +240,7 @@ TEST(LandscapeCommand, OneAxisAndClearRefusals) {
   REGNET_REQUIRE_DISPLAY();
   const std::string dir = test::MakeTempDir("landscape_1d") + "/l";
   std::string out;
-  ASSERT_EQ(RunTool(RunLandscape,
-                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+  ASSERT_EQ(RunTool({"landscape", SyntheticData(), "--pair", FirstPair(),
                      "--axes", "tz", "--range", "0.05", "--grid", "7",
                      "--iterations", "1", "--levels", "2", "--out", dir},
                     &out),
@@ -164,15 +249,13 @@ TEST(LandscapeCommand, OneAxisAndClearRefusals) {
   for (const char* f : {"cost.png", "step.png", "basin.png", "landscape.csv"}) {
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
   }
-  EXPECT_EQ(RunTool(RunLandscape,
-                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+  EXPECT_EQ(RunTool({"landscape", SyntheticData(), "--pair", FirstPair(),
                      "--jacobian", "learned,numerical", "--out", dir + "2"},
                     &out),
             1);
   EXPECT_NE(out.find("--jacobian learned needs --model"), std::string::npos)
       << out;
-  EXPECT_EQ(RunTool(RunLandscape,
-                    {"landscape", SyntheticData(), "--pair", FirstPair(),
+  EXPECT_EQ(RunTool({"landscape", SyntheticData(), "--pair", FirstPair(),
                      "--axes", "rx,rx", "--out", dir + "3"},
                     &out),
             1);

@@ -1,3 +1,5 @@
+#include "tools/synth_command.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -9,16 +11,14 @@
 #include "loaders/io/dataset.h"
 #include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
-#include "tools/commands.h"
+#include "tests/tools/command_test_util.h"
 
 namespace regnet {
 namespace {
 
 int Synth(std::vector<std::string> args) {
   args.insert(args.begin(), "synth");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return RunSynth(static_cast<int>(argv.size()), argv.data());
+  return test::RunCommand(args).exit_code;
 }
 
 TEST(SynthCommand, SameSeedGivesIdenticalBytesAtAnyJobCount) {
@@ -90,6 +90,43 @@ TEST(SynthCommand, RejectsBadArguments) {
                    dir + "/missing", "--quiet"}),
             0);
   EXPECT_NE(Synth({"--out", dir + "/x.h5", "--pairs", "0", "--quiet"}), 0);
+}
+
+TEST(SynthCommand, CallableWithOptions) {
+  SynthCommandOptions options;
+  options.out = test::MakeTempDir("synth_command") + "/pairs";
+  options.pairs = 2;
+  options.size = "32x24";
+  options.jobs = 2;
+  options.quiet = true;
+  const test::CommandOutput run = test::CaptureOutput([&]() {
+    SynthCommand(options);
+    return 0;
+  });
+  EXPECT_NE(run.out.find("wrote 2 pairs (32x24"), std::string::npos) << run.out;
+  EXPECT_EQ(OpenDataset(options.out)->NumPairs(), 2u);
+}
+
+TEST(SynthCommandOptions, CheckRefusesBadValues) {
+  SynthCommandOptions options;
+  options.out = "s.h5";
+  options.pairs = 3;
+  EXPECT_NO_THROW(options.Check());
+  SynthCommandOptions bad = options;
+  bad.out = "";
+  test::ExpectRefused(bad, "--out");
+  bad = options;
+  bad.pairs = 0;
+  test::ExpectRefused(bad, "--pairs");
+  bad = options;
+  bad.jobs = 0;
+  test::ExpectRefused(bad, "--jobs");
+  bad = options;
+  bad.webp_method = 7;
+  test::ExpectRefused(bad, "--webp-method");
+  bad = options;
+  bad.size = "32";
+  test::ExpectRefused(bad, "--size");
 }
 
 }  // namespace

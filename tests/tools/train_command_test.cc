@@ -1,4 +1,6 @@
 // `regnet train`: the options that reach the model file, and bad input.
+#include "tools/train_command.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -7,22 +9,16 @@
 
 #include "core/nn/regnet_model.h"
 #include "tests/test_util.h"
-#include "tools/commands.h"
+#include "tests/tools/command_test_util.h"
 
 namespace regnet {
 namespace {
 
 int Train(std::vector<std::string> args, std::string* err = nullptr) {
   args.insert(args.begin(), "train");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = RunTrain(static_cast<int>(argv.size()), argv.data());
-  testing::internal::GetCapturedStdout();
-  const std::string text = testing::internal::GetCapturedStderr();
-  if (err) *err = text;
-  return code;
+  const test::CommandOutput run = test::RunCommand(args);
+  if (err) *err = run.err;
+  return run.exit_code;
 }
 
 // One batch at level 0 of the tiny network on in-memory synthetic pairs.
@@ -78,6 +74,69 @@ TEST(TrainCommand, BadSeedListIsRefusedAndWritesNothing) {
     EXPECT_NE(err.find("--synth-seed"), std::string::npos) << err;
     EXPECT_FALSE(std::filesystem::exists(out)) << seeds;
   }
+}
+
+TEST(TrainCommand, CallableWithOptions) {
+  TrainCommandOptions options;
+  options.out = test::MakeTempDir("train_command") + "/direct.pt";
+  options.synth = 2;
+  options.synth_seed = "7";
+  options.stage_steps = "1,0,0,0";
+  options.train.config = "tiny";
+  options.train.batch_size = 2;
+  options.train.val_fraction = 0;
+  options.train.checkpoint_every = 0;
+  options.train.quiet = true;
+  TrainSummary summary;
+  const test::CommandOutput run = test::CaptureOutput([&]() {
+    summary = TrainCommand(options);
+    return 0;
+  });
+  EXPECT_EQ(summary.steps, 1);
+  EXPECT_NE(run.out.find("trained 1 batches"), std::string::npos) << run.out;
+  EXPECT_NE(ReadModelInfo(options.out).MetadataValue("data").find("seed(s) 7"),
+            std::string::npos);
+}
+
+TEST(TrainCommandOptions, CheckRefusesBadValues) {
+  TrainCommandOptions options;
+  options.out = "m.pt";
+  options.synth = 4;
+  EXPECT_NO_THROW(options.Check());
+  TrainCommandOptions bad = options;
+  bad.out = "";
+  test::ExpectRefused(bad, "--out");
+  bad = options;
+  bad.synth = 0;
+  test::ExpectRefused(bad, "--synth");  // no data at all
+  bad = options;
+  bad.synth_seed = "1,two";
+  test::ExpectRefused(bad, "--synth-seed");
+  bad = options;
+  bad.stage_steps = "1,2,3";
+  test::ExpectRefused(bad, "--stage-steps");
+  bad = options;
+  bad.stage_steps = "1,2,3,x";
+  test::ExpectRefused(bad, "--stage-steps");
+  bad = options;
+  bad.steps = 10;
+  bad.stage_steps = "1,1,1,1";
+  test::ExpectRefused(bad, "--stage-steps");
+  bad = options;
+  bad.train.batch_size = 0;
+  test::ExpectRefused(bad, "--batch");
+  bad = options;
+  bad.train.learning_rate = 0;
+  test::ExpectRefused(bad, "--lr");
+  bad = options;
+  bad.train.val_fraction = 1;
+  test::ExpectRefused(bad, "--val-fraction");
+  bad = options;
+  bad.train.num_threads = 0;
+  test::ExpectRefused(bad, "--threads");
+  bad = options;
+  bad.dataset.tum_stride = 0;
+  test::ExpectRefused(bad, "--tum-stride");
 }
 
 }  // namespace

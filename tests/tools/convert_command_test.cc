@@ -1,5 +1,7 @@
 // `regnet convert` end to end on synthetic files: h5 -> directory -> h5 round
 // trip, --select, --shard, and bad inputs (non-zero exit, one line, no output).
+#include "tools/convert_command.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,18 +12,16 @@
 #include "loaders/io/dataset.h"
 #include "loaders/io/demon_codec.h"
 #include "tests/test_util.h"
-#include "tools/commands.h"
+#include "tests/tools/command_test_util.h"
+#include "tests/tools/synthetic_file.h"
 
 namespace regnet {
 namespace {
 
 namespace fs = std::filesystem;
 
-int RunTool(int (*command)(int, char**), std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  return command(static_cast<int>(args.size()), argv.data());
+int Convert(const std::vector<std::string>& args) {
+  return test::RunCommand(args).exit_code;
 }
 
 Frame TestFrame(int w, int h, int seed) {
@@ -74,14 +74,14 @@ std::vector<std::string> Names(const std::string& path) {
 TEST(ConvertCommand, H5ToDirectoryToH5RoundTrip) {
   const std::string dir = test::MakeTempDir();
   const std::vector<ImagePair> pairs = WriteInput(dir + "/in.h5", 3);
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to",
-                                 dir + "/pairs", "--quiet", "--jobs", "2"}),
+  ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", dir + "/pairs",
+                     "--quiet", "--jobs", "2"}),
             0);
   ASSERT_TRUE(fs::exists(dir + "/pairs/p1/cameras.json"));
   ASSERT_TRUE(fs::exists(dir + "/pairs/p1/v0.png"));
   ASSERT_TRUE(fs::exists(dir + "/pairs/p1/v1_depth.exr"));
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/pairs", "--to",
-                                 dir + "/out.h5", "--lossless", "--quiet"}),
+  ASSERT_EQ(Convert({"convert", dir + "/pairs", "--to", dir + "/out.h5",
+                     "--lossless", "--quiet"}),
             0);
   auto out = OpenDataset(dir + "/out.h5");
   ASSERT_EQ(out->PairNames(), (std::vector<std::string>{"p0", "p1", "p2"}));
@@ -107,17 +107,16 @@ TEST(ConvertCommand, H5ToDirectoryToH5RoundTrip) {
 TEST(ConvertCommand, SelectByGlobAndRange) {
   const std::string dir = test::MakeTempDir();
   WriteInput(dir + "/in.h5", 5);
-  ASSERT_EQ(
-      RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", dir + "/g.h5",
-                           "--select", "p[13]", "--quiet"}),
-      0);
+  ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", dir + "/g.h5",
+                     "--select", "p[13]", "--quiet"}),
+            0);
   EXPECT_EQ(Names(dir + "/g.h5"), (std::vector<std::string>{"p1", "p3"}));
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to",
-                                 dir + "/r.h5", "--select", "2:4", "--quiet"}),
+  ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", dir + "/r.h5",
+                     "--select", "2:4", "--quiet"}),
             0);
   EXPECT_EQ(Names(dir + "/r.h5"), (std::vector<std::string>{"p2", "p3"}));
-  ASSERT_EQ(RunTool(RunConvert, {"convert", dir + "/in.h5", "--to",
-                                 dir + "/t.h5", "--select", "3:", "--quiet"}),
+  ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", dir + "/t.h5",
+                     "--select", "3:", "--quiet"}),
             0);
   EXPECT_EQ(Names(dir + "/t.h5"), (std::vector<std::string>{"p3", "p4"}));
 }
@@ -128,10 +127,9 @@ TEST(ConvertCommand, ShardsPartitionTheSelection) {
   std::multiset<std::string> all;
   for (int k = 1; k <= 3; ++k) {
     const std::string out = dir + "/s" + std::to_string(k) + ".h5";
-    ASSERT_EQ(
-        RunTool(RunConvert, {"convert", dir + "/in.h5", "--to", out, "--shard",
-                             std::to_string(k) + "/3", "--quiet"}),
-        0);
+    ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", out, "--shard",
+                       std::to_string(k) + "/3", "--quiet"}),
+              0);
     for (const auto& n : Names(out)) all.insert(n);
   }
   EXPECT_EQ(all, (std::multiset<std::string>{"p0", "p1", "p2", "p3", "p4", "p5",
@@ -141,15 +139,15 @@ TEST(ConvertCommand, ShardsPartitionTheSelection) {
 
 // Runs convert expecting failure: non-zero, one line on stderr naming `needle`,
 // and `dir` unchanged (no output, no temporaries).
-void ExpectCleanFailure(const std::string& dir, std::vector<std::string> args,
+void ExpectCleanFailure(const std::string& dir,
+                        const std::vector<std::string>& args,
                         const std::string& needle) {
   std::set<std::string> before;
   for (const auto& e : fs::directory_iterator(dir))
     before.insert(e.path().string());
-  testing::internal::CaptureStderr();
-  const int rc = RunTool(RunConvert, args);
-  const std::string err = testing::internal::GetCapturedStderr();
-  EXPECT_NE(rc, 0);
+  const test::CommandOutput run = test::RunCommand(args);
+  const std::string& err = run.err;
+  EXPECT_NE(run.exit_code, 0);
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_NE(err.find(needle), std::string::npos) << err;
   std::set<std::string> after;
@@ -204,6 +202,41 @@ TEST(ConvertCommand, BadInputsFailCleanly) {
   // Not a dataset at all.
   ExpectCleanFailure(dir, {"convert", dir, "--to", dir + "/o.h5"},
                      "not a dataset");
+}
+
+TEST(ConvertCommand, CallableWithOptions) {
+  const std::string dir = test::MakeTempDir("convert_command");
+  ConvertCommandOptions options;
+  options.input = test::WriteSyntheticFile(dir + "/s.h5", 32, 24, 1, 3);
+  options.output = dir + "/pairs";
+  options.select = "1:";
+  options.quiet = true;
+  ConvertCommand(options);
+  const auto in = OpenDataset(options.input);
+  EXPECT_EQ(Names(options.output),
+            (std::vector<std::string>{in->PairNames()[1], in->PairNames()[2]}));
+}
+
+TEST(ConvertCommandOptions, CheckRefusesBadValues) {
+  ConvertCommandOptions options;
+  options.input = "in.h5";
+  options.output = "out.h5";
+  EXPECT_NO_THROW(options.Check());
+  ConvertCommandOptions bad = options;
+  bad.output = "";
+  test::ExpectRefused(bad, "--to");
+  bad = options;
+  bad.shard = "0/2";
+  test::ExpectRefused(bad, "--shard");
+  bad = options;
+  bad.jobs = 0;
+  test::ExpectRefused(bad, "--jobs");
+  bad = options;
+  bad.write.webp_quality = 101;
+  test::ExpectRefused(bad, "--quality");
+  bad = options;
+  bad.dataset.tum_stride = -1;
+  test::ExpectRefused(bad, "--tum-stride");
 }
 
 }  // namespace

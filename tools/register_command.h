@@ -1,0 +1,48 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/methods/registration_method.h"
+#include "loaders/io/dataset.h"
+
+namespace regnet {
+
+// `regnet register DATA --method M`: one method on the pairs of a dataset.
+struct RegisterCommandOptions {
+  // The dataset: a DeMoN .h5 file, a TUM RGB-D directory or a converted
+  // directory.
+  std::string data;
+  // Registration method (--method), one of RegistrationMethodNames().
+  std::string method;
+  // Only these pairs, by name and in this order (--pair, repeatable); empty =
+  // every pair.
+  std::vector<std::string> pairs;
+  // Initial pose (--init): "identity" or "distorted:A_DEG,B,SEED" (also
+  // distorted:paper[,SEED] and distorted:wide[,SEED]); trial 0 of
+  // `regnet eval`'s trials.
+  std::string init = "identity";
+  // Working resolution "WxH" (--size); "" = the stored size.
+  std::string size;
+  // Input mode (--mode): rgbd (D0 given) or mono (no depth at all).
+  std::string mode = "rgbd";
+  // The method's model file (--model), iterations per level (--iters), point
+  // budget (--max-points) and threads (--threads). Its size and mode come from
+  // `size` and `mode`.
+  MethodOptions method_options;
+  // Print JSON instead of the table (--json).
+  bool json = false;
+  // No progress bar (--quiet).
+  bool quiet = false;
+  // How TUM sequences are paired (--tum-*).
+  DatasetOptions dataset;
+
+  void Check() const;
+};
+
+// Registers the pairs and prints, per pair, the DeMoN errors and the
+// reprojection error of the initial and the estimated pose, then the totals
+// (or the JSON document `regnet register --help` describes), on stdout.
+void RegisterCommand(const RegisterCommandOptions& options);
+
+}  // namespace regnet

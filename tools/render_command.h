@@ -1,0 +1,103 @@
+#pragma once
+
+#include <string>
+
+#include "loaders/io/dataset.h"
+
+namespace regnet {
+
+// Which pair `regnet render` and `regnet view` draw and where its pose comes
+// from.
+struct PairPoseOptions {
+  // The dataset: a DeMoN .h5 file, a TUM RGB-D directory or a converted
+  // directory.
+  std::string data;
+  // Name of the pair to draw (--pair).
+  std::string pair;
+  // Register the pair with this method from the identity pose (--method).
+  std::string method;
+  // Or take the pose from a `regnet register --json` file (--result).
+  std::string result;
+  // Model file for the learned methods (--model).
+  std::string model;
+  // rgbd or mono (--mode).
+  std::string mode = "rgbd";
+  // LM iterations per pyramid level (--iterations), >= 0.
+  int iterations = 5;
+  // Working resolution "WxH" (--size); "" = the stored size.
+  std::string size;
+  // CPU threads of the method (--threads), >= 1.
+  int threads = 2;
+  // How TUM sequences are paired (--tum-*).
+  DatasetOptions dataset;
+
+  void Check() const;
+};
+
+// How the point clouds of the pair are drawn.
+struct CloudOptions {
+  // Back-project every n-th pixel (--stride), >= 1.
+  int stride = 2;
+  // Blend v0 orange and v1 blue by this weight in [0, 1] (--tint).
+  double tint = 0.0;
+  // Viewpoint: orbit about the cloud and elevation in degrees (--azimuth,
+  // --elevation), distance as a multiple of v0's distance (--distance, > 0).
+  double azimuth = 30.0;
+  double elevation = 20.0;
+  double distance = 1.5;
+  // Size of the cloud view in pixels (--view-width, --view-height), >= 1.
+  int width = 480;
+  int height = 360;
+
+  void Check() const;
+};
+
+// `regnet render DATA --pair P --out FIG.png`: the qualitative figure.
+struct RenderCommandOptions {
+  // The pair and its estimated pose (exactly one of --method and --result).
+  PairPoseOptions pose;
+  // Second column (--compare): gt (ground truth) or another method.
+  std::string compare = "gt";
+  // Output PNG of the figure (--out).
+  std::string out;
+  // Upper end of the error maps' colour range (--error-max), > 0.
+  double error_max = 1.0;
+  // Width of each panel in pixels (--panel-width), >= 1.
+  int panel_width = 300;
+  // Also render the point clouds (estimate | comparison) to this PNG
+  // (--cloud); "" = no.
+  std::string cloud_png;
+  // Also write the estimated point cloud as PLY (--ply); "" = no.
+  std::string ply;
+  // How the clouds are drawn.
+  CloudOptions cloud;
+
+  void Check() const;
+};
+
+// Writes the figure (and the cloud PNG and PLY when asked) and prints what it
+// wrote with the errors of each pose on stdout. Needs an X display.
+void RenderCommand(const RenderCommandOptions& options);
+
+// `regnet view DATA --pair P`: the registered pair's point cloud.
+struct ViewCommandOptions {
+  // The pair and its estimated pose (exactly one of --method and --result,
+  // unless gt).
+  PairPoseOptions pose;
+  // Use the ground-truth pose (--gt).
+  bool gt = false;
+  // Render offscreen to this PNG instead of opening a window (--out).
+  std::string out;
+  // Also write the cloud as PLY (--ply); "" = no.
+  std::string ply;
+  // How the cloud is drawn.
+  CloudOptions cloud;
+
+  void Check() const;
+};
+
+// Shows the cloud in an interactive window, or renders it to options.out.
+// Needs an X display.
+void ViewCommand(const ViewCommandOptions& options);
+
+}  // namespace regnet
