@@ -106,8 +106,7 @@ void WritePng(const ImageRgb8& image, const std::string& path) {
 }
 
 ImageRgb8 ReadPng(const std::string& path) {
-  REGNET_CHECK(std::filesystem::is_regular_file(path))
-      << path << ": no such PNG file";
+  REGNET_CHECK(IsFile(path)) << path << ": no such PNG file";
   auto reader = vtkSmartPointer<vtkPNGReader>::New();
   REGNET_CHECK(reader->CanReadFile(path.c_str())) << path << ": not a PNG file";
   reader->SetFileName(path.c_str());

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/check.h"
+#include "core/util/file_util.h"
 #include "loaders/synth/cpu_dispatch.h"
 #include "loaders/synth/simd_lanes.h"
 #if defined(__SSE2__)
@@ -842,9 +843,8 @@ ImageF MakeProceduralTexture(uint64_t seed, ProceduralPattern pattern,
 
 std::vector<ImageRgb8> LoadTextureImages(const std::string& dir) {
   namespace fs = std::filesystem;
+  REGNET_CHECK(IsDir(dir)) << "--textures: '" << dir << "' is not a directory";
   std::error_code ec;
-  REGNET_CHECK(fs::is_directory(dir, ec))
-      << "--textures: '" << dir << "' is not a directory";
   std::vector<std::string> files;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     if (!entry.is_regular_file()) continue;
