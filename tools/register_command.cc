@@ -1,5 +1,6 @@
-// The DeMoN errors and the reprojection error of docs/PROTOCOL.md sections 1
-// and 3, before and after registration.
+// `regnet register`: one method on the pairs of a dataset, with the DeMoN
+// errors and the reprojection error (docs/PROTOCOL.md sections 1 and 3) before
+// and after.
 #include "tools/register_command.h"
 
 #include <algorithm>

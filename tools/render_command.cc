@@ -274,7 +274,8 @@ PointCloudViewOptions ViewOptions(const CloudOptions& c,
 
 // The figure: I1, I2, I2 warped with the estimate and its error map, the depth
 // used, the error map of the identity start, I2 warped with the comparison and
-// its error map. Prints the errors of each pose.
+// its error map. `identity_reprojection_pct` gets the identity start's
+// reprojection error.
 Figure QualitativeFigure(const ImagePair& pair, const PoseEstimate& primary,
                          const PoseEstimate& second, double error_max,
                          double* identity_reprojection_pct) {
