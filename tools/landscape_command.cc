@@ -15,6 +15,7 @@
 #include "core/nn/regnet_model.h"
 #include "core/solver/photometric_problem.h"
 #include "core/util/check.h"
+#include "core/util/string_util.h"
 #include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
@@ -29,16 +30,6 @@ namespace regnet {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) items.push_back(item);
-  }
-  return items;
-}
 
 // "10deg" / "10" (degrees) / "0.1rad" for rotation axes; a plain number (depth
 // units) for translation axes. Returns radians or depth units.

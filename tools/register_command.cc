@@ -35,6 +35,11 @@ struct PairOutcome {
   double reprojection_final = 0.0;
   double time_ms = 0.0;
   RegistrationSummary summary;
+  RegistrationVerdict verdict;
+  // Composed methods: each stage, and the index of the kept one (-1: the
+  // start pose).
+  std::vector<StageResult> stages;
+  int kept_stage = -1;
 };
 
 // The starting pose of `pair` under --init.
@@ -76,12 +81,47 @@ nlohmann::json JsonNumber(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
-nlohmann::json ToJson(const PairOutcome& o, const std::string& method) {
+nlohmann::json RotationJson(const Rigid3d& pose) {
   nlohmann::json r = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) {
     r.push_back(
-        {o.pose.rotation(i, 0), o.pose.rotation(i, 1), o.pose.rotation(i, 2)});
+        {pose.rotation(i, 0), pose.rotation(i, 1), pose.rotation(i, 2)});
   }
+  return r;
+}
+
+nlohmann::json VerdictJson(const RegistrationVerdict& v) {
+  return {{"trusted", v.trusted},
+          {"reason", v.reason},
+          {"checked", v.checked},
+          {"photometric_cost", JsonNumber(v.cost)},
+          {"unrelated_cost", JsonNumber(v.unrelated_cost)},
+          {"overlap", JsonNumber(v.overlap)}};
+}
+
+// A composed method's stages: poses, terminations, times and checks.
+nlohmann::json StagesJson(const PairOutcome& o) {
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageResult& s : o.stages) {
+    const Eigen::Vector3d& t = s.cam1_from_cam0.translation;
+    stages.push_back(
+        {{"method", s.method},
+         {"start", s.start},
+         {"R", RotationJson(s.cam1_from_cam0)},
+         {"t", {t.x(), t.y(), t.z()}},
+         {"termination", TerminationTypeName(s.summary.termination)},
+         {"message", s.summary.message},
+         {"time_ms", s.summary.time_ms},
+         {"check_cost",
+          s.check_valid ? JsonNumber(s.check_cost) : nlohmann::json(nullptr)},
+         {"check_num_valid", s.check_num_valid}});
+  }
+  return stages;
+}
+
+// The pair's pose, errors, time and termination.
+nlohmann::json PairJson(const PairOutcome& o, const std::string& method) {
+  const nlohmann::json r = RotationJson(o.pose);
   return {
       {"name", o.name},
       {"method", method},
@@ -101,6 +141,17 @@ nlohmann::json ToJson(const PairOutcome& o, const std::string& method) {
       {"num_iterations", o.summary.num_iterations},
       {"message", o.summary.message},
   };
+}
+
+nlohmann::json ToJson(const PairOutcome& o, const std::string& method) {
+  nlohmann::json j = PairJson(o, method);
+  j["verdict"] = VerdictJson(o.verdict);
+  if (!o.stages.empty()) {
+    j["stages"] = StagesJson(o);
+    j["kept_stage"] =
+        o.kept_stage < 0 ? std::string("init") : o.stages[o.kept_stage].method;
+  }
+  return j;
 }
 
 double Median(std::vector<double> v) {
@@ -174,6 +225,9 @@ PairOutcome RegisterPair(const ImagePair& pair, const Rigid3d& start,
   o.name = pair.name;
   o.pose = result.cam1_from_cam0;
   o.summary = result.summary;
+  o.verdict = result.verdict;
+  o.stages = result.stages;
+  o.kept_stage = result.kept_stage;
   o.time_ms = result.summary.time_ms;
   o.initial_errors = ComputeMotionErrors(gt, start);
   o.final_errors = ComputeMotionErrors(gt, o.pose);
