@@ -9,6 +9,7 @@
 #                           (report.json, summary.json, summary.md, CSV, PNG charts)
 #   figure.png, cloud.png   the qualitative figure (conventional) and point clouds of one pair
 #   figure_regnet.png       the same pair registered by regnet
+#   figure_sift-pnp+regnet.png  and by the composed method sift-pnp+regnet
 #   landscape/              the photometric energy-landscape slice (rx, tz) of that pair
 #   landscape_model/        the model's feature-metric slice, learned vs numerical Jacobian
 set -euo pipefail
@@ -44,8 +45,12 @@ for m in "${methods[@]}"; do
   $regnet register "$sample" --pair "$pair" --method "$m" --init distorted:paper,1 \
     --json >"$out/register_$m.json"
 done
-[ -f "$model" ] && $regnet register "$sample" --pair "$pair" --method regnet \
-  --model "$model" --init distorted:paper,1 --json >"$out/register_regnet.json"
+if [ -f "$model" ]; then
+  for m in regnet sift-pnp+regnet; do
+    $regnet register "$sample" --pair "$pair" --method "$m" --model "$model" \
+      --init distorted:paper,1 --json >"$out/register_$m.json"
+  done
+fi
 
 # The convergence study on the first 8 pairs, 10 distorted starts each.
 eval_methods=$(IFS=,; echo "${methods[*]}")
@@ -65,8 +70,13 @@ fi
 
 $regnet render "$sample" --pair "$pair" --result "$out/register_conventional.json" \
   --out "$out/figure.png" --cloud "$out/cloud.png" --ply "$out/cloud.ply"
-[ -f "$model" ] && $regnet render "$sample" --pair "$pair" \
-  --result "$out/register_regnet.json" --out "$out/figure_regnet.png"
+if [ -f "$model" ]; then
+  $regnet render "$sample" --pair "$pair" --result "$out/register_regnet.json" \
+    --out "$out/figure_regnet.png"
+  $regnet render "$sample" --pair "$pair" \
+    --result "$out/register_sift-pnp+regnet.json" \
+    --out "$out/figure_sift-pnp+regnet.png"
+fi
 $regnet landscape "$sample" --pair "$pair" --axes rx,tz --range 10deg,0.2 --grid 15 \
   --iterations 3 --out "$out/landscape"
 # The model's feature-metric landscape at level 0, learned vs numerical Jacobian.
