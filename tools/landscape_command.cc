@@ -137,6 +137,8 @@ void AddStepArrows(const LandscapeSlice& slice, ImagePanel* p) {
 
 // The command line of `regnet landscape`.
 struct LandscapeCli {
+  // How a TUM sequence is opened (the flags every data command shares).
+  DatasetOptions dataset;
   std::string data, pair_name, axes = "rx,tz", range = "10deg,0.2",
                                jacobians = "numerical", model, out, size,
                                device = "cpu";
@@ -551,7 +553,9 @@ int RunLandscape(int argc, char** argv) {
       "regnet landscape"};
   LandscapeCli c;
   AddLandscapeOptions(&app, &c);
+  AddDatasetOptions(app, &c.dataset);
   return RunCommand(app, argc, argv, [&]() {
+    CheckDatasetOptions(c.dataset);
     c.lambda_given = app.count("--lambda") > 0;
     c.levels_given = app.count("--levels") > 0;
     RequireDisplay("regnet landscape");
@@ -561,7 +565,7 @@ int RunLandscape(int argc, char** argv) {
     options.batch_size = c.batch;
     const std::vector<std::string> kinds = ParseJacobianKinds(c);
 
-    auto dataset = OpenDataset(c.data);
+    auto dataset = OpenDataset(c.data, c.dataset);
     const ImagePair pair = dataset->ReadPair(dataset->IndexOf(c.pair_name));
     REGNET_CHECK(!pair.v0.depth.empty())
         << "pair '" << pair.name << "': the landscape needs v0's depth";
