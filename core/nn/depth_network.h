@@ -13,7 +13,7 @@
 namespace regnet {
 
 struct DepthBasisOutput {
-  torch::Tensor bases;    // [B, N, H3, W3]
+  torch::Tensor bases;    // [B, N, Hf, Wf], Hf x Wf the finest (level-3) grid
   torch::Tensor weights;  // [B, N] initial weights w
 };
 

@@ -15,11 +15,12 @@
 namespace regnet {
 
 // Everything a Jacobian source may look at, for one pyramid level at the
-// current pose. Shapes: B batch, C channels, H x W the level's v0 grid.
+// current pose. Shapes: B batch, C channels, H x W the level's v0 grid, Ht x Wt
+// its v1 (target) grid.
 struct WarpState {
   int level = 0;          // pyramid level, 0 = coarsest
   at::Tensor f1;          // [B,C,H,W] source features (v0)
-  at::Tensor f2;          // [B,C,H2,W2] target features (v1), unwarped
+  at::Tensor f2;          // [B,C,Ht,Wt] target features (v1), unwarped
   at::Tensor f2_warped;   // [B,C,H,W] f2 sampled at uv (the paper's bar f2)
   at::Tensor valid;       // [B,1,H,W] bool: the residual of the pixel counts
   at::Tensor uv;          // [B,H,W,2] tau(x, T, D) in v1's continuous coords
@@ -49,9 +50,9 @@ class JacobianSource {
 at::Tensor NumericalFeatureGradient(const at::Tensor& f2, const at::Tensor& uv);
 
 // f2 stacked with its Eq. 7 central differences at the pixel centres:
-// [B,3C,H2,W2] = (f2, df2/du, df2/dv), the border replicated. Because bilinear
+// [B,3C,Ht,Wt] = (f2, df2/du, df2/dv), the border replicated. Because bilinear
 // interpolation commutes with whole-pixel shifts, sampling this at uv gives
-// f2(uv) and, wherever 1.5 <= u < W2 - 1.5 and 1.5 <= v < H2 - 1.5, exactly
+// f2(uv) and, wherever 1.5 <= u < Wt - 1.5 and 1.5 <= v < Ht - 1.5, exactly
 // NumericalFeatureGradient(f2, uv), in one grid_sample (the solver's fast
 // path).
 at::Tensor FeaturesWithCentralDifferences(const at::Tensor& f2);

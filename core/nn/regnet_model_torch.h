@@ -108,10 +108,11 @@ struct PipelineOptions {
 // learned_jacobian, numerical elsewhere, and SolveLm level by level.
 struct PipelineOutput {
   LmOutput lm;
-  // [B,1,H3,W3] the depth the levels started from, on the level-3 grid (RGB-D:
+  // [B,1,Hf,Wf] the depth the levels started from, on the finest (level-3)
+  // grid Hf x Wf (RGB-D:
   // the pair's depth; monocular: ReLU(w0^T B) of the depth network).
   torch::Tensor depth_init;
-  // [B,1,H3,W3] the depth after the solve (monocular with refinement: ReLU(w1^T
+  // [B,1,Hf,Wf] the depth after the solve (monocular with refinement: ReLU(w1^T
   // B); otherwise depth_init).
   torch::Tensor depth_final;
 };

@@ -27,12 +27,13 @@
 
 namespace regnet {
 
-// One pyramid level given by the caller. Shapes: B batch, C channels.
+// One pyramid level given by the caller. Shapes: B batch, C channels, Ht x Wt
+// the target (v1) grid.
 struct LmLevel {
   at::Tensor f1;  // [B,C,H,W] source features (v0)
-  at::Tensor f2;  // [B,C,H2,W2] target features (v1)
+  at::Tensor f2;  // [B,C,Ht,Wt] target features (v1)
   at::Tensor K0;  // [B,3,3] v0 intrinsics at this level's H x W
-  at::Tensor K1;  // [B,3,3] v1 intrinsics at H2 x W2
+  at::Tensor K1;  // [B,3,3] v1 intrinsics at Ht x Wt
   // [B,1,H,W] v0 depth (0 = invalid). May be undefined when depth_bases are
   // given (then D = ReLU(w^T B)).
   at::Tensor depth;
