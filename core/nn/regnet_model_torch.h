@@ -109,8 +109,8 @@ struct PipelineOptions {
 struct PipelineOutput {
   LmOutput lm;
   // [B,1,Hf,Wf] the depth the levels started from, on the finest (level-3)
-  // grid Hf x Wf (RGB-D:
-  // the pair's depth; monocular: ReLU(w0^T B) of the depth network).
+  // grid Hf x Wf (RGB-D: the pair's depth; monocular: ReLU(w0^T B) of the
+  // depth network).
   torch::Tensor depth_init;
   // [B,1,Hf,Wf] the depth after the solve (monocular with refinement: ReLU(w1^T
   // B); otherwise depth_init).
