@@ -43,6 +43,13 @@ struct ModelProblem::Impl {
   void SetThreads() const {
     if (options.num_threads > 0) at::set_num_threads(options.num_threads);
   }
+
+  // Calls fn(level, pose_tensor, offset) for `poses` in batches of
+  // options.batch_size, level `level_index` repeated to each batch's size,
+  // under no-grad.
+  template <typename Fn>
+  void ForEachBatch(const std::vector<Rigid3d>& poses, int level_index,
+                    ModelJacobianKind kind, Fn fn) const;
 };
 
 ModelProblem::ModelProblem(const std::string& model_path, const ImagePair& pair,
@@ -165,6 +172,26 @@ LmLevel BatchLevel(const LmLevel& base, int64_t batch, ModelJacobianKind kind,
 
 }  // namespace
 
+template <typename Fn>
+void ModelProblem::Impl::ForEachBatch(const std::vector<Rigid3d>& poses,
+                                      int level_index, ModelJacobianKind kind,
+                                      Fn fn) const {
+  if (poses.empty()) return;
+  SetThreads();
+  torch::NoGradGuard no_grad;
+  const LmLevel& base = levels[level_index];
+  const int64_t batch = options.batch_size;
+  for (size_t start = 0; start < poses.size(); start += batch) {
+    const int64_t b =
+        std::min<int64_t>(batch, static_cast<int64_t>(poses.size() - start));
+    NumericalJacobian jpn_base;
+    const LmLevel level = BatchLevel(base, b, kind, learned.get(), &jpn_base);
+    const std::vector<Rigid3d> chunk(poses.begin() + start,
+                                     poses.begin() + start + b);
+    fn(level, tg::PosesToTensor(chunk, base.f1.options()), start);
+  }
+}
+
 void ModelProblem::CheckLevelAndKind(int level_index,
                                      ModelJacobianKind kind) const {
   const Impl& m = *impl_;
@@ -191,24 +218,14 @@ std::vector<CostAndStep> ModelProblem::Evaluate(
   REGNET_CHECK(lambda >= 0.0 && std::isfinite(lambda))
       << "LM damping lambda must be finite and >= 0, got " << lambda;
   std::vector<CostAndStep> out(poses.size());
-  if (poses.empty()) return out;
-  m.SetThreads();
-  torch::NoGradGuard no_grad;
-  const LmLevel& base = m.levels[level_index];
-  const int64_t batch = m.options.batch_size;
-  for (size_t start = 0; start < poses.size(); start += batch) {
-    const int64_t b =
-        std::min<int64_t>(batch, static_cast<int64_t>(poses.size() - start));
-    NumericalJacobian jpn_base;
-    const LmLevel level = BatchLevel(base, b, kind, m.learned.get(), &jpn_base);
-    const std::vector<Rigid3d> chunk(poses.begin() + start,
-                                     poses.begin() + start + b);
-    const torch::Tensor pose = tg::PosesToTensor(chunk, base.f1.options());
-    const LmStep step = EvaluateLmStep(level, pose, lambda, m.solver);
-    const std::vector<CostAndStep> part =
-        ToCostAndSteps(step, m.solver.min_valid_pixels);
-    std::copy(part.begin(), part.end(), out.begin() + start);
-  }
+  m.ForEachBatch(
+      poses, level_index, kind,
+      [&](const LmLevel& level, const torch::Tensor& pose, size_t offset) {
+        const LmStep step = EvaluateLmStep(level, pose, lambda, m.solver);
+        const std::vector<CostAndStep> part =
+            ToCostAndSteps(step, m.solver.min_valid_pixels);
+        std::copy(part.begin(), part.end(), out.begin() + offset);
+      });
   return out;
 }
 
@@ -227,28 +244,18 @@ std::vector<Rigid3d> ModelProblem::Solve(
   ro.differentiable = false;
   std::vector<Rigid3d> out(starts.size());
   if (summaries != nullptr) summaries->assign(starts.size(), {});
-  if (starts.empty()) return out;
-  m.SetThreads();
-  torch::NoGradGuard no_grad;
-  const LmLevel& base = m.levels[level_index];
-  const int64_t batch = m.options.batch_size;
-  for (size_t start = 0; start < starts.size(); start += batch) {
-    const int64_t b =
-        std::min<int64_t>(batch, static_cast<int64_t>(starts.size() - start));
-    NumericalJacobian jpn_base;
-    const LmLevel level = BatchLevel(base, b, kind, m.learned.get(), &jpn_base);
-    const std::vector<Rigid3d> chunk(starts.begin() + start,
-                                     starts.begin() + start + b);
-    const LmOutput lm =
-        SolveLm({level}, tg::PosesToTensor(chunk, base.f1.options()), ro);
-    const std::vector<Rigid3d> poses =
-        tg::TensorToPoses(lm.cam1_from_cam0.to(torch::kFloat64));
-    std::copy(poses.begin(), poses.end(), out.begin() + start);
-    if (summaries != nullptr) {
-      std::copy(lm.summaries.begin(), lm.summaries.end(),
-                summaries->begin() + start);
-    }
-  }
+  m.ForEachBatch(
+      starts, level_index, kind,
+      [&](const LmLevel& level, const torch::Tensor& pose, size_t offset) {
+        const LmOutput lm = SolveLm({level}, pose, ro);
+        const std::vector<Rigid3d> poses =
+            tg::TensorToPoses(lm.cam1_from_cam0.to(torch::kFloat64));
+        std::copy(poses.begin(), poses.end(), out.begin() + offset);
+        if (summaries != nullptr) {
+          std::copy(lm.summaries.begin(), lm.summaries.end(),
+                    summaries->begin() + offset);
+        }
+      });
   return out;
 }
 
