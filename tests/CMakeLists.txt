@@ -31,7 +31,7 @@ regnet_add_test(NAME core_util_test
 regnet_add_test(NAME core_geometry_test
   SOURCES core/geometry/camera_test.cc core/geometry/image_ops_test.cc
           core/geometry/pose_distortion_test.cc core/geometry/se3_test.cc
-          core/geometry/warp_test.cc
+          core/geometry/trajectory_test.cc core/geometry/warp_test.cc
   LIBS regnet_geometry)
 regnet_add_test(NAME core_solver_test
   SOURCES core/solver/lm_strategy_test.cc
@@ -52,7 +52,8 @@ regnet_add_test(NAME core_methods_test
           core/methods/real_data_registration_test.cc
   LIBS regnet_methods regnet_eval regnet_io)
 regnet_add_test(NAME core_eval_test
-  SOURCES core/eval/eval_input_test.cc core/eval/eval_json_test.cc
+  SOURCES core/eval/eval_html_test.cc core/eval/eval_input_test.cc
+          core/eval/eval_json_test.cc
           core/eval/eval_merge_test.cc core/eval/eval_options_test.cc
           core/eval/eval_report_test.cc core/eval/eval_run_test.cc
           core/eval/eval_summary_test.cc core/eval/eval_trial_test.cc
@@ -114,9 +115,19 @@ regnet_add_test(NAME tools_test
           tools/info_command_test.cc tools/landscape_command_test.cc
           tools/register_command_test.cc tools/render_command_test.cc
           tools/synth_command_test.cc tools/train_command_test.cc
+          tools/version_command_test.cc
   LIBS regnet_tools CLI11::CLI11 nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
 
 # No include runs from a lower library to a higher one; LibTorch stays in
 # core/nn and core/methods.
 add_test(NAME layering
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh)
+
+# report.html of a small synthetic evaluation in headless Chromium: no console
+# errors, every image decodes, the charts are not blank. Skipped without
+# Chromium or an X display (and xvfb-run).
+add_test(NAME report_html_in_chromium
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test_report_html.sh
+          $<TARGET_FILE:regnet> ${CMAKE_CURRENT_BINARY_DIR}/report_html)
+set_tests_properties(report_html_in_chromium PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS browser)

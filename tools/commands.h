@@ -18,6 +18,7 @@ int RunEvalMerge(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunLandscape(int argc, char** argv);
 int RunView(int argc, char** argv);
+int RunVersion(int argc, char** argv);
 
 // The dispatcher behind main(): `regnet <command> [args]`, `regnet help`,
 // `regnet version`.

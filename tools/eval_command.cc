@@ -16,8 +16,10 @@
 #include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
+#include "tools/pair_figure.h"
 #include "viz/chart.h"
 #include "viz/display.h"
+#include "viz/figure.h"
 
 namespace regnet {
 namespace fs = std::filesystem;
@@ -48,17 +50,91 @@ void PrintBrief(const EvaluationReport& report) {
                   e->translation_error_deg.median, e->success_ratio,
                   e->num_trials);
     }
+    for (const auto& m : s.methods) {
+      const MethodFileSummary* e = Find(s, m, file);
+      if (!e || e->trajectory_frames == 0) continue;
+      std::printf(
+          "  %-16s trajectory of %d frames: RPE %.4f m, %.3f deg (delta 1 "
+          "frame)\n",
+          m.c_str(), e->trajectory_frames, e->trajectory_rpe.translation_rmse,
+          e->trajectory_rpe.rotation_rmse_deg);
+    }
   }
 }
 
-void ChartsOrNote(const EvaluationReport& report, const std::string& out,
-                  bool charts) {
-  if (!charts) return;
+// Draws the charts unless `charts` is false; false (with a note) when none
+// were drawn.
+bool ChartsOrNote(const EvaluationReport& report, const std::string& out,
+                  bool charts, std::vector<std::string>* notes) {
+  if (!charts) {
+    notes->push_back("Charts and figures were not drawn (--no-charts).");
+    return false;
+  }
   std::string why;
   if (!WriteEvaluationCharts(report, out, &why)) {
     std::fprintf(stderr, "charts skipped: %s (CSV files are written)\n",
                  why.c_str());
+    notes->push_back("Charts and figures skipped: " + why + ".");
+    return false;
   }
+  return true;
+}
+
+// The chart files WriteEvaluationCharts drew, by data file label.
+std::map<std::string, std::vector<ReportImage>> ChartImages(
+    const EvaluationReport& report, const std::string& out) {
+  std::map<std::string, std::vector<ReportImage>> charts;
+  for (const auto& file : report.summary.files) {
+    const std::string name = EvaluationFileName(file) + ".png";
+    for (const auto& [prefix, caption] :
+         {std::pair<std::string, std::string>{
+              "cdf_", "cumulative distribution of the final errors"},
+          {"success_by_bin_", "success ratio per initial-error bin"}}) {
+      const fs::path path = fs::path(out) / (prefix + name);
+      if (fs::exists(path))
+        charts[file].push_back({file + ": " + caption, path.string()});
+    }
+  }
+  return charts;
+}
+
+// Charts, figures and report.html; returns the page's path.
+std::string WriteHtmlReport(const EvaluationReport& report,
+                            const std::string& out, bool charts,
+                            int report_pairs,
+                            const ReportPairReader& read_pair) {
+  HtmlReportContent content;
+  if (ChartsOrNote(report, out, charts, &content.notes)) {
+    content.charts = ChartImages(report, out);
+    content.figures = WriteReportFigures(report, out, report_pairs, read_pair,
+                                         &content.notes);
+  }
+  return WriteReportHtml(report, content, out);
+}
+
+// The identity-start record of `method` on (file, pair), or null.
+const TrialRecord* IdentityRecord(const EvaluationReport& report,
+                                  const std::string& file,
+                                  const std::string& pair,
+                                  const std::string& method) {
+  for (const auto& r : report.records) {
+    if (r.file == file && r.pair == pair && r.method == method &&
+        r.trial == kIdentityTrial)
+      return &r;
+  }
+  return nullptr;
+}
+
+// The first `n` pair names of `file` in the report (name order).
+std::vector<std::string> FirstPairs(const EvaluationReport& report,
+                                    const std::string& file, int n) {
+  std::vector<std::string> pairs;
+  for (const auto& r : report.records) {
+    if (static_cast<int>(pairs.size()) >= n) break;
+    if (r.file == file && (pairs.empty() || pairs.back() != r.pair))
+      pairs.push_back(r.pair);
+  }
+  return pairs;
 }
 
 // The cumulative distribution of `values` (sorted; +inf ends the curve).
@@ -176,6 +252,42 @@ std::vector<EvaluationInput> OpenInputs(
 
 }  // namespace
 
+std::map<std::string, std::vector<ReportImage>> WriteReportFigures(
+    const EvaluationReport& report, const std::string& out_dir,
+    int pairs_per_file, const ReportPairReader& read_pair,
+    std::vector<std::string>* notes) {
+  std::map<std::string, std::vector<ReportImage>> figures;
+  for (const auto& file : report.summary.files) {
+    for (const auto& name : FirstPairs(report, file, pairs_per_file)) {
+      ImagePair pair;
+      try {
+        pair = read_pair(file, name);
+      } catch (const std::exception& e) {
+        notes->push_back("No figure of pair `" + name + "` of `" + file +
+                         "`: " + e.what());
+        continue;
+      }
+      const fs::path dir = fs::path(out_dir) / "figures" /
+                           EvaluationFileName(file) / EvaluationFileName(name);
+      fs::create_directories(dir);
+      for (const auto& method : report.summary.methods) {
+        const TrialRecord* r = IdentityRecord(report, file, name, method);
+        if (!r) continue;
+        const PoseEstimate estimate =
+            EstimateOf(pair, method, r->cam1_from_cam0);
+        double identity_pct = 0.0;
+        const Figure figure = QualitativeFigure(
+            pair, estimate, GroundTruth(pair), 1.0, &identity_pct);
+        const std::string path =
+            (dir / (EvaluationFileName(method) + ".png")).string();
+        WriteFigurePng(figure, QualitativeFigureOptions(200), path);
+        figures[file].push_back({name + ": " + ErrorText(estimate), path});
+      }
+    }
+  }
+  return figures;
+}
+
 bool WriteEvaluationCharts(const EvaluationReport& report,
                            const std::string& out_dir, std::string* why) {
   if (!HasDisplay()) {
@@ -214,6 +326,8 @@ void EvalCommandOptions::Check() const {
   REGNET_CHECK(e.num_jobs >= 1) << "--jobs must be >= 1, got " << e.num_jobs;
   REGNET_CHECK(e.threads_per_method >= 1)
       << "--threads must be >= 1, got " << e.threads_per_method;
+  REGNET_CHECK(report_pairs >= 0)
+      << "--report-pairs must be >= 0, got " << report_pairs;
   EvaluationOptionsFor(*this).Check();
   CheckDatasetOptions(dataset);
 }
@@ -224,31 +338,57 @@ EvaluationReport EvalCommand(const EvalCommandOptions& options) {
   const std::vector<EvaluationInput> inputs = OpenInputs(options, &datasets);
   const EvaluationReport report =
       RunEvaluation(EvaluationOptionsFor(options), inputs, options.out);
-  ChartsOrNote(report, options.out, !options.no_charts);
+  const std::string html = WriteHtmlReport(
+      report, options.out, !options.no_charts, options.report_pairs,
+      [&](const std::string& label, const std::string& pair) {
+        for (const auto& in : inputs) {
+          if (in.label != label) continue;
+          const auto& names = in.pair_names;
+          const auto it = std::find(names.begin(), names.end(), pair);
+          REGNET_CHECK(it != names.end())
+              << in.path << " has no pair '" << pair << "'";
+          return in.read_pair(it - names.begin());
+        }
+        REGNET_THROW() << "no data file labelled '" << label << "' in this run";
+      });
   std::printf(
       "evaluated %d pairs, %d already in %s; %zu trials in the report\n",
       report.pairs_evaluated, report.pairs_skipped, options.out.c_str(),
       report.records.size());
   PrintBrief(report);
-  std::printf("summary: %s\n",
-              (fs::path(options.out) / "summary.md").string().c_str());
+  std::printf("summary: %s\nreport: %s\n",
+              (fs::path(options.out) / "summary.md").string().c_str(),
+              html.c_str());
   return report;
 }
 
 void EvalMergeCommandOptions::Check() const {
   REGNET_CHECK(!dirs.empty()) << "eval-merge needs at least one directory";
   REGNET_CHECK(!out.empty()) << "--out is required";
+  REGNET_CHECK(report_pairs >= 0)
+      << "--report-pairs must be >= 0, got " << report_pairs;
 }
 
 EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options) {
   options.Check();
   const EvaluationReport report = MergeEvaluations(options.dirs, options.out);
-  ChartsOrNote(report, options.out, !options.no_charts);
+  const std::string html = WriteHtmlReport(
+      report, options.out, !options.no_charts, options.report_pairs,
+      [&](const std::string& label, const std::string& pair) {
+        for (const auto& f : report.files) {
+          if (f.label != label) continue;
+          const auto dataset = OpenDataset(f.path);
+          return dataset->ReadPair(dataset->IndexOf(pair));
+        }
+        REGNET_THROW() << "no data file labelled '" << label
+                       << "' in the merged report";
+      });
   std::printf("merged %zu directories: %zu trials\n", options.dirs.size(),
               report.records.size());
   PrintBrief(report);
-  std::printf("summary: %s\n",
-              (fs::path(options.out) / "summary.md").string().c_str());
+  std::printf("summary: %s\nreport: %s\n",
+              (fs::path(options.out) / "summary.md").string().c_str(),
+              html.c_str());
   return report;
 }
 
@@ -257,8 +397,10 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
       "Evaluate registration methods (docs/PROTOCOL.md): DeMoN motion errors "
       "from the identity start and the convergence study from N distorted "
       "starts per pair, every method on the same trials. Writes report.json, "
-      "summary.json, summary.md, trials.csv, cdf.csv, success_by_bin.csv and "
-      "PNG charts (with an X display) into --out; per-pair results go to "
+      "summary.json, summary.md, trials.csv, cdf.csv, success_by_bin.csv, "
+      "PNG charts (with an X display) and report.html (one self-contained "
+      "page with the tables, charts and qualitative figures) into --out; "
+      "per-pair results go to "
       "OUT/pairs/<file>/<pair>.json, so an interrupted run resumes and "
       "--shard k/n outputs combine with `regnet eval-merge`.",
       "regnet eval");
@@ -308,7 +450,12 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
                  "only pairs whose name matches this glob");
   AddDatasetOptions(app, &options.dataset);
   app.add_flag("--quiet", e.quiet, "no progress bar");
-  app.add_flag("--no-charts", options.no_charts, "skip the PNG charts");
+  app.add_flag("--no-charts", options.no_charts,
+               "skip the PNG charts and the figures of report.html");
+  app.add_option("--report-pairs", options.report_pairs,
+                 "pairs per data file whose qualitative figure (one per "
+                 "method) report.html shows")
+      ->capture_default_str();
   return RunCommand(app, argc, argv, [&]() {
     EvalCommand(options);
     return 0;
@@ -329,7 +476,13 @@ int RunEvalMerge(int argc, char** argv) {
   app.add_option("dirs", options.dirs, "evaluation output directories")
       ->required();
   app.add_option("--out", options.out, "output directory")->required();
-  app.add_flag("--no-charts", options.no_charts, "skip the PNG charts");
+  app.add_flag("--no-charts", options.no_charts,
+               "skip the PNG charts and the figures of report.html");
+  app.add_option("--report-pairs", options.report_pairs,
+                 "pairs per data file whose qualitative figure (one per "
+                 "method) report.html shows; read from the data files' "
+                 "recorded paths")
+      ->capture_default_str();
   return RunCommand(app, argc, argv, [&]() {
     EvalMergeCommand(options);
     return 0;

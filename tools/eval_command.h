@@ -1,5 +1,7 @@
 #pragma once
 
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -27,8 +29,11 @@ struct EvalCommandOptions {
   std::string pairs;
   // Output directory (--out), created, or resumed when present.
   std::string out;
-  // No PNG charts (--no-charts).
+  // No PNG charts and no figures in report.html (--no-charts).
   bool no_charts = false;
+  // Pairs per data file whose qualitative figure report.html shows, one per
+  // method (--report-pairs), >= 0: the first ones in name order.
+  int report_pairs = 2;
   // The evaluation's other settings: --trials, --iters, --max-points, --seed,
   // --model, --jobs, --threads and --quiet set them one to one. Its method
   // list, mode, preset, size, shard and glob come from the fields above. Tests
@@ -40,8 +45,9 @@ struct EvalCommandOptions {
   void Check() const;
 };
 
-// Runs the evaluation into options.out, draws the charts (when asked and a
-// display is there) and prints a brief summary per file on stdout.
+// Runs the evaluation into options.out, draws the charts and the report's
+// qualitative figures (when asked and a display is there), writes
+// options.out/report.html and prints a brief summary per file on stdout.
 EvaluationReport EvalCommand(const EvalCommandOptions& options);
 
 // `regnet eval-merge DIR... --out DIR`: sharded evaluations into one report.
@@ -50,14 +56,18 @@ struct EvalMergeCommandOptions {
   std::vector<std::string> dirs;
   // Output directory (--out).
   std::string out;
-  // No PNG charts (--no-charts).
+  // No PNG charts and no figures in report.html (--no-charts).
   bool no_charts = false;
+  // As EvalCommandOptions::report_pairs (--report-pairs). The pairs are read
+  // from the data files' recorded paths, TUM sequences paired with the
+  // default stride.
+  int report_pairs = 2;
 
   void Check() const;
 };
 
-// Merges the directories into options.out, draws the charts and prints the
-// brief summary, as EvalCommand does.
+// Merges the directories into options.out, draws the charts, writes
+// report.html and prints the brief summary, as EvalCommand does.
 EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options);
 
 // `regnet eval` with the methods created by `factory` (empty = the registered
@@ -70,5 +80,20 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory);
 // nothing) without an X display; `why` then says so.
 bool WriteEvaluationCharts(const EvaluationReport& report,
                            const std::string& out_dir, std::string* why);
+
+// Reads pair `pair` of the data file labelled `label`; throws regnet::Error
+// when it cannot.
+using ReportPairReader =
+    std::function<ImagePair(const std::string& label, const std::string& pair)>;
+
+// Draws the qualitative figure (tools/pair_figure.h: the method's identity
+// start estimate beside the ground truth) of the first `pairs_per_file` pairs
+// of every data file, one per method, to
+// DIR/figures/<label>/<pair>/<method>.png, and returns them by label. Needs an
+// X display; a pair that cannot be read is skipped, and `notes` says why.
+std::map<std::string, std::vector<ReportImage>> WriteReportFigures(
+    const EvaluationReport& report, const std::string& out_dir,
+    int pairs_per_file, const ReportPairReader& read_pair,
+    std::vector<std::string>* notes);
 
 }  // namespace regnet

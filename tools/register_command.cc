@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "core/eval/metrics.h"
 #include "core/geometry/pose_distortion.h"
+#include "core/geometry/trajectory.h"
 #include "core/methods/registration_method.h"
 #include "core/util/check.h"
 #include "core/util/progress_bar.h"
@@ -29,6 +31,8 @@ constexpr int kProgressBarMinPairs = 4;
 struct PairOutcome {
   std::string name;
   Rigid3d pose;
+  // v0's ground-truth pose, where a trajectory through the pair starts.
+  Rigid3d world_from_cam0_gt;
   MotionErrors initial_errors;
   MotionErrors final_errors;
   double reprojection_initial = 0.0;  // % of the width; NaN without depth
@@ -224,6 +228,7 @@ PairOutcome RegisterPair(const ImagePair& pair, const Rigid3d& start,
   PairOutcome o;
   o.name = pair.name;
   o.pose = result.cam1_from_cam0;
+  o.world_from_cam0_gt = pair.v0.cam_from_world.Inverse();
   o.summary = result.summary;
   o.verdict = result.verdict;
   o.stages = result.stages;
@@ -256,6 +261,21 @@ void PrintJson(const std::vector<PairOutcome>& outcomes,
   std::printf("%s\n", doc.dump(2).c_str());
 }
 
+// Writes the chained trajectory of the outcomes and says so on stderr (stdout
+// may be JSON).
+void WriteTrajectory(const std::vector<PairOutcome>& outcomes,
+                     const std::string& path) {
+  std::vector<SequencePairEstimate> pairs;
+  for (const PairOutcome& o : outcomes)
+    pairs.push_back({o.name, o.pose, o.world_from_cam0_gt});
+  const std::vector<TumPose> trajectory = ChainedTrajectory(pairs);
+  WriteTumTrajectory(trajectory, path);
+  std::fprintf(stderr,
+               "wrote %s: %zu poses (world_from_cam, TUM format), the first "
+               "at its ground-truth pose\n",
+               path.c_str(), trajectory.size());
+}
+
 // What the method is created with: options.method_options with the working
 // size and the input mode.
 MethodOptions MethodOptionsFor(const RegisterCommandOptions& options) {
@@ -266,6 +286,30 @@ MethodOptions MethodOptionsFor(const RegisterCommandOptions& options) {
 }
 
 }  // namespace
+
+std::vector<TumPose> ChainedTrajectory(
+    const std::vector<SequencePairEstimate>& pairs) {
+  std::vector<std::string> names, frames;
+  for (const auto& p : pairs) names.push_back(p.name);
+  const auto order = SequenceChainOrder(names, &frames);
+  REGNET_CHECK(order.has_value())
+      << "--trajectory: the pairs do not chain consecutive frames (names "
+         "'<t0>_<t1>', each pair starting at the frame where another ends, "
+         "as a TUM sequence with --tum-stride 1 gives)";
+  std::vector<Rigid3d> next_from_prev;
+  for (size_t i : *order) next_from_prev.push_back(pairs[i].cam1_from_cam0);
+  const std::vector<Rigid3d> world_from_cam = ChainPairMotions(
+      pairs[order->front()].world_from_cam0_gt, next_from_prev);
+  std::vector<TumPose> trajectory;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    TumPose pose;
+    pose.timestamp = frames[k];
+    pose.time = std::strtod(frames[k].c_str(), nullptr);
+    pose.world_from_cam = world_from_cam[k];
+    trajectory.push_back(pose);
+  }
+  return trajectory;
+}
 
 void RegisterCommandOptions::Check() const {
   REGNET_CHECK(!data.empty()) << "the dataset DATA is required";
@@ -309,6 +353,8 @@ void RegisterCommand(const RegisterCommandOptions& options) {
   } else {
     PrintTable(outcomes, method->Name(), dataset->path(), options.init);
   }
+  if (!options.trajectory.empty())
+    WriteTrajectory(outcomes, options.trajectory);
 }
 
 int RunRegister(int argc, char** argv) {
@@ -369,6 +415,12 @@ int RunRegister(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
   AddDatasetOptions(app, &options.dataset);
+  app.add_option("--trajectory", options.trajectory,
+                 "also write the trajectory chained from the pair motions, "
+                 "'timestamp tx ty tz qx qy qz qw' (world_from_cam, the TUM "
+                 "benchmark's format) per frame, the first frame at its "
+                 "ground-truth pose; needs pairs of consecutive frames (a TUM "
+                 "sequence with --tum-stride 1)");
   app.add_flag("--json", options.json, "machine-readable output on stdout");
   app.add_flag("--quiet", options.quiet, "no progress bar");
   return RunCommand(app, argc, argv, [&]() {

@@ -5,6 +5,7 @@
 
 #include "core/methods/registration_method.h"
 #include "loaders/io/dataset.h"
+#include "loaders/io/tum_dataset.h"
 
 namespace regnet {
 
@@ -30,6 +31,10 @@ struct RegisterCommandOptions {
   // budget (--max-points) and threads (--threads). Its size and mode come from
   // `size` and `mode`.
   MethodOptions method_options;
+  // Also write the trajectory chained from the pair motions to this file in
+  // the TUM benchmark's format (--trajectory; "" = no). The pairs must chain
+  // consecutive frames of a sequence (a TUM sequence with --tum-stride 1).
+  std::string trajectory;
   // Print JSON instead of the table (--json).
   bool json = false;
   // No progress bar (--quiet).
@@ -42,7 +47,24 @@ struct RegisterCommandOptions {
 
 // Registers the pairs and prints, per pair, the DeMoN errors and the
 // reprojection error of the initial and the estimated pose, then the totals
-// (or the JSON document `regnet register --help` describes), on stdout.
+// (or the JSON document `regnet register --help` describes), on stdout. With
+// options.trajectory, also writes the ChainedTrajectory there.
 void RegisterCommand(const RegisterCommandOptions& options);
+
+// One registered pair of a sequence: its name "<t0>_<t1>", the estimated
+// cam1_from_cam0 and v0's ground-truth pose.
+struct SequencePairEstimate {
+  std::string name;
+  Rigid3d cam1_from_cam0;
+  Rigid3d world_from_cam0_gt;
+};
+
+// The trajectory of a chain of pairs (in any order) as TUM poses, one per
+// frame: the first frame at its ground-truth pose, every next one moved by the
+// inverse of its pair's estimate (core/geometry/trajectory.h), so the
+// trajectory lies in the ground truth's world frame. Throws regnet::Error when
+// the pairs do not chain consecutive frames.
+std::vector<TumPose> ChainedTrajectory(
+    const std::vector<SequencePairEstimate>& pairs);
 
 }  // namespace regnet

@@ -40,7 +40,8 @@ void PrintUsage(FILE* out) {
   std::fprintf(out,
                "  %-11s %s\n  %-11s %s\n\n"
                "`regnet <command> --help` describes a command.\n",
-               "help", "print this message", "version", "print the version");
+               "help", "print this message", "version",
+               "print the version, git commit and library versions");
 }
 
 }  // namespace
@@ -56,8 +57,7 @@ int RunRegnet(int argc, char** argv) {
     return 0;
   }
   if (name == "version" || name == "--version") {
-    std::printf("regnet %s\n", REGNET_VERSION);
-    return 0;
+    return RunVersion(argc - 1, argv + 1);
   }
   for (const auto& c : kCommands) {
     if (name == c.name) return c.run(argc - 1, argv + 1);

@@ -20,6 +20,7 @@
 #include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
+#include "tools/pair_figure.h"
 #include "viz/display.h"
 #include "viz/figure.h"
 #include "viz/pair_warp.h"
@@ -30,18 +31,6 @@ namespace regnet {
 namespace {
 
 using json = nlohmann::json;
-
-// A pose of the pair to draw: a method's estimate, a result file's or the
-// ground truth, with its errors.
-struct PoseEstimate {
-  std::string label;
-  Rigid3d cam1_from_cam0;
-  // The depth of v0 the warp uses (empty = v0's stored depth).
-  ImageF depth0;
-  MotionErrors motion;
-  double reprojection_pct = 0.0;
-  bool is_ground_truth = false;
-};
 
 void AddPoseOptions(CLI::App& app, PairPoseOptions* a) {
   app.add_option("DATA", a->data,
@@ -61,23 +50,6 @@ void AddPoseOptions(CLI::App& app, PairPoseOptions* a) {
   app.add_option("--threads", a->threads, "CPU threads of the method")
       ->capture_default_str();
   AddDatasetOptions(app, &a->dataset);
-}
-
-void FillErrors(const ImagePair& pair, PoseEstimate* e) {
-  e->motion = ComputeMotionErrors(pair.cam1_from_cam0(), e->cam1_from_cam0);
-  e->reprojection_pct =
-      pair.v0.depth.empty()
-          ? std::numeric_limits<double>::quiet_NaN()
-          : ReprojectionErrorPercent(pair, e->cam1_from_cam0, e->depth0);
-}
-
-PoseEstimate GroundTruth(const ImagePair& pair) {
-  PoseEstimate e;
-  e.label = "ground truth";
-  e.cam1_from_cam0 = pair.cam1_from_cam0();
-  e.is_ground_truth = true;
-  FillErrors(pair, &e);
-  return e;
 }
 
 PoseEstimate RunMethod(const std::string& name, const ImagePair& pair,
@@ -180,41 +152,6 @@ PoseEstimate PrimaryEstimate(const ImagePair& pair, const PairPoseOptions& a) {
                           : RunMethod(a.method, pair, a);
 }
 
-std::string Fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), format, v);
-  return buf;
-}
-
-std::string ErrorText(const PoseEstimate& e) {
-  if (e.is_ground_truth) return e.label;
-  return e.label + ": rot " + Fmt("%.2f", e.motion.rotation_deg) +
-         " deg, trans " + Fmt("%.2f", e.motion.translation_deg) +
-         " deg, reproj " + Fmt("%.2f", e.reprojection_pct) + " %";
-}
-
-// Depth with invalid pixels as NaN and a robust display range.
-ImagePanel DepthPanel(const ImageF& depth) {
-  ImageF shown = depth;
-  std::vector<float> valid;
-  for (float& d : shown.vector()) {
-    if (d > 0.0f && std::isfinite(d)) {
-      valid.push_back(d);
-    } else {
-      d = std::numeric_limits<float>::quiet_NaN();
-    }
-  }
-  double lo = 0.0, hi = 1.0;
-  if (!valid.empty()) {
-    std::sort(valid.begin(), valid.end());
-    lo = valid[valid.size() * 2 / 100];
-    hi = valid[std::min(valid.size() - 1, valid.size() * 98 / 100)];
-    if (!(hi > lo)) hi = lo + 1e-3;
-  }
-  return ImagePanel::Scalar("D0 (v0 depth)", shown, ColorMap::kTurbo, lo, hi,
-                            "depth");
-}
-
 // The two clouds: v0 in its own frame, v1 moved into v0's frame by the
 // estimate.
 PointCloud PairCloud(const ImagePair& pair, const PoseEstimate& e, int stride,
@@ -270,44 +207,6 @@ PointCloudViewOptions ViewOptions(const CloudOptions& c,
   v.distance_scale = c.distance;
   v.title = title;
   return v;
-}
-
-// The figure: I1, I2, I2 warped with the estimate and its error map, the depth
-// used, the error map of the identity start, I2 warped with the comparison and
-// its error map. `identity_reprojection_pct` gets the identity start's
-// reprojection error.
-Figure QualitativeFigure(const ImagePair& pair, const PoseEstimate& primary,
-                         const PoseEstimate& second, double error_max,
-                         double* identity_reprojection_pct) {
-  PoseEstimate initial;
-  initial.label = "identity (initial)";
-  FillErrors(pair, &initial);
-  *identity_reprojection_pct = initial.reprojection_pct;
-  const WarpedTarget w_primary =
-      WarpTargetIntoSource(pair, primary.cam1_from_cam0, primary.depth0);
-  const WarpedTarget w_second =
-      WarpTargetIntoSource(pair, second.cam1_from_cam0, second.depth0);
-  const WarpedTarget w_initial =
-      WarpTargetIntoSource(pair, initial.cam1_from_cam0);
-  auto error_panel = [&](const std::string& label, const WarpedTarget& w) {
-    return ImagePanel::Scalar(
-        "|I1 - I2w| " + label + ", mean " + Fmt("%.3f", w.mean_error), w.error,
-        ColorMap::kInferno, 0.0, error_max, "error");
-  };
-  Figure figure;
-  figure.title =
-      pair.name + "   " + ErrorText(primary) + "   |   " + ErrorText(second);
-  figure.panels = {
-      ImagePanel::Rgb("I1 (v0)", pair.v0.image),
-      ImagePanel::Rgb("I2 (v1)", pair.v1.image),
-      ImagePanel::Rgb("I2 warped, " + primary.label, w_primary.image),
-      error_panel(primary.label, w_primary),
-      DepthPanel(primary.depth0.empty() ? pair.v0.depth : primary.depth0),
-      error_panel("identity", w_initial),
-      ImagePanel::Rgb("I2 warped, " + second.label, w_second.image),
-      error_panel(second.label, w_second),
-  };
-  return figure;
 }
 
 // The clouds of the estimate and the comparison side by side, to `path`.
@@ -377,12 +276,8 @@ void RenderCommand(const RenderCommandOptions& options) {
   double identity_pct = 0.0;
   const Figure figure = QualitativeFigure(pair, primary, second,
                                           options.error_max, &identity_pct);
-  FigureOptions figure_options;
-  figure_options.columns = 4;
-  figure_options.panel_width = options.panel_width;
-  figure_options.title_font_size = 16;
-  figure_options.panel_title_font_size = 13;
-  WriteFigurePng(figure, figure_options, options.out);
+  WriteFigurePng(figure, QualitativeFigureOptions(options.panel_width),
+                 options.out);
   std::printf("wrote %s\n  %s\n  %s\n  identity: reproj %.2f %%\n",
               options.out.c_str(), ErrorText(primary).c_str(),
               ErrorText(second).c_str(), identity_pct);

@@ -1,6 +1,7 @@
 # regnet_eval: DeMoN's error metrics, the convergence study (runs, resume,
-# merge) and its reports (JSON, Markdown, CSV).
+# merge) and its reports (JSON, Markdown, CSV, HTML).
 add_library(regnet_eval
+  eval_html.cc
   eval_input.cc
   eval_json.cc
   eval_merge.cc

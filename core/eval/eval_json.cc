@@ -106,6 +106,11 @@ json TrialToJson(const TrialRecord& r) {
                          {"l1_rel", JsonNumber(r.depth_l1_rel)}};
   }
   AddPoseJson(r.cam1_from_cam0, &j);
+  if (r.gt_cam1_from_cam0) {
+    json gt;
+    AddPoseJson(*r.gt_cam1_from_cam0, &gt);
+    j["gt"] = gt;
+  }
   return j;
 }
 
@@ -136,6 +141,7 @@ TrialRecord TrialFromJson(const json& j) {
     r.depth_l1_rel = JsonNumberOr(d, "l1_rel", kNaN);
   }
   r.cam1_from_cam0 = PoseFromJson(j);
+  if (j.contains("gt")) r.gt_cam1_from_cam0 = PoseFromJson(j["gt"]);
   return r;
 }
 
@@ -169,6 +175,16 @@ json SummaryToJson(const MethodFileSummary& s) {
                          {"sc_inv", JsonNumber(s.depth_sc_inv)},
                          {"l1_rel", JsonNumber(s.depth_l1_rel)},
                          {"num_pairs", s.depth_pairs}};
+  }
+  if (s.trajectory_frames > 0) {
+    const RelativePoseError& rpe = s.trajectory_rpe;
+    e["trajectory"] = {
+        {"frames", s.trajectory_frames},
+        {"rpe",
+         {{"delta_frames", rpe.delta},
+          {"num_pairs", rpe.num_pairs},
+          {"translation_rmse_m", JsonNumber(rpe.translation_rmse)},
+          {"rotation_rmse_deg", JsonNumber(rpe.rotation_rmse_deg)}}}};
   }
   return e;
 }

@@ -66,121 +66,107 @@ const MethodFileSummary* FindSummary(const EvaluationSummary& s,
   return &mit->second.at(file);
 }
 
-// summary.md's "Run" table: data files, model and the configuration.
-void RunMarkdown(const EvaluationReport& report, const json& config,
-                 std::ostringstream& md) {
-  md << "## Run\n\n";
-  md << "| field | value |\n| --- | --- |\n";
-  for (const auto& f : report.files) {
-    md << "| data `" << f.label << "` | `" << f.path << "` " << f.hash
-       << " |\n";
+// The methods' summaries on `file` that exist, in method order.
+std::vector<std::pair<std::string, const MethodFileSummary*>> FileSummaries(
+    const EvaluationSummary& s, const std::string& file) {
+  std::vector<std::pair<std::string, const MethodFileSummary*>> out;
+  for (const auto& m : s.methods) {
+    const MethodFileSummary* e = FindSummary(s, m, file);
+    if (e) out.emplace_back(m, e);
   }
-  md << "| model | "
-     << (report.model_path.empty()
-             ? std::string("(none)")
-             : "`" + report.model_path + "` " + report.model_hash)
-     << " |\n";
-  if (config.contains("seed")) {
-    md << "| seed | " << config["seed"].dump() << " |\n";
-    md << "| budget | " << config["trials"].dump()
-       << " distorted starts per pair + identity, "
-       << config["iterations_per_level"].dump()
-       << " LM iterations per pyramid level |\n";
-    md << "| distortion | " << config["preset"].get<std::string>()
-       << ": each rotation axis uniform in +-"
-       << config["max_rotation_deg"].dump()
-       << " deg, translation norm uniform in [0, "
-       << config["max_translation_ratio"].dump() << " mean(D0)] |\n";
-    md << "| mode | " << config["mode"].get<std::string>() << " |\n";
-    if (config.contains("conventional_max_points")) {
-      const int points = config["conventional_max_points"].get<int>();
-      md << "| conventional points | "
-         << (points == 0 ? std::string("every pixel with depth")
-                         : "at most about " + std::to_string(points) +
-                               " per pyramid level")
-         << " |\n";
-    }
-    const auto size = config["size"];
-    md << "| working size | "
-       << (size[0].get<int>() == 0 ? std::string("stored")
-                                   : size[0].dump() + "x" + size[1].dump())
-       << " |\n";
-  }
-  md << "| trials recorded | " << report.records.size() << " |\n\n";
+  return out;
+}
+
+// The header and alignment of a table whose first `text_columns` columns are
+// text and the others numbers.
+SummaryTable TableWithHeader(std::vector<std::string> header,
+                             size_t text_columns) {
+  SummaryTable t;
+  t.numeric.assign(header.size(), true);
+  for (size_t c = 0; c < text_columns && c < header.size(); ++c)
+    t.numeric[c] = false;
+  t.header = std::move(header);
+  return t;
 }
 
 // The methods' motion errors, success, recall, verdict and time on one data
 // file.
-void MethodsMarkdown(const EvaluationSummary& s, const std::string& file,
-                     std::ostringstream& md) {
-  md << "| method | pairs | rot. err. mean (deg) | rot. err. median | transl. "
-        "err. mean (deg) | transl. err. median | trials | success | recall 1 "
-        "% | recall 2 % | recall 5 % | trusted | verdict precision | verdict "
-        "recall | time / trial (ms, mean) |\n";
-  md << "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
-        "| ---: | ---: | ---: | ---: | ---: |\n";
-  for (const auto& m : s.methods) {
-    const MethodFileSummary* e = FindSummary(s, m, file);
-    if (!e) continue;
-    md << "| " << m << " | " << e->num_pairs << " | "
-       << Fixed(e->rotation_error_deg.mean, 3) << " | "
-       << Fixed(e->rotation_error_deg.median, 3) << " | "
-       << Fixed(e->translation_error_deg.mean, 3) << " | "
-       << Fixed(e->translation_error_deg.median, 3) << " | " << e->num_trials
-       << " | " << Fixed(e->success_ratio, 3) << " | " << Fixed(e->recall_1, 3)
-       << " | " << Fixed(e->recall_2, 3) << " | " << Fixed(e->recall_5, 3)
-       << " | " << e->num_trusted << " | " << Fixed(e->verdict_precision, 3)
-       << " | " << Fixed(e->verdict_recall, 3) << " | "
-       << Fixed(e->time_ms.mean, 1) << " |\n";
+SummaryTable MethodsTable(const EvaluationSummary& s, const std::string& file) {
+  SummaryTable t = TableWithHeader(
+      {"method", "pairs", "rot. err. mean (deg)", "rot. err. median",
+       "transl. err. mean (deg)", "transl. err. median", "trials", "success",
+       "recall 1 %", "recall 2 %", "recall 5 %", "trusted", "verdict precision",
+       "verdict recall", "time / trial (ms, mean)"},
+      1);
+  for (const auto& [m, e] : FileSummaries(s, file)) {
+    t.rows.push_back(
+        {m, std::to_string(e->num_pairs), Fixed(e->rotation_error_deg.mean, 3),
+         Fixed(e->rotation_error_deg.median, 3),
+         Fixed(e->translation_error_deg.mean, 3),
+         Fixed(e->translation_error_deg.median, 3),
+         std::to_string(e->num_trials), Fixed(e->success_ratio, 3),
+         Fixed(e->recall_1, 3), Fixed(e->recall_2, 3), Fixed(e->recall_5, 3),
+         std::to_string(e->num_trusted), Fixed(e->verdict_precision, 3),
+         Fixed(e->verdict_recall, 3), Fixed(e->time_ms.mean, 1)});
   }
+  return t;
 }
 
 // The methods' success ratio per initial-error bin on one data file.
-void BinsMarkdown(const EvaluationSummary& s, const std::string& file,
-                  std::ostringstream& md) {
-  md << "\nSuccess ratio per initial reprojection error bin (% of the width); "
-        "each cell: ratio (trials in the bin). The last bin also holds initial "
-        "errors above 100 %.\n\n";
-  md << "| method |";
-  const std::vector<ErrorBin> bins = EmptyErrorBins();
-  for (const auto& b : bins) {
-    md << " [" << Fixed(b.lo, 0) << ", " << Fixed(b.hi, 0)
-       << (b.hi == 100 ? "]" : ")") << " |";
+SummaryTable BinsTable(const EvaluationSummary& s, const std::string& file) {
+  std::vector<std::string> header = {"method"};
+  for (const auto& b : EmptyErrorBins()) {
+    header.push_back("[" + Fixed(b.lo, 0) + ", " + Fixed(b.hi, 0) +
+                     (b.hi == 100 ? "]" : ")"));
   }
-  md << "\n| --- |";
-  for (size_t b = 0; b < bins.size(); ++b) md << " ---: |";
-  md << "\n";
-  for (const auto& m : s.methods) {
-    const MethodFileSummary* e = FindSummary(s, m, file);
-    if (!e) continue;
-    md << "| " << m << " |";
+  SummaryTable t = TableWithHeader(std::move(header), 1);
+  t.caption =
+      "Success ratio per initial reprojection error bin (% of the width); "
+      "each cell: ratio (trials in the bin). The last bin also holds initial "
+      "errors above 100 %.";
+  for (const auto& [m, e] : FileSummaries(s, file)) {
+    std::vector<std::string> row = {m};
     for (const auto& b : e->bins) {
-      md << " " << Fixed(b.success_ratio, 2) << " (" << b.count << ") |";
+      row.push_back(Fixed(b.success_ratio, 2) + " (" + std::to_string(b.count) +
+                    ")");
     }
-    md << "\n";
+    t.rows.push_back(std::move(row));
   }
+  return t;
 }
 
-// DeMoN depth errors of the methods that returned depth on one data file
-// (nothing when none did).
-void DepthMarkdown(const EvaluationSummary& s, const std::string& file,
-                   std::ostringstream& md) {
-  bool any_depth = false;
-  for (const auto& m : s.methods) {
-    const MethodFileSummary* e = FindSummary(s, m, file);
-    if (e && e->depth_pairs > 0) any_depth = true;
+// DeMoN depth errors of the methods that returned depth on one data file (no
+// rows when none did).
+SummaryTable DepthTable(const EvaluationSummary& s, const std::string& file) {
+  SummaryTable t =
+      TableWithHeader({"method", "pairs", "L1-inv", "sc-inv", "L1-rel"}, 1);
+  t.caption = "DeMoN depth errors (identity start, methods that return depth)";
+  for (const auto& [m, e] : FileSummaries(s, file)) {
+    if (e->depth_pairs == 0) continue;
+    t.rows.push_back({m, std::to_string(e->depth_pairs),
+                      Fixed(e->depth_l1_inv, 4), Fixed(e->depth_sc_inv, 4),
+                      Fixed(e->depth_l1_rel, 4)});
   }
-  if (!any_depth) return;
-  md << "\nDeMoN depth errors (identity start, methods that return depth)\n\n"
-        "| method | pairs | L1-inv | sc-inv | L1-rel |\n"
-        "| --- | ---: | ---: | ---: | ---: |\n";
-  for (const auto& m : s.methods) {
-    const MethodFileSummary* e = FindSummary(s, m, file);
-    if (!e || e->depth_pairs == 0) continue;
-    md << "| " << m << " | " << e->depth_pairs << " | "
-       << Fixed(e->depth_l1_inv, 4) << " | " << Fixed(e->depth_sc_inv, 4)
-       << " | " << Fixed(e->depth_l1_rel, 4) << " |\n";
+  return t;
+}
+
+// The relative pose error of the methods' chained trajectories on one data
+// file (no rows when it is no sequence).
+SummaryTable TrajectoryTable(const EvaluationSummary& s,
+                             const std::string& file) {
+  SummaryTable t = TableWithHeader(
+      {"method", "frames", "RPE transl. RMSE (m)", "RPE rot. RMSE (deg)"}, 1);
+  t.caption =
+      "Relative pose error (TUM RGB-D benchmark, docs/PROTOCOL.md section 6) "
+      "of the trajectory chained from the identity starts' pair motions, "
+      "against the ground truth, at a delta of 1 frame";
+  for (const auto& [m, e] : FileSummaries(s, file)) {
+    if (e->trajectory_frames == 0) continue;
+    t.rows.push_back({m, std::to_string(e->trajectory_frames),
+                      Fixed(e->trajectory_rpe.translation_rmse, 4),
+                      Fixed(e->trajectory_rpe.rotation_rmse_deg, 3)});
   }
+  return t;
 }
 
 // One file's cumulative distributions: the distorted trials' initial errors
@@ -217,20 +203,90 @@ void FileCdfCsv(const EvaluationReport& report, const std::string& file,
 
 }  // namespace
 
-std::string SummaryMarkdown(const EvaluationReport& report) {
+SummaryTable RunTable(const EvaluationReport& report) {
   const json config = json::parse(report.config_json);
+  SummaryTable t = TableWithHeader({"field", "value"}, 2);
+  auto row = [&](std::string field, std::string value) {
+    t.rows.push_back({std::move(field), std::move(value)});
+  };
+  for (const auto& f : report.files) {
+    row("data `" + f.label + "`", "`" + f.path + "` " + f.hash);
+  }
+  row("model", report.model_path.empty()
+                   ? std::string("(none)")
+                   : "`" + report.model_path + "` " + report.model_hash);
+  if (config.contains("seed")) {
+    row("seed", config["seed"].dump());
+    row("budget", config["trials"].dump() +
+                      " distorted starts per pair + identity, " +
+                      config["iterations_per_level"].dump() +
+                      " LM iterations per pyramid level");
+    row("distortion", config["preset"].get<std::string>() +
+                          ": each rotation axis uniform in +-" +
+                          config["max_rotation_deg"].dump() +
+                          " deg, translation norm uniform in [0, " +
+                          config["max_translation_ratio"].dump() +
+                          " mean(D0)]");
+    row("mode", config["mode"].get<std::string>());
+    if (config.contains("conventional_max_points")) {
+      const int points = config["conventional_max_points"].get<int>();
+      row("conventional points",
+          points == 0 ? std::string("every pixel with depth")
+                      : "at most about " + std::to_string(points) +
+                            " per pyramid level");
+    }
+    const auto size = config["size"];
+    row("working size", size[0].get<int>() == 0
+                            ? std::string("stored")
+                            : size[0].dump() + "x" + size[1].dump());
+  }
+  row("trials recorded", std::to_string(report.records.size()));
+  return t;
+}
+
+std::vector<SummaryTable> FileTables(const EvaluationReport& report,
+                                     const std::string& file) {
+  std::vector<SummaryTable> tables = {MethodsTable(report.summary, file),
+                                      BinsTable(report.summary, file)};
+  for (SummaryTable t : {DepthTable(report.summary, file),
+                         TrajectoryTable(report.summary, file)}) {
+    if (!t.rows.empty()) tables.push_back(std::move(t));
+  }
+  return tables;
+}
+
+std::string SummaryProtocolText(const EvaluationReport& report) {
+  return "Protocol: the suite's docs/PROTOCOL.md. Motion errors (DeMoN) from "
+         "the identity start; convergence study from distorted starts, "
+         "success = final reprojection error < " +
+         Fixed(SuccessThreshold(json::parse(report.config_json)), 1) +
+         " % of the width.";
+}
+
+std::string MarkdownTable(const SummaryTable& table) {
   std::ostringstream md;
-  md << "# Evaluation summary\n\n";
-  md << "Protocol: the suite's docs/PROTOCOL.md. Motion errors (DeMoN) "
-        "from the identity start; convergence study from distorted starts, "
-        "success = final reprojection error < "
-     << Fixed(SuccessThreshold(config), 1) << " % of the width.\n\n";
-  RunMarkdown(report, config, md);
+  if (!table.caption.empty()) md << "\n" << table.caption << "\n\n";
+  auto line = [&](const std::vector<std::string>& cells) {
+    md << "|";
+    for (const auto& c : cells) md << " " << c << " |";
+    md << "\n";
+  };
+  line(table.header);
+  std::vector<std::string> rule;
+  for (bool numeric : table.numeric) rule.push_back(numeric ? "---:" : "---");
+  line(rule);
+  for (const auto& row : table.rows) line(row);
+  return md.str();
+}
+
+std::string SummaryMarkdown(const EvaluationReport& report) {
+  std::ostringstream md;
+  md << "# Evaluation summary\n\n" << SummaryProtocolText(report) << "\n\n";
+  md << "## Run\n\n" << MarkdownTable(RunTable(report)) << "\n";
   for (const auto& file : report.summary.files) {
     md << "## " << file << "\n\n";
-    MethodsMarkdown(report.summary, file, md);
-    BinsMarkdown(report.summary, file, md);
-    DepthMarkdown(report.summary, file, md);
+    for (const SummaryTable& t : FileTables(report, file))
+      md << MarkdownTable(t);
     md << "\n";
   }
   return md.str();

@@ -34,8 +34,33 @@ struct EvaluationReport {
 void WriteEvaluationReport(const EvaluationReport& report,
                            const std::string& out_dir);
 
-// summary.md: the run's configuration, then per data file the methods' motion
-// errors, success and recall, success per initial-error bin and depth errors.
+// A table of the summary as summary.md and report.html show it, its numbers
+// formatted once here so that both show the same. Cells are text that may hold
+// `code` spans (between backticks).
+struct SummaryTable {
+  // A sentence shown above the table ("" = none).
+  std::string caption;
+  std::vector<std::string> header;
+  // Per column: numbers, aligned right.
+  std::vector<bool> numeric;
+  // Rows of header.size() cells.
+  std::vector<std::vector<std::string>> rows;
+};
+
+// The protocol sentence summary.md opens with (the success threshold).
+std::string SummaryProtocolText(const EvaluationReport& report);
+// The run: data files, model and configuration, one (field, value) row each.
+SummaryTable RunTable(const EvaluationReport& report);
+// Per data file: the methods' motion errors, success, recall, verdict and
+// time; their success per initial-error bin; the depth errors of the methods
+// that return depth and, on a sequence, the relative pose error of the chained
+// trajectories (these two only when they have rows).
+std::vector<SummaryTable> FileTables(const EvaluationReport& report,
+                                     const std::string& file);
+// A table as Markdown, its caption in a paragraph before it.
+std::string MarkdownTable(const SummaryTable& table);
+
+// summary.md: the run's configuration, then per data file the FileTables.
 std::string SummaryMarkdown(const EvaluationReport& report);
 // trials.csv: one line per trial.
 std::string TrialsCsv(const EvaluationReport& report);

@@ -5,6 +5,8 @@
 #include <limits>
 #include <set>
 
+#include "core/geometry/trajectory.h"
+
 namespace regnet {
 namespace {
 
@@ -22,6 +24,9 @@ double Ratio(int num, int den) {
 // The values one method's trials on one file contribute to its summary.
 struct TrialTotals {
   std::vector<double> rot, trans, time, l1_inv, sc_inv, l1_rel;
+  // The identity trials (pair name, estimate, ground truth) for the
+  // trajectory.
+  std::vector<const TrialRecord*> identity;
   int trials = 0, success = 0, above_100 = 0, trusted = 0, trusted_success = 0;
   int recall[3] = {0, 0, 0};
   int bin_count[kNumBins] = {0};
@@ -32,6 +37,7 @@ void AddTrial(const TrialRecord& r, double success_threshold_pct,
               TrialTotals* a) {
   a->time.push_back(r.time_ms);
   if (r.trial == kIdentityTrial) {
+    a->identity.push_back(&r);
     a->rot.push_back(r.rotation_error_deg);
     a->trans.push_back(r.translation_error_deg);
     if (std::isfinite(r.depth_l1_inv) || std::isfinite(r.depth_sc_inv) ||
@@ -58,6 +64,30 @@ void AddTrial(const TrialRecord& r, double success_threshold_pct,
   if (!(r.initial_error_pct <= 100.0)) ++a->above_100;
 }
 
+// The relative pose error (delta = 1 frame) of the trajectory chained from the
+// identity trials, when their pairs form one chain of frames and each has its
+// ground truth; leaves `out` without a trajectory otherwise.
+void AddTrajectoryError(const std::vector<const TrialRecord*>& identity,
+                        MethodFileSummary* out) {
+  std::vector<std::string> names;
+  for (const TrialRecord* r : identity) {
+    if (!r->gt_cam1_from_cam0) return;
+    names.push_back(r->pair);
+  }
+  const auto order = SequenceChainOrder(names, nullptr);
+  if (!order) return;
+  std::vector<Rigid3d> estimated, ground_truth;
+  for (size_t i : *order) {
+    estimated.push_back(identity[i]->cam1_from_cam0);
+    ground_truth.push_back(*identity[i]->gt_cam1_from_cam0);
+  }
+  // The relative error does not depend on where the chains start.
+  out->trajectory_frames = static_cast<int>(order->size()) + 1;
+  out->trajectory_rpe = ComputeRelativePoseError(
+      ChainPairMotions(Rigid3d::Identity(), ground_truth),
+      ChainPairMotions(Rigid3d::Identity(), estimated), 1);
+}
+
 MethodFileSummary SummaryOf(const TrialTotals& a) {
   MethodFileSummary out;
   out.rotation_error_deg = ComputeMeanMedian(a.rot);
@@ -82,6 +112,7 @@ MethodFileSummary SummaryOf(const TrialTotals& a) {
   out.depth_sc_inv = ComputeMeanMedian(a.sc_inv).mean;
   out.depth_l1_rel = ComputeMeanMedian(a.l1_rel).mean;
   out.time_ms = ComputeMeanMedian(a.time);
+  AddTrajectoryError(a.identity, &out);
   return out;
 }
 

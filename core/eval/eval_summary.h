@@ -2,13 +2,15 @@
 
 // Per-method, per-file summaries of trial records (docs/PROTOCOL.md section
 // 3): DeMoN motion errors from the identity start, success ratio and recall
-// over the distorted starts, success per initial-error bin, depth errors.
+// over the distorted starts, success per initial-error bin, depth errors, and
+// on sequences the relative pose error of the chained trajectory (section 6).
 
 #include <map>
 #include <string>
 #include <vector>
 
 #include "core/eval/eval_trial.h"
+#include "core/eval/metrics.h"
 
 namespace regnet {
 
@@ -62,6 +64,14 @@ struct MethodFileSummary {
   double depth_l1_inv = 0.0;
   double depth_sc_inv = 0.0;
   double depth_l1_rel = 0.0;
+  // On a sequence, whose pairs chain consecutive frames (a TUM sequence paired
+  // with stride 1): the trajectory chained from the identity trials' poses,
+  // its number of frames and its relative pose error against the chained
+  // ground truth at delta = 1 frame (docs/PROTOCOL.md section 6). 0 frames
+  // (and NaN errors) when the pairs form no chain or a pair file lacks the
+  // ground truth.
+  int trajectory_frames = 0;
+  RelativePoseError trajectory_rpe;
   // Mean and median wall time per trial (all trials), ms. Not in summary.json,
   // which depends on the trials' outcomes only.
   MeanMedian time_ms;

@@ -59,6 +59,7 @@ void ScoreTrial(const ImagePair& pair, const RegistrationResult& result,
                 DepthMode mode, TrialRecord* r) {
   const Rigid3d gt = pair.cam1_from_cam0();
   r->cam1_from_cam0 = result.cam1_from_cam0;
+  if (r->trial == kIdentityTrial) r->gt_cam1_from_cam0 = gt;
   const MotionErrors motion = ComputeMotionErrors(gt, result.cam1_from_cam0);
   r->rotation_error_deg = motion.rotation_deg;
   r->translation_error_deg = motion.translation_deg;

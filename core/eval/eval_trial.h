@@ -6,6 +6,7 @@
 // width.
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,10 @@ struct TrialRecord {
   double depth_l1_rel = std::numeric_limits<double>::quiet_NaN();
   // The final pose (cam1_from_cam0), so a trial can be replayed or drawn.
   Rigid3d cam1_from_cam0;
+  // The pair's ground-truth motion (cam1_from_cam0), kept with the identity
+  // trial for the trajectory errors (docs/PROTOCOL.md section 6); nullopt in
+  // the distorted trials and in pair files written without it.
+  std::optional<Rigid3d> gt_cam1_from_cam0;
 };
 
 // The starting pose of distorted trial `trial` (0-based) of a pair:

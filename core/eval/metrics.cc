@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/geometry/se3.h"
 #include "core/util/check.h"
 
 namespace regnet {
@@ -144,6 +145,37 @@ double ReprojectionErrorPercent(const ImagePair& pair,
                                 const Rigid3d& cam1_from_cam0,
                                 const ImageF& depth0) {
   return ComputeReprojectionError(pair, cam1_from_cam0, depth0).percent;
+}
+
+RelativePoseError ComputeRelativePoseError(
+    const std::vector<Rigid3d>& gt_world_from_cam,
+    const std::vector<Rigid3d>& est_world_from_cam, int delta) {
+  REGNET_CHECK(delta >= 1) << "relative pose error: delta must be >= 1, got "
+                           << delta;
+  REGNET_CHECK(gt_world_from_cam.size() == est_world_from_cam.size())
+      << "relative pose error: " << gt_world_from_cam.size()
+      << " ground-truth poses but " << est_world_from_cam.size()
+      << " estimated ones";
+  RelativePoseError rpe;
+  rpe.delta = delta;
+  const int n = static_cast<int>(gt_world_from_cam.size());
+  double sum_t2 = 0.0, sum_r2 = 0.0;
+  for (int i = 0; i + delta < n; ++i) {
+    const Rigid3d& q0 = gt_world_from_cam[i];
+    const Rigid3d& q1 = gt_world_from_cam[i + delta];
+    const Rigid3d& p0 = est_world_from_cam[i];
+    const Rigid3d& p1 = est_world_from_cam[i + delta];
+    const Rigid3d e = (q0.Inverse() * q1).Inverse() * (p0.Inverse() * p1);
+    sum_t2 += e.translation.squaredNorm();
+    const double angle_deg = RotationAngle(e.rotation) * kRadToDeg;
+    sum_r2 += angle_deg * angle_deg;
+    ++rpe.num_pairs;
+  }
+  if (rpe.num_pairs > 0) {
+    rpe.translation_rmse = std::sqrt(sum_t2 / rpe.num_pairs);
+    rpe.rotation_rmse_deg = std::sqrt(sum_r2 / rpe.num_pairs);
+  }
+  return rpe;
 }
 
 }  // namespace regnet

@@ -1,10 +1,13 @@
 #pragma once
 
 // Evaluation metrics exactly as docs/PROTOCOL.md defines them:
-// section 1 (DeMoN motion errors), section 2 (DeMoN depth errors) and section 3
-// (reprojection error in % of the image width). Torch-free; Eigen only.
+// section 1 (DeMoN motion errors), section 2 (DeMoN depth errors), section 3
+// (reprojection error in % of the image width) and section 6 (the relative pose
+// error of a trajectory). Torch-free; Eigen only.
 
 #include <Eigen/Core>
+#include <limits>
+#include <vector>
 
 #include "core/geometry/image.h"
 #include "core/geometry/image_pair.h"
@@ -84,6 +87,31 @@ ReprojectionError ComputeReprojectionError(const ImagePair& pair,
 double ReprojectionErrorPercent(const ImagePair& pair,
                                 const Rigid3d& cam1_from_cam0,
                                 const ImageF& depth0 = ImageF());
+
+// PROTOCOL 6: the relative pose error of a trajectory (Sturm et al., "A
+// Benchmark for the Evaluation of RGB-D SLAM Systems", IROS 2012, eq. 1-2):
+//   E_i = (Q_i^-1 Q_{i+delta})^-1 (P_i^-1 P_{i+delta}),  i = 0 .. n-1-delta,
+// Q the ground truth and P the estimate, both world_from_cam, one pose per
+// frame, delta in frames.
+struct RelativePoseError {
+  // The frame delta and the number m = n - delta of E_i.
+  int delta = 1;
+  int num_pairs = 0;
+  // sqrt(mean |trans(E_i)|^2), in the trajectory's units (m for TUM); NaN when
+  // m = 0.
+  double translation_rmse = std::numeric_limits<double>::quiet_NaN();
+  // sqrt(mean angle(E_i)^2) in degrees: the rotation angle of rot(E_i), which
+  // the benchmark's evaluate_rpe.py takes as acos((trace - 1) / 2) and this
+  // code through the rotation's logarithm (the same angle, exact near 0); NaN
+  // when m = 0.
+  double rotation_rmse_deg = std::numeric_limits<double>::quiet_NaN();
+};
+
+// PROTOCOL 6. Both trajectories have one pose per frame, in the same order
+// (throws regnet::Error otherwise, or when delta < 1).
+RelativePoseError ComputeRelativePoseError(
+    const std::vector<Rigid3d>& gt_world_from_cam,
+    const std::vector<Rigid3d>& est_world_from_cam, int delta = 1);
 
 // PROTOCOL 3: success means a final reprojection error < 5 % of the width.
 constexpr double kSuccessReprojectionPercent = 5.0;

@@ -5,6 +5,7 @@ add_library(regnet_geometry
   image_ops.cc
   pose_distortion.cc
   se3.cc
+  trajectory.cc
   warp.cc
 )
 target_link_libraries(regnet_geometry

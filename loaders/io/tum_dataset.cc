@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -411,6 +412,36 @@ std::unique_ptr<PairDataset> OpenTumDataset(const std::string& dir,
   }
   return std::make_unique<TumDataset>(dir, camera, std::move(frames),
                                       std::move(pairs));
+}
+
+std::vector<TumPose> ReadTumTrajectory(const std::string& path) {
+  std::vector<TumPose> poses;
+  for (const PoseEntry& p : ReadGroundTruth(path)) {
+    poses.push_back(
+        {p.stamp, p.t, Rigid3d(p.rotation.toRotationMatrix(), p.translation)});
+  }
+  return poses;
+}
+
+void WriteTumTrajectory(const std::vector<TumPose>& poses,
+                        const std::string& path) {
+  std::ostringstream text;
+  text << "# timestamp tx ty tz qx qy qz qw (world_from_cam)\n";
+  for (const TumPose& p : poses) {
+    REGNET_CHECK(!p.timestamp.empty() &&
+                 p.timestamp.find_first_of(" \t\r\n#") == std::string::npos)
+        << path << ": timestamp '" << p.timestamp
+        << "' is empty or holds white space or '#'";
+    Eigen::Quaterniond q(p.world_from_cam.rotation);
+    q.normalize();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();  // the same rotation
+    const Eigen::Vector3d& t = p.world_from_cam.translation;
+    char line[256];
+    std::snprintf(line, sizeof(line), " %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n",
+                  t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    text << p.timestamp << line;
+  }
+  WriteFileAtomic(path, text.str());
 }
 
 }  // namespace regnet

@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/geometry/camera.h"
 #include "loaders/io/dataset.h"
@@ -33,6 +34,28 @@ namespace regnet {
 // throw regnet::Error naming the file, the line number and what was expected.
 std::unique_ptr<PairDataset> OpenTumDataset(const std::string& dir,
                                             const DatasetOptions& options = {});
+
+// One pose of a trajectory in the benchmark's format, a line "timestamp tx ty
+// tz qx qy qz qw" giving world_from_cam (the camera's position and orientation
+// in the world): groundtruth.txt, and the estimated trajectories the
+// benchmark's tools (evaluate_ate.py, evaluate_rpe.py) read.
+struct TumPose {
+  // The timestamp as spelled in the file, and its value in seconds.
+  std::string timestamp;
+  double time = 0.0;
+  Rigid3d world_from_cam;
+};
+
+// Reads a trajectory file ('#' lines are comments; timestamps must increase
+// strictly; quaternions must have unit norm within 1e-2 and are normalised).
+// Throws regnet::Error naming the file, the line and what was expected.
+std::vector<TumPose> ReadTumTrajectory(const std::string& path);
+
+// Writes `poses` as a trajectory file (a '#' comment line, then one pose per
+// line with 9 decimals, qw >= 0), atomically. Timestamps are written as
+// spelled in TumPose::timestamp.
+void WriteTumTrajectory(const std::vector<TumPose>& poses,
+                        const std::string& path);
 
 // The pinhole camera of a TUM sequence, in this project's continuous pixel
 // coordinates (pixel centres at x + 0.5). TUM and ROS publish principal points

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "loaders/io/dataset.h"
 #include "tests/test_util.h"
 #include "tests/tools/command_test_util.h"
+#include "viz/display.h"
 
 namespace regnet {
 namespace {
@@ -301,16 +303,88 @@ TEST(EvalCommandOptions, CheckRefusesBadValues) {
   bad = options;
   bad.dataset.tum_stride = 0;
   test::ExpectRefused(bad, "--tum-stride");
+  bad = options;
+  bad.report_pairs = -1;
+  test::ExpectRefused(bad, "--report-pairs");
 
   EvalMergeCommandOptions merge;
   merge.dirs = {"a"};
   merge.out = "m";
   EXPECT_NO_THROW(merge.Check());
+  merge.report_pairs = -1;
+  test::ExpectRefused(merge, "--report-pairs");
+  merge.report_pairs = 2;
   merge.out = "";
   test::ExpectRefused(merge, "--out");
 }
 
 // The registered `conventional` method on one real DeMoN pair, through RunEval.
+// On a TUM sequence the summary holds the relative pose error of the chained
+// identity-start trajectory: "keep" stays at the identity, so each E_k is the
+// true pair motion.
+TEST_F(EvalCommandTest, RelativePoseErrorOfATumSequence) {
+  REGNET_REQUIRE_SHARED(tum, "data/tum_fr1_xyz");
+  const std::string out = dir_ + "/tum";
+  ASSERT_EQ(
+      RunFakeEval({"eval", "--data", tum, "--methods", "keep,half", "--trials",
+                   "1", "--out", out, "--quiet", "--no-charts"}),
+      0);
+  const auto dataset = OpenDataset(tum);
+  double sum_t2 = 0.0, sum_r2 = 0.0;
+  for (size_t k = 0; k < dataset->NumPairs(); ++k) {
+    const Rigid3d gt = dataset->ReadPair(k).cam1_from_cam0();
+    sum_t2 += gt.translation.squaredNorm();
+    const double deg = SO3Log(gt.rotation).norm() * 180.0 / M_PI;
+    sum_r2 += deg * deg;
+  }
+  const double n = static_cast<double>(dataset->NumPairs());
+  const auto summary = nlohmann::json::parse(ReadFile(out + "/summary.json"));
+  const auto& keep = summary["results"]["keep"]["tum_fr1_xyz"]["trajectory"];
+  EXPECT_EQ(keep["frames"], 3);
+  EXPECT_EQ(keep["rpe"]["delta_frames"], 1);
+  EXPECT_NEAR(keep["rpe"]["translation_rmse_m"].get<double>(),
+              std::sqrt(sum_t2 / n), 1e-9);
+  EXPECT_NEAR(keep["rpe"]["rotation_rmse_deg"].get<double>(),
+              std::sqrt(sum_r2 / n), 1e-6);
+  // half is halfway to the ground truth: a smaller error.
+  const auto& half = summary["results"]["half"]["tum_fr1_xyz"]["trajectory"];
+  EXPECT_LT(half["rpe"]["translation_rmse_m"].get<double>(),
+            keep["rpe"]["translation_rmse_m"].get<double>());
+  EXPECT_NE(ReadFile(out + "/summary.md").find("RPE transl. RMSE (m)"),
+            std::string::npos);
+}
+
+// report.html: the tables without a display or with --no-charts, and the
+// charts and one figure per method of the chosen pairs with one.
+TEST_F(EvalCommandTest, WritesTheHtmlReport) {
+  const std::string plain = dir_ + "/plain";
+  ASSERT_EQ(RunFakeEval(Args(plain)), 0);
+  const std::string html = ReadFile(plain + "/report.html");
+  EXPECT_NE(html.find("<h2>synthetic_a</h2>"), std::string::npos);
+  EXPECT_NE(html.find("--no-charts"), std::string::npos);
+  EXPECT_EQ(html.find("data:image/png"), std::string::npos);
+  if (!HasDisplay()) GTEST_SKIP() << "no X display for the charts and figures";
+  const std::string drawn = dir_ + "/drawn";
+  ASSERT_EQ(RunFakeEval({"eval", "--data", data_, "--methods", "half,keep",
+                         "--trials", "3", "--out", drawn, "--quiet",
+                         "--report-pairs", "1"}),
+            0);
+  const std::string page = ReadFile(drawn + "/report.html");
+  // Per file 2 charts and 2 figures (one pair, two methods).
+  size_t images = 0;
+  for (size_t at = page.find("src=\"data:image/png;base64,");
+       at != std::string::npos;
+       at = page.find("src=\"data:image/png;base64,", at + 1))
+    ++images;
+  EXPECT_EQ(images, 2u * (2 + 2));
+  for (const char* f : {"figures/synthetic_a/pair0/half.png",
+                        "figures/synthetic_b/pair0/keep.png"}) {
+    EXPECT_TRUE(fs::exists(fs::path(drawn) / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(fs::path(drawn) / "figures/synthetic_a/pair1"));
+  EXPECT_NE(page.find("pair0: half: rot "), std::string::npos);
+}
+
 TEST(EvalCommandRealData, ConventionalOnOneSun3dPair) {
   REGNET_REQUIRE_SHARED(path, "data/demon/sun3d_dev.h5");
   const std::string first = OpenDataset(path)->PairNames().front();

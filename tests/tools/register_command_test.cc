@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "core/eval/metrics.h"
+#include "core/util/check.h"
 #include "loaders/io/dataset.h"
+#include "loaders/io/tum_dataset.h"
 #include "loaders/synth/synth_generator.h"
 #include "tests/test_util.h"
 #include "tests/tools/command_test_util.h"
@@ -231,6 +235,114 @@ TEST(RegisterCommandOptions, CheckRefusesBadValues) {
   bad = options;
   bad.dataset.tum_stride = 0;
   test::ExpectRefused(bad, "--tum-stride");
+}
+
+// A known trajectory of 4 frames (world_from_cam, turning and moving) and its
+// pairs k = (k, k + 1) with their true motions, listed out of order.
+struct KnownSequence {
+  std::vector<std::string> stamps = {"10.000", "10.033", "10.066", "10.100"};
+  std::vector<Rigid3d> world_from_cam;
+  std::vector<SequencePairEstimate> pairs;
+};
+KnownSequence Known() {
+  KnownSequence s;
+  for (int k = 0; k < 4; ++k) {
+    s.world_from_cam.emplace_back(
+        Eigen::AngleAxisd(0.2 * k, Eigen::Vector3d(0.1, 1.0, 0.2).normalized())
+            .toRotationMatrix(),
+        Eigen::Vector3d(1.0 + 0.1 * k, 0.5 - 0.02 * k * k, 1.6));
+  }
+  for (int k : {2, 0, 1}) {
+    s.pairs.push_back({s.stamps[k] + "_" + s.stamps[k + 1],
+                       s.world_from_cam[k + 1].Inverse() * s.world_from_cam[k],
+                       s.world_from_cam[k]});
+  }
+  return s;
+}
+
+std::vector<Rigid3d> Poses(const std::vector<TumPose>& trajectory) {
+  std::vector<Rigid3d> poses;
+  for (const TumPose& p : trajectory) poses.push_back(p.world_from_cam);
+  return poses;
+}
+
+TEST(ChainedTrajectory, TrueMotionsWrittenAndReadBackGiveTheGroundTruth) {
+  const KnownSequence s = Known();
+  const std::string path =
+      test::MakeTempDir("register_trajectory") + "/trajectory.txt";
+  WriteTumTrajectory(ChainedTrajectory(s.pairs), path);
+  const std::vector<TumPose> back = ReadTumTrajectory(path);
+  ASSERT_EQ(back.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(back[k].timestamp, s.stamps[k]);
+    EXPECT_TRUE(back[k].world_from_cam.ToMatrix().isApprox(
+        s.world_from_cam[k].ToMatrix(), 1e-8))
+        << "frame " << k;
+  }
+  const RelativePoseError rpe =
+      ComputeRelativePoseError(s.world_from_cam, Poses(back), 1);
+  EXPECT_EQ(rpe.num_pairs, 3);
+  EXPECT_NEAR(rpe.translation_rmse, 0.0, 1e-8);
+  EXPECT_NEAR(rpe.rotation_rmse_deg, 0.0, 1e-6);
+}
+
+TEST(ChainedTrajectory, ErrorOfOnePairMotionIsItsRelativePoseError) {
+  KnownSequence s = Known();
+  // Pair (1, 2) estimated 5 cm off along x in frame 2: E_1 = gt_1 est_1^-1 has
+  // translation (-0.05, 0, 0); E_0 = E_2 = I.
+  s.pairs[2].cam1_from_cam0 =
+      Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.05, 0, 0)) *
+      s.pairs[2].cam1_from_cam0;
+  const std::vector<TumPose> trajectory = ChainedTrajectory(s.pairs);
+  const RelativePoseError rpe =
+      ComputeRelativePoseError(s.world_from_cam, Poses(trajectory), 1);
+  EXPECT_NEAR(rpe.translation_rmse, std::sqrt(0.05 * 0.05 / 3), 1e-12);
+  EXPECT_NEAR(rpe.rotation_rmse_deg, 0.0, 1e-6);
+  // Frames 0 and 1 are untouched; the error moves every later frame.
+  EXPECT_TRUE(trajectory[1].world_from_cam.ToMatrix().isApprox(
+      s.world_from_cam[1].ToMatrix(), 1e-12));
+  EXPECT_GT((trajectory[3].world_from_cam.translation -
+             s.world_from_cam[3].translation)
+                .norm(),
+            0.04);
+}
+
+TEST(ChainedTrajectory, RefusesPairsThatDoNotChain) {
+  KnownSequence s = Known();
+  s.pairs.erase(s.pairs.begin() + 2);  // frames 1 -> 2 missing
+  try {
+    ChainedTrajectory(s.pairs);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--trajectory"), std::string::npos);
+  }
+}
+
+TEST(RegisterCommand, TrajectoryOfATumSequence) {
+  REGNET_REQUIRE_SHARED(dir, "data/tum_fr1_xyz");
+  const std::string path =
+      test::MakeTempDir("register_tum") + "/trajectory.txt";
+  // A budget of 0 iterations keeps the identity start: every frame stays at
+  // the first frame's ground-truth pose.
+  ASSERT_EQ(Register({dir, "--method", "opencv-rgbd", "--iters", "0",
+                      "--trajectory", path, "--quiet"}),
+            0);
+  const std::vector<TumPose> trajectory = ReadTumTrajectory(path);
+  const std::vector<TumPose> truth =
+      ReadTumTrajectory(dir + "/groundtruth.txt");
+  ASSERT_EQ(trajectory.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(trajectory[k].timestamp, truth[k].timestamp);
+    EXPECT_TRUE(trajectory[k].world_from_cam.ToMatrix().isApprox(
+        truth[0].world_from_cam.ToMatrix(), 1e-8));
+  }
+  // Two pairs leaving the first frame form no chain.
+  const std::string branch = truth[0].timestamp + ":" + truth[1].timestamp +
+                             "," + truth[0].timestamp + ":" +
+                             truth[2].timestamp;
+  EXPECT_NE(Register({dir, "--method", "opencv-rgbd", "--iters", "0",
+                      "--tum-pairs", branch, "--trajectory", path, "--quiet"}),
+            0);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 
@@ -107,6 +109,42 @@ TEST(SuccessByBinCsv, OneLinePerMethodAndBin) {
   EXPECT_NE(csv.find("\"f,1\",b,20,25,1,0\n"), std::string::npos);
   EXPECT_NE(csv.find("\"f,1\",b,10,15,1,1\n"), std::string::npos);
   EXPECT_NE(csv.find("\"f,1\",a,0,5,0,\n"), std::string::npos);
+}
+
+// A sequence: pairs "1_2", "2_3", "3_4" chain four frames. keep stays at the
+// identity, so each E_k of the relative pose error is the pair's ground truth
+// (MakePair: translation (tx, 0.1 tx, 0), no rotation); oracle has none.
+TEST(SummaryMarkdown, ReportsTheRelativePoseErrorOfASequence) {
+  const std::string dir = test::MakeTempDir("eval_sequence");
+  const std::vector<std::string> names = {"1_2", "2_3", "3_4"};
+  const EvaluationReport r = RunEvaluation(
+      FakeOptions({"oracle", "keep"}, 1), {test::MakeInput("seq", names)}, dir);
+  double sum_t2 = 0.0;
+  for (const auto& name : names) {
+    const double tx = 0.05 + 0.03 * (name.back() - '0');
+    sum_t2 += tx * tx * (1.0 + 0.01);
+  }
+  const MethodFileSummary& keep = r.summary.summaries.at("keep").at("seq");
+  const MethodFileSummary& oracle = r.summary.summaries.at("oracle").at("seq");
+  EXPECT_EQ(keep.trajectory_frames, 4);
+  EXPECT_NEAR(keep.trajectory_rpe.translation_rmse, std::sqrt(sum_t2 / 3),
+              1e-12);
+  EXPECT_NEAR(keep.trajectory_rpe.rotation_rmse_deg, 0.0, 1e-9);
+  EXPECT_NEAR(oracle.trajectory_rpe.translation_rmse, 0.0, 1e-12);
+  const std::string md = ReadFile(dir + "/summary.md");
+  EXPECT_NE(md.find("| method | frames | RPE transl. RMSE (m) | RPE rot. RMSE "
+                    "(deg) |"),
+            std::string::npos);
+  char row[128];
+  std::snprintf(row, sizeof(row), "| keep | 4 | %.4f | 0.000 |",
+                std::sqrt(sum_t2 / 3));
+  EXPECT_NE(md.find(row), std::string::npos) << md;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  EXPECT_NE(summary.find("\"translation_rmse_m\""), std::string::npos);
+  // Pairs of another data file form no sequence: no trajectory table.
+  const std::string other = test::MakeTempDir("eval_no_sequence");
+  RunEvaluation(FakeOptions({"keep"}, 1), test::TwoFiles(), other);
+  EXPECT_EQ(ReadFile(other + "/summary.md").find("RPE"), std::string::npos);
 }
 
 }  // namespace

@@ -163,5 +163,56 @@ TEST(Summarize, MeanMedian) {
   EXPECT_DOUBLE_EQ(ComputeMeanMedian({4, 1, 3, 2}).mean, 2.5);
 }
 
+// Identity trials of method "m" on file "seq" over the pairs `names`, pair k
+// with ground truth next_from_prev[k] and the estimate keeping the identity.
+std::vector<TrialRecord> SequenceRecords(
+    const std::vector<std::string>& names,
+    const std::vector<Rigid3d>& next_from_prev) {
+  std::vector<TrialRecord> records;
+  for (size_t k = 0; k < names.size(); ++k) {
+    TrialRecord r = Rec("m", "seq", kIdentityTrial, 1.0, 1.0);
+    r.pair = names[k];
+    r.gt_cam1_from_cam0 = next_from_prev[k];
+    records.push_back(r);
+  }
+  return records;
+}
+
+TEST(Summarize, RelativePoseErrorOfTheChainedIdentityTrials) {
+  // The camera moves 0.1 then 0.2 along x; the estimates keep the identity,
+  // so E_k = gt_k and the RMSE is sqrt((0.1^2 + 0.2^2) / 2).
+  const std::vector<Rigid3d> gt = {
+      Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.1, 0, 0)),
+      Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.2, 0, 0))};
+  // Out of order: the chain is found from the names.
+  const EvaluationSummary s =
+      Summarize(SequenceRecords({"2.0_3.0", "1.0_2.0"}, {gt[1], gt[0]}), {"m"});
+  const MethodFileSummary& e = s.summaries.at("m").at("seq");
+  EXPECT_EQ(e.trajectory_frames, 3);
+  EXPECT_EQ(e.trajectory_rpe.delta, 1);
+  EXPECT_EQ(e.trajectory_rpe.num_pairs, 2);
+  EXPECT_NEAR(e.trajectory_rpe.translation_rmse, std::sqrt((0.01 + 0.04) / 2.0),
+              1e-12);
+  EXPECT_NEAR(e.trajectory_rpe.rotation_rmse_deg, 0.0, 1e-12);
+}
+
+TEST(Summarize, NoTrajectoryWithoutAChainOrGroundTruth) {
+  const std::vector<Rigid3d> gt(2);
+  // A gap between the pairs.
+  EXPECT_EQ(Summarize(SequenceRecords({"1.0_2.0", "3.0_4.0"}, gt), {"m"})
+                .summaries.at("m")
+                .at("seq")
+                .trajectory_frames,
+            0);
+  // Pair files written without the ground truth.
+  std::vector<TrialRecord> records =
+      SequenceRecords({"1.0_2.0", "2.0_3.0"}, gt);
+  records[1].gt_cam1_from_cam0.reset();
+  const MethodFileSummary e =
+      Summarize(records, {"m"}).summaries.at("m").at("seq");
+  EXPECT_EQ(e.trajectory_frames, 0);
+  EXPECT_TRUE(std::isnan(e.trajectory_rpe.translation_rmse));
+}
+
 }  // namespace
 }  // namespace regnet

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "core/util/check.h"
 
@@ -182,6 +183,68 @@ TEST(ReprojectionErrorTest, InvalidGroundTruthAndPointsBehind) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("shifted"), std::string::npos);
   }
+}
+
+// A ground-truth trajectory Q (world_from_cam) and an estimate P that equals it
+// except at frame 2, moved by d = (0.3, 0, 0) in the world and turned by 10
+// deg about its own z.
+struct PerturbedTrajectory {
+  std::vector<Rigid3d> gt, estimate;
+};
+PerturbedTrajectory Perturbed() {
+  PerturbedTrajectory t;
+  t.gt = {Rigid3d(), Rigid3d(Rz(90), Eigen::Vector3d(1, 0, 0)),
+          Rigid3d(Rz(90), Eigen::Vector3d(1, 1, 0))};
+  t.estimate = t.gt;
+  t.estimate[2] = Rigid3d(Rz(90) * Rz(10), Eigen::Vector3d(1.3, 1, 0));
+  return t;
+}
+
+TEST(RelativePoseErrorTest, GroundTruthAgainstItselfIsZero) {
+  const PerturbedTrajectory t = Perturbed();
+  for (int delta : {1, 2}) {
+    const RelativePoseError e = ComputeRelativePoseError(t.gt, t.gt, delta);
+    EXPECT_EQ(e.delta, delta);
+    EXPECT_EQ(e.num_pairs, 3 - delta);
+    EXPECT_NEAR(e.translation_rmse, 0.0, 1e-15);
+    EXPECT_NEAR(e.rotation_rmse_deg, 0.0, 1e-12);
+  }
+}
+
+TEST(RelativePoseErrorTest, PerturbedTrajectoryMatchesTheHandComputation) {
+  const PerturbedTrajectory t = Perturbed();
+  // delta 1: E_0 = I; E_1 = (Q1^-1 Q2)^-1 (P1^-1 P2) = Q2^-1 P2 = (Rz(10),
+  // R2^T d), so |trans| = 0.3 and angle = 10 deg.
+  const RelativePoseError e1 = ComputeRelativePoseError(t.gt, t.estimate, 1);
+  EXPECT_EQ(e1.num_pairs, 2);
+  EXPECT_NEAR(e1.translation_rmse, std::sqrt((0.0 + 0.09) / 2.0), 1e-12);
+  EXPECT_NEAR(e1.rotation_rmse_deg, std::sqrt((0.0 + 100.0) / 2.0), 1e-9);
+  // delta 2: the one E_0 = Q2^-1 P2.
+  const RelativePoseError e2 = ComputeRelativePoseError(t.gt, t.estimate, 2);
+  EXPECT_EQ(e2.num_pairs, 1);
+  EXPECT_NEAR(e2.translation_rmse, 0.3, 1e-12);
+  EXPECT_NEAR(e2.rotation_rmse_deg, 10.0, 1e-9);
+}
+
+TEST(RelativePoseErrorTest, DoesNotDependOnTheEstimateWorldFrame) {
+  const PerturbedTrajectory t = Perturbed();
+  const Rigid3d other_from_world(Rz(-35), Eigen::Vector3d(4, -2, 7));
+  std::vector<Rigid3d> moved;
+  for (const Rigid3d& p : t.estimate) moved.push_back(other_from_world * p);
+  const RelativePoseError a = ComputeRelativePoseError(t.gt, t.estimate, 1);
+  const RelativePoseError b = ComputeRelativePoseError(t.gt, moved, 1);
+  EXPECT_NEAR(a.translation_rmse, b.translation_rmse, 1e-12);
+  EXPECT_NEAR(a.rotation_rmse_deg, b.rotation_rmse_deg, 1e-9);
+}
+
+TEST(RelativePoseErrorTest, TooFewFramesAndMismatchedTrajectories) {
+  const PerturbedTrajectory t = Perturbed();
+  const RelativePoseError e = ComputeRelativePoseError(t.gt, t.estimate, 3);
+  EXPECT_EQ(e.num_pairs, 0);
+  EXPECT_TRUE(std::isnan(e.translation_rmse));
+  EXPECT_TRUE(std::isnan(e.rotation_rmse_deg));
+  EXPECT_THROW(ComputeRelativePoseError(t.gt, {t.gt[0]}, 1), Error);
+  EXPECT_THROW(ComputeRelativePoseError(t.gt, t.gt, 0), Error);
 }
 
 }  // namespace

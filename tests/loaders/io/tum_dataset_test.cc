@@ -8,7 +8,9 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/util/check.h"
 #include "tests/test_util.h"
@@ -433,6 +435,63 @@ TEST(TumDatasetReal, Fr1XyzLoadsWithGroundTruthPoses) {
   for (float d : p0.v0.depth.vector()) max_depth = std::max(max_depth, d);
   EXPECT_LT(max_depth, 10.0f);
   EXPECT_GT(max_depth, 0.5f);
+}
+
+TEST(TumTrajectory, WrittenFileReadsBackAsTheSamePoses) {
+  const std::string path = test::MakeTempDir("tum_trajectory") + "/traj.txt";
+  std::vector<TumPose> poses;
+  for (int k = 0; k < 4; ++k) {
+    TumPose p;
+    p.timestamp = "1305031102." + std::to_string(175304 + 33000 * k);
+    p.time = std::stod(p.timestamp);
+    // Rotations past 180 deg about a tilted axis: a quaternion with w < 0
+    // before it is made canonical.
+    p.world_from_cam = Rigid3d(
+        Eigen::AngleAxisd(1.2 * k, Eigen::Vector3d(0.3, -1, 0.5).normalized())
+            .toRotationMatrix(),
+        Eigen::Vector3d(1.3 - 0.01 * k, 0.62, 1.66 + 0.02 * k));
+    poses.push_back(p);
+  }
+  WriteTumTrajectory(poses, path);
+  const std::vector<TumPose> back = ReadTumTrajectory(path);
+  ASSERT_EQ(back.size(), poses.size());
+  for (size_t k = 0; k < poses.size(); ++k) {
+    EXPECT_EQ(back[k].timestamp, poses[k].timestamp);
+    EXPECT_DOUBLE_EQ(back[k].time, poses[k].time);
+    EXPECT_TRUE(back[k].world_from_cam.ToMatrix().isApprox(
+        poses[k].world_from_cam.ToMatrix(), 1e-8))
+        << "pose " << k;
+  }
+  // The benchmark's layout: a comment, then 8 columns with qw >= 0.
+  std::ifstream file(path);
+  std::string line;
+  std::getline(file, line);
+  EXPECT_EQ(line.rfind("# timestamp tx ty tz qx qy qz qw", 0), 0u);
+  while (std::getline(file, line)) {
+    std::istringstream ss(line);
+    std::vector<double> v;
+    std::string token;
+    while (ss >> token) v.push_back(std::stod(token));
+    ASSERT_EQ(v.size(), 8u) << line;
+    EXPECT_GE(v[7], 0.0) << line;
+  }
+  TumPose bad = poses[0];
+  bad.timestamp = "1 2";
+  ExpectError([&] { WriteTumTrajectory({bad}, path); }, {"timestamp"});
+}
+
+TEST(TumTrajectory, ReadsGroundTruthFilesAsTheDatasetDoes) {
+  Sequence s = StandardSequence();
+  const std::string dir = s.Write();
+  const std::vector<TumPose> poses =
+      ReadTumTrajectory(dir + "/groundtruth.txt");
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_EQ(poses[1].timestamp, "2.0");
+  EXPECT_EQ(poses[1].time, 2.0);
+  EXPECT_TRUE(
+      poses[1].world_from_cam.translation.isApprox(Eigen::Vector3d(1.5, 0, 0)));
+  ExpectError([&] { ReadTumTrajectory(dir + "/rgb.txt"); },
+              {"rgb.txt:3", "8 numbers"});
 }
 
 }  // namespace
