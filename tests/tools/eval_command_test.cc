@@ -363,6 +363,10 @@ TEST_F(EvalCommandTest, WritesTheHtmlReport) {
   EXPECT_NE(html.find("<h2>synthetic_a</h2>"), std::string::npos);
   EXPECT_NE(html.find("--no-charts"), std::string::npos);
   EXPECT_EQ(html.find("data:image/png"), std::string::npos);
+  // eval-merge writes the same page for the merged directory.
+  const std::string merged = dir_ + "/merged";
+  ASSERT_EQ(RunCli({"eval-merge", plain, "--out", merged, "--no-charts"}), 0);
+  EXPECT_EQ(ReadFile(merged + "/report.html"), html);
   if (!HasDisplay()) GTEST_SKIP() << "no X display for the charts and figures";
   const std::string drawn = dir_ + "/drawn";
   ASSERT_EQ(RunFakeEval({"eval", "--data", data_, "--methods", "half,keep",
