@@ -261,6 +261,17 @@ void PrintJson(const std::vector<PairOutcome>& outcomes,
   std::printf("%s\n", doc.dump(2).c_str());
 }
 
+// SequenceChainOrder, or an error naming --trajectory.
+std::vector<size_t> TrajectoryChainOrder(const std::vector<std::string>& names,
+                                         std::vector<std::string>* frames) {
+  const auto order = SequenceChainOrder(names, frames);
+  REGNET_CHECK(order.has_value())
+      << "--trajectory: the pairs do not chain consecutive frames (names "
+         "'<t0>_<t1>', each pair starting at the frame where another ends, "
+         "as a TUM sequence with --tum-stride 1 gives)";
+  return *order;
+}
+
 // Writes the chained trajectory of the outcomes and says so on stderr (stdout
 // may be JSON).
 void WriteTrajectory(const std::vector<PairOutcome>& outcomes,
@@ -291,15 +302,11 @@ std::vector<TumPose> ChainedTrajectory(
     const std::vector<SequencePairEstimate>& pairs) {
   std::vector<std::string> names, frames;
   for (const auto& p : pairs) names.push_back(p.name);
-  const auto order = SequenceChainOrder(names, &frames);
-  REGNET_CHECK(order.has_value())
-      << "--trajectory: the pairs do not chain consecutive frames (names "
-         "'<t0>_<t1>', each pair starting at the frame where another ends, "
-         "as a TUM sequence with --tum-stride 1 gives)";
+  const std::vector<size_t> order = TrajectoryChainOrder(names, &frames);
   std::vector<Rigid3d> next_from_prev;
-  for (size_t i : *order) next_from_prev.push_back(pairs[i].cam1_from_cam0);
-  const std::vector<Rigid3d> world_from_cam = ChainPairMotions(
-      pairs[order->front()].world_from_cam0_gt, next_from_prev);
+  for (size_t i : order) next_from_prev.push_back(pairs[i].cam1_from_cam0);
+  const std::vector<Rigid3d> world_from_cam =
+      ChainPairMotions(pairs[order.front()].world_from_cam0_gt, next_from_prev);
   std::vector<TumPose> trajectory;
   for (size_t k = 0; k < frames.size(); ++k) {
     TumPose pose;
@@ -335,6 +342,12 @@ void RegisterCommand(const RegisterCommandOptions& options) {
   auto method = CreateRegistrationMethod(options.method, method_options);
   auto dataset = OpenDataset(options.data, options.dataset);
   const std::vector<size_t> indices = PairIndices(*dataset, options.pairs);
+  if (!options.trajectory.empty()) {
+    // Refuse before any work when the pairs cannot make a trajectory.
+    std::vector<std::string> names;
+    for (size_t index : indices) names.push_back(dataset->PairNames()[index]);
+    TrajectoryChainOrder(names, nullptr);
+  }
 
   std::vector<PairOutcome> outcomes;
   ProgressBar progress("register " + options.method,
