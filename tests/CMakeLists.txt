@@ -26,7 +26,8 @@ target_link_libraries(regnet_test_main PUBLIC GTest::gtest regnet_util)
 regnet_add_test(NAME core_util_test
   SOURCES core/util/file_util_test.cc core/util/fnv1a_test.cc
           core/util/parallel_test.cc core/util/progress_bar_test.cc
-          core/util/string_util_test.cc core/util/zip_integrity_test.cc
+          core/util/string_util_test.cc core/util/temporary_files_test.cc
+          core/util/zip_integrity_test.cc
   LIBS regnet_util)
 regnet_add_test(NAME core_geometry_test
   SOURCES core/geometry/camera_test.cc core/geometry/image_ops_test.cc
@@ -115,6 +116,10 @@ regnet_add_test(NAME tools_test
           tools/register_command_test.cc tools/render_command_test.cc
           tools/synth_command_test.cc tools/train_command_test.cc
   LIBS regnet_tools CLI11::CLI11 nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+# The signal tests run the built executable.
+add_dependencies(tools_test regnet)
+target_compile_definitions(tools_test PRIVATE
+  REGNET_BINARY="$<TARGET_FILE:regnet>")
 
 # No include runs from a lower library to a higher one; LibTorch stays in
 # core/nn and core/methods.

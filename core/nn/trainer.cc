@@ -409,6 +409,7 @@ ResumePoint Resume(const TrainOptions& options, TrainerImpl* trainer) {
     for (auto& item : loaded->named_parameters(true))
       dst[item.key()].copy_(item.value());
   }
+  CheckRegularFile(options.resume_path + ".adam");
   torch::load(trainer->optimizer(), options.resume_path + ".adam");
   ResumePoint resume;
   resume.step = std::stoll(info.MetadataValue("step"));

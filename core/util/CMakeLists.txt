@@ -1,5 +1,5 @@
 # regnet_util: errors, files, strings, hashing, parallel-for, progress bars,
-# malloc tuning.
+# malloc tuning, temporaries removed on signals.
 add_library(regnet_util
   file_util.cc
   fnv1a.cc
@@ -7,6 +7,7 @@ add_library(regnet_util
   parallel.cc
   progress_bar.cc
   string_util.cc
+  temporary_files.cc
   zip_integrity.cc
 )
 target_include_directories(regnet_util PUBLIC

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/util/check.h"
+#include "core/util/file_util.h"
 
 namespace regnet {
 
@@ -33,6 +34,7 @@ std::string Fnv1a64Hex(const std::string& bytes) {
 }
 
 std::string HashFileHex(const std::string& path) {
+  CheckRegularFile(path);
   std::ifstream file(path, std::ios::binary);
   REGNET_CHECK(file) << path << ": cannot open for hashing";
   uint64_t h = kFnv1a64Basis;

@@ -57,6 +57,10 @@ struct WriteOptions {
   // DeMoN h5: libwebp's lossy effort, 0 (fastest) .. 6 (smallest files); 4 is
   // libwebp's default. Quality is set by webp_quality either way.
   int webp_method = 4;
+  // Replace an existing output (a file, or a directory that is not empty);
+  // without it the writer refuses one. The replacement happens at Commit(), so
+  // a failed run leaves the old output as it was.
+  bool overwrite = false;
 
   void Check() const;
 };

@@ -1,5 +1,6 @@
 #include "loaders/io/demon_h5_writer.h"
 
+#include <filesystem>
 #include <set>
 #include <vector>
 
@@ -143,6 +144,9 @@ class DemonH5Writer : public PairWriter {
  public:
   DemonH5Writer(const std::string& path, const WriteOptions& options)
       : options_(options), output_(path) {
+    std::error_code ec;
+    REGNET_CHECK(options_.overwrite || !std::filesystem::exists(path, ec))
+        << path << ": already exists (expected a new file)";
     // (Not options_.Check(): that lives in dataset.cc, which the ASan fuzz
     // build does not compile.)
     REGNET_CHECK(options_.webp_quality >= 0 && options_.webp_quality <= 100)

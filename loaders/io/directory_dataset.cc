@@ -419,13 +419,17 @@ std::string NormalizedDir(const std::string& dir) {
 
 class DirectoryWriter : public PairWriter {
  public:
-  explicit DirectoryWriter(const std::string& dir) : out_(NormalizedDir(dir)) {
+  DirectoryWriter(const std::string& dir, bool overwrite)
+      : out_(NormalizedDir(dir)), overwrite_(overwrite) {
     const fs::path target(out_.path());
     std::error_code ec;
     if (fs::exists(target, ec)) {
-      REGNET_CHECK(IsDir(target) && fs::is_empty(target, ec) && !ec)
+      REGNET_CHECK(IsDir(target) &&
+                   (overwrite || (fs::is_empty(target, ec) && !ec)))
           << out_.path()
-          << ": already exists (expected a new or empty directory)";
+          << (IsDir(target)
+                  ? ": already exists (expected a new or empty directory)"
+                  : ": exists and is not a directory");
     }
     if (target.has_parent_path())
       fs::create_directories(target.parent_path(), ec);
@@ -462,7 +466,11 @@ class DirectoryWriter : public PairWriter {
   void Commit() override {
     std::lock_guard<std::mutex> lock(mutex_);
     REGNET_CHECK(!committed_) << out_.path() << ": committed twice";
-    out_.Commit();
+    if (overwrite_) {
+      out_.CommitReplacingDirectory();
+    } else {
+      out_.Commit();
+    }
     committed_ = true;
   }
 
@@ -493,6 +501,8 @@ class DirectoryWriter : public PairWriter {
   }
 
   AtomicOutput out_;
+  // Replace an existing directory at Commit() (WriteOptions::overwrite).
+  bool overwrite_ = false;
   std::mutex mutex_;
   std::set<std::string> written_;
   bool committed_ = false;
@@ -551,7 +561,7 @@ std::unique_ptr<PairDataset> OpenDirectoryDataset(const std::string& dir) {
 std::unique_ptr<PairWriter> CreateDirectoryWriter(const std::string& dir,
                                                   const WriteOptions& options) {
   options.Check();
-  return std::make_unique<DirectoryWriter>(dir);
+  return std::make_unique<DirectoryWriter>(dir, options.overwrite);
 }
 
 }  // namespace regnet

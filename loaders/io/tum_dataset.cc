@@ -38,6 +38,7 @@ struct Line {
 };
 
 std::vector<Line> ReadLines(const std::string& path) {
+  CheckRegularFile(path);
   std::ifstream file(path);
   REGNET_CHECK(file) << path << ": cannot open for reading";
   std::vector<Line> lines;

@@ -1,8 +1,10 @@
 #include "core/util/file_util.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "core/util/check.h"
@@ -42,6 +44,50 @@ TEST(FileUtil, WriteFileAtomicReplacesAndReadFileReadsBack) {
   }
   EXPECT_EQ(entries, 1);
   EXPECT_THROW(ReadFile(dir + "/missing"), Error);
+}
+
+TEST(FileUtil, CheckRegularFileRefusesWhatCannotBeReadAsAFile) {
+  const std::string dir = test::MakeTempDir("file_util");
+  const std::string file = dir + "/a.bin", fifo = dir + "/fifo";
+  WriteFileAtomic(file, "x");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NO_THROW(CheckRegularFile(file));
+  const auto message = [](const std::string& path) {
+    try {
+      CheckRegularFile(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message(fifo).find("not a regular file"), std::string::npos);
+  EXPECT_NE(message(dir).find("is a directory"), std::string::npos);
+  EXPECT_NE(message(dir + "/missing").find("no such file"), std::string::npos);
+  // ReadFile refuses the FIFO instead of blocking on it.
+  EXPECT_THROW(ReadFile(fifo), Error);
+}
+
+TEST(AtomicOutput, CommitReplacingDirectoryReplacesAWholeTree) {
+  namespace fs = std::filesystem;
+  const fs::path dir = test::MakeTempDir("file_util");
+  const fs::path target = dir / "out";
+  fs::create_directories(target / "old_pair");
+  std::ofstream(target / "old_pair" / "v0.png") << "old";
+  {
+    AtomicOutput out(target.string());
+    fs::create_directories(fs::path(out.tmp_path()) / "new_pair");
+    // A non-empty directory is not replaced by a plain Commit().
+    EXPECT_THROW(out.Commit(), Error);
+    out.CommitReplacingDirectory();
+  }
+  EXPECT_TRUE(fs::exists(target / "new_pair"));
+  EXPECT_FALSE(fs::exists(target / "old_pair"));
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 1);  // no temporary and no old tree left
 }
 
 }  // namespace
