@@ -65,12 +65,12 @@ void ConvertCommandOptions::Check() const {
   REGNET_CHECK(!input.empty()) << "the input dataset is required";
   REGNET_CHECK(!output.empty()) << "--to is required";
   ParseShard(shard);
-  REGNET_CHECK(jobs >= 1 && jobs <= 1024)
-      << "--jobs must be in [1, 1024], got " << jobs;
+  CheckInRange("--jobs", jobs, kJobsRange);
   REGNET_CHECK(write.webp_quality >= 0 && write.webp_quality <= 100)
       << "--quality must be in [0, 100], got " << write.webp_quality;
   write.Check();
   CheckDatasetOptions(dataset);
+  CheckOutputPath(output, "--to", write.overwrite);
 }
 
 void ConvertCommand(const ConvertCommandOptions& options) {
@@ -127,10 +127,8 @@ int RunConvert(int argc, char** argv) {
   app.add_option("--select", options.select,
                  "pairs to convert: a glob on pair names (e.g. 'sun3d_*') or "
                  "an index range A:B = [A, B) in dataset order");
-  app.add_option("--jobs", options.jobs,
-                 "threads (decode / encode in parallel)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+  AddIntOption(app, "--jobs", &options.jobs,
+               "threads (decode / encode in parallel)", kJobsRange);
   app.add_option("--shard", options.shard, "k/n: convert only shard k of n")
       ->capture_default_str();
   app.add_flag("--lossless", options.write.lossless,
@@ -140,6 +138,7 @@ int RunConvert(int argc, char** argv) {
       ->capture_default_str();
   AddDatasetOptions(app, &options.dataset);
   app.add_flag("--quiet", options.quiet, "no progress bar");
+  AddForceOption(app, &options.write.overwrite);
   return RunCommand(app, argc, argv, [&]() {
     ConvertCommand(options);
     return 0;

@@ -19,11 +19,12 @@ struct ConvertCommandOptions {
   // "k/n" (--shard): convert only every n-th selected pair, starting at the
   // k-th, so the n tasks of an array job split one input.
   std::string shard = "1/1";
-  // Threads decoding and encoding pairs (--jobs), in [1, 1024].
+  // Threads decoding and encoding pairs (--jobs), in kJobsRange.
   int jobs = 1;
   // No progress bar and no closing line (--quiet).
   bool quiet = false;
-  // WebP settings of a DeMoN output (--lossless, --quality).
+  // WebP settings of a DeMoN output (--lossless, --quality), and whether an
+  // existing output is replaced (--force sets write.overwrite).
   WriteOptions write;
   // How TUM sequences are paired (--tum-*).
   DatasetOptions dataset;

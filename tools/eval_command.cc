@@ -3,6 +3,8 @@
 // loaders/io, runs the evaluation, and draws the charts with viz/.
 #include "tools/eval_command.h"
 
+#include <fnmatch.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -174,6 +176,69 @@ std::vector<EvaluationInput> OpenInputs(
   return inputs;
 }
 
+// True when `dir` holds an evaluation (OUT/pairs or OUT/report.json).
+bool IsEvaluationDir(const fs::path& dir) {
+  return IsDir(dir / "pairs") || IsFile(dir / "report.json");
+}
+
+// Refuses an --out that holds anything but an evaluation, and an evaluation
+// unless it is resumed (eval) or --force discards it (eval and eval-merge).
+void PrepareOutput(const std::string& out, bool force, bool resume) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(out, ec))) return;
+  REGNET_CHECK(IsDir(out)) << "--out " << out
+                           << ": exists and is not a directory";
+  if (fs::is_empty(out, ec) && !ec) return;
+  REGNET_CHECK(IsEvaluationDir(out))
+      << "--out " << out
+      << ": a non-empty directory that holds no evaluation; give a new or "
+         "empty directory";
+  if (resume && !force) return;
+  REGNET_CHECK(force) << "--out " << out
+                      << ": already holds an evaluation (pass --force to "
+                         "replace it)";
+  fs::remove_all(out, ec);
+  REGNET_CHECK(!ec) << "--out " << out
+                    << ": cannot remove the earlier evaluation: "
+                    << ec.message();
+}
+
+// An empty selection is an error: a run that evaluates nothing would exit 0
+// with an empty report.
+void CheckSelection(const EvalCommandOptions& options,
+                    const std::vector<EvaluationInput>& inputs) {
+  size_t total = 0, matched = 0;
+  for (const EvaluationInput& in : inputs) {
+    total += in.pair_names.size();
+    for (const std::string& name : in.pair_names) {
+      matched += options.pairs.empty() ||
+                 fnmatch(options.pairs.c_str(), name.c_str(), 0) == 0;
+    }
+  }
+  REGNET_CHECK(matched > 0)
+      << (options.pairs.empty() ? std::string("--data")
+                                : "--pairs '" + options.pairs + "'")
+      << " selects none of the " << total << " pairs of " << options.data;
+  const Shard shard = ParseShard(options.shard);
+  REGNET_CHECK(matched >= static_cast<size_t>(shard.index))
+      << "--shard " << options.shard << " selects no pair: only " << matched
+      << " pairs are selected";
+}
+
+// The learned methods run at their model's input size: say so when --size
+// asks for another.
+void NoteModelInputSize(const EvalCommandOptions& options) {
+  if (options.size.empty()) return;
+  for (const std::string& m : SplitList(options.methods)) {
+    if (UsesModelInputSize(m)) {
+      std::fprintf(stderr,
+                   "note: --size %s does not apply to %s, which registers at "
+                   "its model's input size\n",
+                   options.size.c_str(), m.c_str());
+    }
+  }
+}
+
 }  // namespace
 
 bool WriteEvaluationCharts(const EvaluationReport& report,
@@ -205,23 +270,24 @@ void EvalCommandOptions::Check() const {
       << "--preset must be paper or wide, got '" << preset << "'";
   REGNET_CHECK(!out.empty()) << "--out is required";
   const EvaluationOptions& e = evaluation;
-  REGNET_CHECK(e.num_trials >= 0)
-      << "--trials must be >= 0, got " << e.num_trials;
-  REGNET_CHECK(e.iterations_per_level >= 0)
-      << "--iters must be >= 0, got " << e.iterations_per_level;
+  CheckInRange("--trials", e.num_trials, kTrialsRange);
+  CheckInRange("--iters", e.iterations_per_level, kItersRange);
   REGNET_CHECK(e.conventional_max_points >= 0)
       << "--max-points must be >= 0, got " << e.conventional_max_points;
-  REGNET_CHECK(e.num_jobs >= 1) << "--jobs must be >= 1, got " << e.num_jobs;
-  REGNET_CHECK(e.threads_per_method >= 1)
-      << "--threads must be >= 1, got " << e.threads_per_method;
+  CheckInRange("--jobs", e.num_jobs, kJobsRange);
+  CheckInRange("--threads", e.threads_per_method, kThreadsRange);
   EvaluationOptionsFor(*this).Check();
   CheckDatasetOptions(dataset);
+  CheckInputFile(e.model_path, "--model");
 }
 
 EvaluationReport EvalCommand(const EvalCommandOptions& options) {
   options.Check();
+  PrepareOutput(options.out, options.force, /*resume=*/true);
   std::vector<std::shared_ptr<PairDataset>> datasets;
   const std::vector<EvaluationInput> inputs = OpenInputs(options, &datasets);
+  CheckSelection(options, inputs);
+  NoteModelInputSize(options);
   const EvaluationReport report =
       RunEvaluation(EvaluationOptionsFor(options), inputs, options.out);
   ChartsOrNote(report, options.out, !options.no_charts);
@@ -238,10 +304,16 @@ EvaluationReport EvalCommand(const EvalCommandOptions& options) {
 void EvalMergeCommandOptions::Check() const {
   REGNET_CHECK(!dirs.empty()) << "eval-merge needs at least one directory";
   REGNET_CHECK(!out.empty()) << "--out is required";
+  for (const std::string& dir : dirs) {
+    std::error_code ec;
+    REGNET_CHECK(!fs::equivalent(dir, out, ec))
+        << "--out " << out << " is one of the directories merged";
+  }
 }
 
 EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options) {
   options.Check();
+  PrepareOutput(options.out, options.force, /*resume=*/false);
   const EvaluationReport report = MergeEvaluations(options.dirs, options.out);
   ChartsOrNote(report, options.out, !options.no_charts);
   std::printf("merged %zu directories: %zu trials\n", options.dirs.size(),
@@ -274,41 +346,42 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
       ->required();
   app.add_option("--mode", options.mode, "rgbd (D0 given) or mono")
       ->capture_default_str();
-  app.add_option("--trials", e.num_trials,
-                 "distorted starts per pair (plus the identity start)")
-      ->capture_default_str();
+  AddIntOption(app, "--trials", &e.num_trials,
+               "distorted starts per pair (plus the identity start)",
+               kTrialsRange);
   app.add_option(
          "--preset", options.preset,
          "distortion: paper (10 deg, 0.1 mean depth) or wide (20 deg, 0.25)")
       ->capture_default_str();
-  app.add_option("--iters", e.iterations_per_level,
-                 "LM iterations per pyramid level")
-      ->capture_default_str();
+  AddIntOption(app, "--iters", &e.iterations_per_level,
+               "LM iterations per pyramid level", kItersRange);
   app.add_option("--max-points", e.conventional_max_points,
                  "conventional: at most about N points per pyramid level (the "
                  "pixel of largest gradient of each block); 0 = every pixel "
                  "with depth, else at least 32")
       ->capture_default_str();
-  app.add_option("--seed", e.seed, "seed of the distortions")
-      ->capture_default_str();
+  AddSeedOption(app, &e.seed, "seed of the distortions");
   app.add_option("--out", options.out,
-                 "output directory (created; resumed if present)")
+                 "output directory: created, or resumed when it holds an "
+                 "evaluation (--force discards that evaluation instead)")
       ->required();
   app.add_option("--model", e.model_path, "model file for the learned methods");
-  app.add_option("--size", options.size,
-                 "working size WxH handed to the methods");
-  app.add_option("--jobs", e.num_jobs, "pairs evaluated in parallel")
-      ->capture_default_str();
-  app.add_option("--threads", e.threads_per_method,
-                 "threads per method instance")
-      ->capture_default_str();
+  AddSizeOption(app, &options.size,
+                "working size WxH handed to the methods (the learned ones use "
+                "their model's input size)");
+  AddIntOption(app, "--jobs", &e.num_jobs, "pairs evaluated in parallel",
+               kJobsRange);
+  AddIntOption(app, "--threads", &e.threads_per_method,
+               "threads per method instance", kThreadsRange);
   app.add_option("--shard", options.shard, "evaluate share k of n of the pairs")
       ->capture_default_str();
   app.add_option("--pairs", options.pairs,
-                 "only pairs whose name matches this glob");
+                 "only pairs whose name matches this glob; a glob that "
+                 "matches no pair is an error");
   AddDatasetOptions(app, &options.dataset);
   app.add_flag("--quiet", e.quiet, "no progress bar");
   app.add_flag("--no-charts", options.no_charts, "skip the PNG charts");
+  AddForceOption(app, &options.force);
   return RunCommand(app, argc, argv, [&]() {
     EvalCommand(options);
     return 0;
@@ -328,8 +401,12 @@ int RunEvalMerge(int argc, char** argv) {
   EvalMergeCommandOptions options;
   app.add_option("dirs", options.dirs, "evaluation output directories")
       ->required();
-  app.add_option("--out", options.out, "output directory")->required();
+  app.add_option("--out", options.out,
+                 "output directory, new or empty (--force replaces an "
+                 "evaluation there)")
+      ->required();
   app.add_flag("--no-charts", options.no_charts, "skip the PNG charts");
+  AddForceOption(app, &options.force);
   return RunCommand(app, argc, argv, [&]() {
     EvalMergeCommand(options);
     return 0;

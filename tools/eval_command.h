@@ -25,10 +25,13 @@ struct EvalCommandOptions {
   std::string shard = "1/1";
   // Only pairs whose name matches this glob (--pairs); "" = all.
   std::string pairs;
-  // Output directory (--out), created, or resumed when present.
+  // Output directory (--out), created, or resumed when it holds an
+  // evaluation.
   std::string out;
   // No PNG charts (--no-charts).
   bool no_charts = false;
+  // Discard an evaluation already in --out and start over (--force).
+  bool force = false;
   // The evaluation's other settings: --trials, --iters, --max-points, --seed,
   // --model, --jobs, --threads and --quiet set them one to one. Its method
   // list, mode, preset, size, shard and glob come from the fields above. Tests
@@ -48,10 +51,12 @@ EvaluationReport EvalCommand(const EvalCommandOptions& options);
 struct EvalMergeCommandOptions {
   // `regnet eval` output directories of one configuration.
   std::vector<std::string> dirs;
-  // Output directory (--out).
+  // Output directory (--out): new or empty.
   std::string out;
   // No PNG charts (--no-charts).
   bool no_charts = false;
+  // Replace an evaluation already in --out (--force).
+  bool force = false;
 
   void Check() const;
 };

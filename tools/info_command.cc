@@ -143,8 +143,7 @@ void PrintTable(const std::string& path, const std::vector<PairInfo>& infos) {
 
 void InfoCommandOptions::Check() const {
   REGNET_CHECK(!path.empty()) << "the dataset PATH is required";
-  REGNET_CHECK(jobs >= 1 && jobs <= 1024)
-      << "--jobs must be in [1, 1024], got " << jobs;
+  CheckInRange("--jobs", jobs, kJobsRange);
   CheckDatasetOptions(dataset);
 }
 
@@ -177,9 +176,7 @@ int RunInfo(int argc, char** argv) {
   InfoCommandOptions options;
   app.add_option("path", options.path, "dataset file or directory")->required();
   app.add_flag("--json", options.json, "machine-readable output on stdout");
-  app.add_option("--jobs", options.jobs, "decoding threads")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+  AddIntOption(app, "--jobs", &options.jobs, "decoding threads", kJobsRange);
   AddDatasetOptions(app, &options.dataset);
   return RunCommand(app, argc, argv, [&]() {
     InfoCommand(options);

@@ -13,7 +13,7 @@ struct InfoCommandOptions {
   std::string path;
   // Print JSON instead of the table (--json).
   bool json = false;
-  // Threads decoding pairs (--jobs), in [1, 1024].
+  // Threads decoding pairs (--jobs), in kJobsRange.
   int jobs = 1;
   // How TUM sequences are paired (--tum-*).
   DatasetOptions dataset;

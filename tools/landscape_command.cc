@@ -145,7 +145,8 @@ struct LandscapeCli {
   int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2,
       batch = 256;
   double lambda = 1e-3, basin_max = 10.0;
-  bool no_basin = false, fixed_lambda = false, adaptive_lambda = false;
+  bool no_basin = false, fixed_lambda = false, adaptive_lambda = false,
+       force = false;
   // Whether --lambda / --levels were given (the model's defaults differ).
   bool lambda_given = false, levels_given = false;
 };
@@ -162,9 +163,8 @@ void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
          "half-width per axis: rotations in degrees ('10deg', '10') or "
          "'0.1rad', translations in depth units; one value for all axes")
       ->capture_default_str();
-  app->add_option("--grid", c->grid,
-                  "cells per axis (odd: the ground truth is a cell)")
-      ->capture_default_str();
+  AddGridOption(*app, &c->grid,
+                "cells per axis (odd: the ground truth is a cell)");
   app->add_option("--jacobian", c->jacobians,
                   "comma list of numerical, learned")
       ->capture_default_str();
@@ -180,15 +180,14 @@ void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
   app->add_option("--levels", c->num_levels,
                   "photometric pyramid levels built (not with --model)")
       ->capture_default_str();
-  app->add_option("--size", c->size,
-                  "working resolution WxH (default: stored; not with --model)");
+  AddSizeOption(*app, &c->size,
+                "working resolution WxH (default: stored; not with --model)");
   app->add_option("--lambda", c->lambda,
                   "LM damping of the step field and first step (default with "
                   "--model: the model's lm_lambda)")
       ->capture_default_str();
-  app->add_option("--iterations", c->iterations,
-                  "basin: LM iterations from each cell")
-      ->capture_default_str();
+  AddIntOption(*app, "--iterations", &c->iterations,
+               "basin: LM iterations from each cell", kItersRange);
   app->add_flag(
       "--fixed-lambda", c->fixed_lambda,
       "basin: take every step with constant damping (no acceptance test; the "
@@ -201,8 +200,7 @@ void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
          "basin colour scale: reprojection error (% of width) at the top")
       ->capture_default_str();
   app->add_flag("--no-basin", c->no_basin, "skip the convergence basin");
-  app->add_option("--threads", c->threads, "CPU threads")
-      ->capture_default_str();
+  AddIntOption(*app, "--threads", &c->threads, "CPU threads", kThreadsRange);
   app->add_option("--batch", c->batch,
                   "poses per batched evaluation or solver call (bounds memory)")
       ->capture_default_str();
@@ -554,8 +552,13 @@ int RunLandscape(int argc, char** argv) {
   LandscapeCli c;
   AddLandscapeOptions(&app, &c);
   AddDatasetOptions(app, &c.dataset);
+  AddForceOption(app, &c.force);
   return RunCommand(app, argc, argv, [&]() {
     CheckDatasetOptions(c.dataset);
+    CheckInputFile(c.model, "--model");
+    CheckOutputPath(c.out, "--out", c.force);
+    int width = 0, height = 0;
+    if (!c.size.empty()) ParseSize(c.size, &width, &height);
     c.lambda_given = app.count("--lambda") > 0;
     c.levels_given = app.count("--levels") > 0;
     RequireDisplay("regnet landscape");

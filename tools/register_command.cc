@@ -247,8 +247,12 @@ void PrintJson(const std::vector<PairOutcome>& outcomes,
       {"method", method},
       {"init", options.init},
       {"iterations_per_level", method_options.iterations_per_level},
-      {"width", method_options.width},
-      {"height", method_options.height},
+      // The working size: --size, or null when every pair is registered at
+      // its stored size.
+      {"width", options.size.empty() ? nlohmann::json(nullptr)
+                                     : nlohmann::json(method_options.width)},
+      {"height", options.size.empty() ? nlohmann::json(nullptr)
+                                      : nlohmann::json(method_options.height)},
       {"mode", options.mode},
       {"pairs", pairs}};
   if (method == "conventional")
@@ -274,14 +278,16 @@ void RegisterCommandOptions::Check() const {
   REGNET_CHECK(mode == "rgbd" || mode == "mono")
       << "--mode must be rgbd or mono, got '" << mode << "'";
   const MethodOptions m = MethodOptionsFor(*this);
-  REGNET_CHECK(m.iterations_per_level >= 0 && m.iterations_per_level <= 100000)
-      << "--iters must be in [0, 100000], got " << m.iterations_per_level;
+  CheckInRange("--iters", m.iterations_per_level, kItersRange);
   REGNET_CHECK(m.conventional_max_points >= 0)
       << "--max-points must be >= 0, got " << m.conventional_max_points;
-  REGNET_CHECK(m.num_threads >= 1 && m.num_threads <= 1024)
-      << "--threads must be in [1, 1024], got " << m.num_threads;
+  CheckInRange("--threads", m.num_threads, kThreadsRange);
+  REGNET_CHECK(size.empty() || !UsesModelInputSize(method))
+      << "--size does not apply to method '" << method
+      << "': the learned methods register at their model's input size";
   m.Check();
   CheckDatasetOptions(dataset);
+  CheckInputFile(m.model_path, "--model");
 }
 
 void RegisterCommand(const RegisterCommandOptions& options) {
@@ -347,27 +353,23 @@ int RunRegister(int argc, char** argv) {
                  "and distorted:wide[,SEED] = 20,0.25); trial 0 of "
                  "`regnet eval`'s trials")
       ->capture_default_str();
-  app.add_option("--size", options.size,
-                 "working resolution WxH (default: the stored size; learned "
-                 "methods use their model's size)");
+  AddSizeOption(app, &options.size,
+                "working resolution WxH (default: the stored size; not for "
+                "the learned methods, which use their model's input size)");
   app.add_option("--mode", options.mode, "input mode: rgbd (D0 given) or mono")
       ->capture_default_str()
       ->check(CLI::IsMember({"rgbd", "mono"}));
   app.add_option("--model", method.model_path, "model file (learned methods)");
-  app.add_option("--iters", method.iterations_per_level,
-                 "iterations per pyramid level")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
+  AddIntOption(app, "--iters", &method.iterations_per_level,
+               "iterations per pyramid level", kItersRange);
   app.add_option("--max-points", method.conventional_max_points,
                  "conventional: at most about N points per pyramid level (the "
                  "pixel of largest gradient of each block); 0 = every pixel "
                  "with depth, else at least 32")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--threads", method.num_threads,
-                 "CPU threads the method may use")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+  AddIntOption(app, "--threads", &method.num_threads,
+               "CPU threads the method may use", kThreadsRange);
   AddDatasetOptions(app, &options.dataset);
   app.add_flag("--json", options.json, "machine-readable output on stdout");
   app.add_flag("--quiet", options.quiet, "no progress bar");

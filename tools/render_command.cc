@@ -54,12 +54,11 @@ void AddPoseOptions(CLI::App& app, PairPoseOptions* a) {
                  "take the pose from a `regnet register --json` file instead");
   app.add_option("--model", a->model, "model file for the learned methods");
   app.add_option("--mode", a->mode, "rgbd or mono")->capture_default_str();
-  app.add_option("--iterations", a->iterations,
-                 "LM iterations per pyramid level")
-      ->capture_default_str();
-  app.add_option("--size", a->size, "working resolution WxH (default: stored)");
-  app.add_option("--threads", a->threads, "CPU threads of the method")
-      ->capture_default_str();
+  AddIntOption(app, "--iterations", &a->iterations,
+               "LM iterations per pyramid level", kItersRange);
+  AddSizeOption(app, &a->size, "working resolution WxH (default: stored)");
+  AddIntOption(app, "--threads", &a->threads, "CPU threads of the method",
+               kThreadsRange);
   AddDatasetOptions(app, &a->dataset);
 }
 
@@ -335,12 +334,13 @@ void PairPoseOptions::Check() const {
   REGNET_CHECK(!pair.empty()) << "--pair is required";
   REGNET_CHECK(mode == "rgbd" || mode == "mono")
       << "--mode must be rgbd or mono, got '" << mode << "'";
-  REGNET_CHECK(iterations >= 0)
-      << "--iterations must be >= 0, got " << iterations;
-  REGNET_CHECK(threads >= 1) << "--threads must be >= 1, got " << threads;
+  CheckInRange("--iterations", iterations, kItersRange);
+  CheckInRange("--threads", threads, kThreadsRange);
   int width = 0, height = 0;
   if (!size.empty()) ParseSize(size, &width, &height);
   CheckDatasetOptions(dataset);
+  CheckInputFile(model, "--model");
+  CheckInputFile(result, "--result");
 }
 
 void CloudOptions::Check() const {
@@ -361,6 +361,9 @@ void RenderCommandOptions::Check() const {
   REGNET_CHECK(panel_width >= 1)
       << "--panel-width must be >= 1, got " << panel_width;
   cloud.Check();
+  CheckOutputPath(out, "--out", force);
+  CheckOutputPath(cloud_png, "--cloud", force);
+  CheckOutputPath(ply, "--ply", force);
 }
 
 void RenderCommand(const RenderCommandOptions& options) {
@@ -403,6 +406,8 @@ void ViewCommandOptions::Check() const {
   pose.Check();
   if (!gt) CheckOnePoseSource(pose);
   cloud.Check();
+  CheckOutputPath(out, "--out", force);
+  CheckOutputPath(ply, "--ply", force);
 }
 
 void ViewCommand(const ViewCommandOptions& options) {
@@ -456,6 +461,7 @@ int RunRender(int argc, char** argv) {
   app.add_option("--ply", options.ply,
                  "also write the estimated point cloud (v0 + moved v1) as PLY");
   AddCloudOptions(app, &options.cloud);
+  AddForceOption(app, &options.force);
   return RunCommand(app, argc, argv, [&]() {
     RenderCommand(options);
     return 0;
@@ -478,6 +484,7 @@ int RunView(int argc, char** argv) {
   app.add_option("--out", options.out,
                  "render offscreen to this PNG instead of a window");
   app.add_option("--ply", options.ply, "also write the cloud as PLY");
+  AddForceOption(app, &options.force);
   return RunCommand(app, argc, argv, [&]() {
     ViewCommand(options);
     return 0;

@@ -71,6 +71,9 @@ struct RenderCommandOptions {
   std::string ply;
   // How the clouds are drawn.
   CloudOptions cloud;
+  // Replace existing --out, --cloud and --ply files (--force); without it
+  // they are refused.
+  bool force = false;
 
   void Check() const;
 };
@@ -92,6 +95,9 @@ struct ViewCommandOptions {
   std::string ply;
   // How the cloud is drawn.
   CloudOptions cloud;
+  // Replace existing --out and --ply files (--force); without it they are
+  // refused.
+  bool force = false;
 
   void Check() const;
 };

@@ -98,13 +98,12 @@ SynthTotals WriteInOrder(const SynthGenerator& generator, int64_t num_pairs,
 
 void SynthCommandOptions::Check() const {
   REGNET_CHECK(!out.empty()) << "--out is required";
-  REGNET_CHECK(pairs >= 1 && pairs <= 100000000)
-      << "--pairs must be in [1, 1e8], got " << pairs;
-  REGNET_CHECK(jobs >= 1 && jobs <= 1024)
-      << "--jobs must be in [1, 1024], got " << jobs;
+  CheckInRange("--pairs", pairs, kPairCountRange);
+  CheckInRange("--jobs", jobs, kJobsRange);
   REGNET_CHECK(webp_method >= 0 && webp_method <= 6)
       << "--webp-method must be in [0, 6], got " << webp_method;
   GeneratorOptions(*this).Check();
+  CheckOutputPath(out, "--out", force);
 }
 
 void SynthCommand(const SynthCommandOptions& command) {
@@ -116,6 +115,7 @@ void SynthCommand(const SynthCommandOptions& command) {
   WriteOptions write_options;
   write_options.lossless = command.lossless;
   write_options.webp_method = command.webp_method;
+  write_options.overwrite = command.force;
   std::unique_ptr<PairWriter> writer =
       CreatePairWriter(command.out, write_options);
   ProgressBar progress("synth", pairs, command.quiet);
@@ -160,12 +160,11 @@ int RunSynth(int argc, char** argv) {
   app.add_option("--out", options.out,
                  "output file (.h5: DeMoN HDF5; else a directory)")
       ->required();
-  app.add_option("--pairs", options.pairs, "number of pairs")
-      ->required()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--seed", options.seed, "random seed")->capture_default_str();
-  app.add_option("--size", options.size, "image size WxH")
-      ->capture_default_str();
+  AddIntOption(app, "--pairs", &options.pairs, "number of pairs",
+               kPairCountRange)
+      ->required();
+  AddSeedOption(app, &options.seed, "random seed");
+  AddSizeOption(app, &options.size, "image size WxH")->capture_default_str();
   app.add_option(
          "--motion", options.motion,
          "motion preset: demon (up to ~30 deg, 0.5 x median depth) or small")
@@ -176,9 +175,7 @@ int RunSynth(int argc, char** argv) {
   app.add_flag(
       "--no-photometric", options.no_photometric,
       "no gain / bias / vignetting / response / noise changes per view");
-  app.add_option("--jobs", options.jobs, "rendering threads")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+  AddIntOption(app, "--jobs", &options.jobs, "rendering threads", kJobsRange);
   app.add_flag("--lossless", options.lossless,
                "lossless WebP images (larger, slower)");
   app.add_option("--webp-method", options.webp_method,
@@ -187,6 +184,7 @@ int RunSynth(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0, 6));
   app.add_flag("--quiet", options.quiet, "no progress bar");
+  AddForceOption(app, &options.force);
   return RunCommand(app, argc, argv, [&]() {
     SynthCommand(options);
     return 0;

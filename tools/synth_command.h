@@ -9,7 +9,7 @@ namespace regnet {
 struct SynthCommandOptions {
   // The output (--out): NAME.h5 for a DeMoN file, else a directory.
   std::string out;
-  // Number of pairs (--pairs), in [1, 1e8].
+  // Number of pairs (--pairs), in kPairCountRange (tools/command_util.h).
   int64_t pairs = 0;
   // Generator seed (--seed); pair i depends only on (seed, i).
   uint64_t seed = 0;
@@ -22,7 +22,8 @@ struct SynthCommandOptions {
   std::string textures;
   // No per-view photometric changes (--no-photometric).
   bool no_photometric = false;
-  // Rendering threads (--jobs), in [1, 1024]; the output does not depend on it.
+  // Rendering threads (--jobs), in kJobsRange; the output does not depend on
+  // it.
   int jobs = 1;
   // Lossless WebP images (--lossless).
   bool lossless = false;
@@ -33,6 +34,8 @@ struct SynthCommandOptions {
   int webp_method = 0;
   // No progress bar (--quiet).
   bool quiet = false;
+  // Replace an existing --out (--force); without it one is refused.
+  bool force = false;
 
   void Check() const;
 };

@@ -162,7 +162,7 @@ void TrainCommandOptions::Check() const {
   REGNET_CHECK(!out.empty()) << "--out is required";
   REGNET_CHECK(!data.empty() || synth > 0)
       << "no training data: give --data and/or --synth";
-  REGNET_CHECK(synth >= 0) << "--synth must be >= 0, got " << synth;
+  CheckInRange("--synth", synth, {0, kPairCountRange.max});
   REGNET_CHECK(steps >= 0) << "--steps must be >= 0, got " << steps;
   if (synth > 0) {
     ParseSeeds(synth_seed);
@@ -189,10 +189,20 @@ void TrainCommandOptions::Check() const {
       << "--val-every must be >= 0, got " << t.val_every;
   REGNET_CHECK(t.checkpoint_every >= 0)
       << "--checkpoint-every must be >= 0, got " << t.checkpoint_every;
-  REGNET_CHECK(t.num_threads >= 1)
-      << "--threads must be >= 1, got " << t.num_threads;
+  CheckInRange("--threads", t.num_threads, kThreadsRange);
   TrainerOptions(*this).Check();
   CheckDatasetOptions(dataset);
+  CheckInputFile(t.resume_path, "--resume");
+  CheckOutputPath(out, "--out", force);
+  // A resumed run continues its own checkpoint and appends to its log.
+  if (t.resume_path.empty()) {
+    CheckOutputPath(t.log_path, "--log", force);
+    if (t.checkpoint_every > 0) {
+      CheckOutputPath(
+          t.checkpoint_path.empty() ? out + ".ckpt" : t.checkpoint_path,
+          "--checkpoint", force);
+    }
+  }
 }
 
 TrainSummary TrainCommand(const TrainCommandOptions& options) {
@@ -283,16 +293,16 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--checkpoint", o.checkpoint_path,
                  "checkpoint path (default OUT.ckpt)");
   app.add_option("--resume", o.resume_path, "continue from a checkpoint");
-  app.add_option("--seed", o.seed,
-                 "seed of weights, data order, split, distortions")
-      ->capture_default_str();
-  app.add_option("--threads", o.num_threads, "LibTorch threads")
-      ->capture_default_str();
+  AddSeedOption(app, &o.seed,
+                "seed of weights, data order, split, distortions");
+  AddIntOption(app, "--threads", &o.num_threads, "LibTorch threads",
+               kThreadsRange);
   app.add_option("--device", o.device, "LibTorch device")
       ->capture_default_str();
   app.add_option("--log", o.log_path, "CSV log of the training curves");
   AddDatasetOptions(app, &options.dataset);
   app.add_flag("--quiet", o.quiet, "no progress bar");
+  AddForceOption(app, &options.force);
   return RunCommand(app, argc, argv, [&]() {
     TrainCommand(options);
     return 0;

@@ -43,6 +43,9 @@ struct TrainCommandOptions {
   bool no_detach = false;
   // The output model file (--out).
   std::string out;
+  // Replace an existing --out, --log or checkpoint (--force); without it they
+  // are refused, except the checkpoint and log that a --resume run continues.
+  bool force = false;
   // How TUM sequences are paired (--tum-*).
   DatasetOptions dataset;
 

@@ -34,6 +34,24 @@ CommandOutput RunCommand(const CommandMain& command,
 // and stderr. An exception ends the capture and propagates.
 CommandOutput CaptureOutput(const std::function<int()>& body);
 
+// How a `regnet` process that was signalled while writing ended.
+struct SignalledRun {
+  // True when a temporary of the process appeared before it ended, so the
+  // signal came mid-write.
+  bool signalled_mid_write = false;
+  // waitpid's status.
+  int status = 0;
+  // The entries of the watched directory once the process has ended.
+  std::vector<std::string> entries;
+};
+
+// Starts the built `regnet ARGS...` (args[0] is the subcommand), waits until a
+// temporary of that process (".NAME.tmpPID_N") appears in `watch_dir`, sends
+// it `signal_number` and waits for it to end (a minute at most, then SIGKILL).
+SignalledRun RunAndSignalMidWrite(const std::vector<std::string>& args,
+                                  const std::string& watch_dir,
+                                  int signal_number);
+
 // Expects options.Check() to throw regnet::Error with a message that names
 // `flag` (e.g. "--jobs").
 template <typename Options>

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -69,6 +72,125 @@ TEST(ParseSize, AcceptsWxHOnly) {
   EXPECT_EQ(h, 240);
   for (const char* bad : {"320", "x240", "320x", "0x240", "32ox240", "-1x2"})
     EXPECT_THROW(ParseSize(bad, &w, &h), Error) << bad;
+  // Obviously impossible sizes are refused before anything is allocated.
+  ParseSize("16384x4096", &w, &h);
+  for (const char* big : {"100000x100000", "16385x16", "16384x4097"})
+    EXPECT_THROW(ParseSize(big, &w, &h), Error) << big;
+}
+
+TEST(AddIntOption, RefusesValuesOutsideTheSharedRangeAndSaysWhichInTheHelp) {
+  CLI::App app;
+  int jobs = 1;
+  AddIntOption(app, "--jobs", &jobs, "pairs in parallel", kJobsRange);
+  EXPECT_NE(app.help().find("pairs in parallel, an integer in [1, 1024]"),
+            std::string::npos)
+      << app.help();
+  Parse(app, {"--jobs", "1024"});
+  EXPECT_EQ(jobs, 1024);
+  for (const char* bad : {"0", "1025", "100000", "-3", "two", "1e3"}) {
+    CLI::App again;
+    AddIntOption(again, "--jobs", &jobs, "pairs in parallel", kJobsRange);
+    EXPECT_THROW(Parse(again, {"--jobs", bad}), CLI::ParseError) << bad;
+  }
+  EXPECT_NO_THROW(CheckInRange("--iters", 100000, kItersRange));
+  try {
+    CheckInRange("--iters", 100001, kItersRange);
+    ADD_FAILURE() << "100001 iterations accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--iters must be in [0, 100000], got 100001");
+  }
+}
+
+TEST(AddSeedOption, AcceptsEveryUint64AndNothingElse) {
+  uint64_t seed = 0;
+  CLI::App app;
+  AddSeedOption(app, &seed, "seed");
+  Parse(app, {"--seed", "18446744073709551615"});
+  EXPECT_EQ(seed, 18446744073709551615ull);
+  for (const char* bad : {"-1", "18446744073709551616", "+3", "3.0", "x"}) {
+    CLI::App again;
+    AddSeedOption(again, &seed, "seed");
+    EXPECT_THROW(Parse(again, {"--seed", bad}), CLI::ParseError) << bad;
+  }
+}
+
+TEST(AddGridOption, OnlyOddGridsInRange) {
+  int grid = 0;
+  CLI::App app;
+  AddGridOption(app, &grid, "cells per axis");
+  Parse(app, {"--grid", "5"});
+  EXPECT_EQ(grid, 5);
+  for (const char* bad : {"4", "1", "1003", "-5"}) {
+    CLI::App again;
+    AddGridOption(again, &grid, "cells per axis");
+    EXPECT_THROW(Parse(again, {"--grid", bad}), CLI::ParseError) << bad;
+  }
+  EXPECT_THROW(CheckGrid(4), Error);
+}
+
+TEST(CheckOutputPath, RefusesExistingOutputsUnlessForced) {
+  namespace fs = std::filesystem;
+  const std::string dir = test::MakeTempDir("command_util");
+  const std::string file = dir + "/f.h5", empty = dir + "/empty",
+                    full = dir + "/full";
+  std::ofstream(file) << "x";
+  fs::create_directory(empty);
+  fs::create_directory(full);
+  std::ofstream(full + "/a") << "x";
+  EXPECT_NO_THROW(CheckOutputPath(dir + "/new.h5", "--out", false));
+  EXPECT_NO_THROW(CheckOutputPath(empty, "--out", false));
+  EXPECT_NO_THROW(CheckOutputPath("", "--ply", false));
+  for (const std::string& existing : {file, full}) {
+    try {
+      CheckOutputPath(existing, "--to", false);
+      ADD_FAILURE() << existing << " accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(
+          std::string(e.what()),
+          "--to " + existing + ": already exists (pass --force to replace it)");
+    }
+    EXPECT_NO_THROW(CheckOutputPath(existing, "--to", true));
+  }
+}
+
+TEST(CheckInputFile, NamesTheFlag) {
+  const std::string dir = test::MakeTempDir("command_util");
+  EXPECT_NO_THROW(CheckInputFile("", "--model"));
+  try {
+    CheckInputFile(dir, "--model");
+    ADD_FAILURE() << "a directory accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--model " + dir + ": is a directory, expected a file");
+  }
+}
+
+TEST(UsesModelInputSize, AnyLearnedStage) {
+  EXPECT_TRUE(UsesModelInputSize("regnet"));
+  EXPECT_TRUE(UsesModelInputSize("sift-pnp+learned-feature"));
+  EXPECT_FALSE(UsesModelInputSize("conventional"));
+  EXPECT_FALSE(UsesModelInputSize("sift+conventional"));
+}
+
+TEST(RunCommand, OutOfMemoryNamesTheSizeFlagsGiven) {
+  CLI::App app{"test", "regnet test"};
+  std::string size;
+  int jobs = 1;
+  AddSizeOption(app, &size, "working size");
+  AddIntOption(app, "--jobs", &jobs, "jobs", kJobsRange);
+  const test::CommandOutput run = test::RunCommand(
+      [&](int argc, char** argv) {
+        return RunCommand(app, argc, argv,
+                          []() -> int { throw std::bad_alloc(); });
+      },
+      {"test", "--size", "9000x9000", "--jobs", "8"});
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("regnet test: error: out of memory with --size "
+                         "9000x9000, --jobs 8"),
+            std::string::npos)
+      << run.err;
+  EXPECT_EQ(run.err.find("std::bad_alloc"), std::string::npos) << run.err;
 }
 
 TEST(ParseShard, AcceptsKOverN) {

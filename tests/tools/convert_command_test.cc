@@ -3,6 +3,8 @@
 #include "tools/convert_command.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 
 #include <filesystem>
 #include <fstream>
@@ -202,6 +204,69 @@ TEST(ConvertCommand, BadInputsFailCleanly) {
   // Not a dataset at all.
   ExpectCleanFailure(dir, {"convert", dir, "--to", dir + "/o.h5"},
                      "not a dataset");
+}
+
+TEST(ConvertCommand, RefusesToReplaceAnOutputWithoutForce) {
+  const std::string dir = test::MakeTempDir("convert_command");
+  WriteInput(dir + "/in.h5", 3);
+  for (const std::string out : {dir + "/o.h5", dir + "/o_dir"}) {
+    ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", out, "--quiet"}), 0);
+    ExpectCleanFailure(
+        dir,
+        {"convert", dir + "/in.h5", "--to", out, "--select", "p1", "--quiet"},
+        "already exists (pass --force to replace it)");
+    EXPECT_EQ(Names(out).size(), 3u);
+    ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", out, "--select", "p1",
+                       "--quiet", "--force"}),
+              0);
+    EXPECT_EQ(Names(out), std::vector<std::string>{"p1"});
+  }
+  // --force does not make the input its own output.
+  ExpectCleanFailure(
+      dir, {"convert", dir + "/in.h5", "--to", dir + "/in.h5", "--force"},
+      "output is the input");
+}
+
+// Many small pairs, so that a signal lands while the output is written.
+std::string WriteManyPairs(const std::string& dir) {
+  return test::WriteSyntheticFile(dir + "/many.h5", 32, 24, 1, 400);
+}
+
+TEST(ConvertCommand, SigtermMidWriteRemovesTheTemporaryAndExits143) {
+  const std::string dir = test::MakeTempDir("convert_signal");
+  const std::string in = WriteManyPairs(dir);
+  const std::string out_dir = dir + "/out";
+  fs::create_directory(out_dir);
+  for (const std::string target : {out_dir + "/pairs", out_dir + "/p.h5"}) {
+    const test::SignalledRun run = test::RunAndSignalMidWrite(
+        {"convert", in, "--to", target, "--jobs", "2", "--quiet"}, out_dir,
+        SIGTERM);
+    ASSERT_TRUE(run.signalled_mid_write) << target;
+    ASSERT_TRUE(WIFEXITED(run.status)) << "signal " << WTERMSIG(run.status);
+    EXPECT_EQ(WEXITSTATUS(run.status), 143);
+    EXPECT_TRUE(run.entries.empty()) << run.entries.front();
+  }
+}
+
+TEST(ConvertCommand, TheNextRunRemovesTheTemporaryOfAKilledOne) {
+  const std::string dir = test::MakeTempDir("convert_signal");
+  const std::string in = WriteManyPairs(dir);
+  const std::string out_dir = dir + "/out";
+  fs::create_directory(out_dir);
+  const test::SignalledRun killed = test::RunAndSignalMidWrite(
+      {"convert", in, "--to", out_dir + "/pairs", "--quiet"}, out_dir, SIGKILL);
+  ASSERT_TRUE(killed.signalled_mid_write);
+  ASSERT_EQ(killed.entries.size(), 1u);  // SIGKILL cannot be handled
+  const test::CommandOutput next = test::RunCommand(
+      {"convert", in, "--to", out_dir + "/p.h5", "--select", "0:2", "--quiet"});
+  ASSERT_EQ(next.exit_code, 0) << next.err;
+  EXPECT_NE(next.err.find("removed " + out_dir + "/" + killed.entries[0]),
+            std::string::npos)
+      << next.err;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(out_dir))
+    left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"p.h5"});
 }
 
 TEST(ConvertCommand, CallableWithOptions) {

@@ -1,9 +1,12 @@
 #include "tools/eval_command.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -230,6 +233,119 @@ TEST_F(EvalCommandTest, BadArgumentsFailWithACode) {
   missing[2] = dir_ + "/absent.h5";
   EXPECT_EQ(RunFakeEval(missing), 1);
   EXPECT_EQ(RunCli({"eval-merge", dir_ + "/empty", "--out", dir_ + "/m"}), 1);
+}
+
+// The bounds eval and register share: one set of limits per flag.
+TEST_F(EvalCommandTest, SharedFlagsHaveTheBoundsOfRegister) {
+  const std::vector<std::vector<std::string>> refused = {
+      {"--jobs", "100000"},
+      {"--threads", "100000"},
+      {"--iters", "100001"},
+      {"--trials", "1000000000"},
+      {"--jobs", "0"},
+      {"--seed", "-1"},
+      {"--size", "100000x100000"}};
+  for (const auto& extra : refused) {
+    auto args = Args(dir_ + "/bounds");
+    args.insert(args.end(), extra.begin(), extra.end());
+    const test::CommandOutput run = test::RunCommand(
+        [](int argc, char** argv) {
+          return RunEvalWithFactory(argc, argv, Factory());
+        },
+        args);
+    EXPECT_NE(run.exit_code, 0) << extra[0] << " " << extra[1];
+    EXPECT_NE(run.err.find(extra[0]), std::string::npos) << run.err;
+    const std::vector<std::string> register_args = {
+        "register", dir_ + "/synthetic_a.h5", "--method", "sift", extra[0],
+        extra[1]};
+    if (extra[0] == "--iters" || extra[0] == "--threads" ||
+        extra[0] == "--size") {
+      EXPECT_NE(RunCli(register_args), 0) << extra[0] << " " << extra[1];
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir_ + "/bounds"));
+}
+
+TEST_F(EvalCommandTest, AnEmptySelectionIsAnError) {
+  auto args = Args(dir_ + "/none");
+  args.insert(args.end(), {"--pairs", "zzz*"});
+  test::CommandOutput run = test::RunCommand(
+      [](int argc, char** argv) {
+        return RunEvalWithFactory(argc, argv, Factory());
+      },
+      args);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("--pairs 'zzz*' selects none of the 10 pairs"),
+            std::string::npos)
+      << run.err;
+  // A shard beyond the selection selects nothing either.
+  args = Args(dir_ + "/none");
+  args.insert(args.end(), {"--pairs", "pair1", "--shard", "3/4"});
+  run = test::RunCommand(
+      [](int argc, char** argv) {
+        return RunEvalWithFactory(argc, argv, Factory());
+      },
+      args);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("--shard 3/4 selects no pair"), std::string::npos)
+      << run.err;
+  EXPECT_FALSE(fs::exists(dir_ + "/none"));
+}
+
+TEST_F(EvalCommandTest, AModelThatIsNotARegularFileIsRefusedAtOnce) {
+  const std::string fifo = dir_ + "/model.fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto args = Args(dir_ + "/fifo");
+  args.insert(args.end(), {"--model", fifo});
+  const auto start = std::chrono::steady_clock::now();
+  const test::CommandOutput run = test::RunCommand(
+      [](int argc, char** argv) {
+        return RunEvalWithFactory(argc, argv, Factory());
+      },
+      args);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("--model " + fifo + ": not a regular file"),
+            std::string::npos)
+      << run.err;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  args.back() = dir_;
+  EXPECT_EQ(RunFakeEval(args), 1);
+}
+
+TEST_F(EvalCommandTest, OutputIsResumedReplacedWithForceOrRefused) {
+  const std::string out = dir_ + "/out";
+  ASSERT_EQ(RunFakeEval(Args(out)), 0);
+  // --force discards the evaluation: every trial runs again.
+  g_calls = 0;
+  auto force = Args(out);
+  force.push_back("--force");
+  ASSERT_EQ(RunFakeEval(force), 0);
+  EXPECT_GT(g_calls.load(), 0);
+  // eval-merge refuses an existing evaluation unless --force replaces it.
+  const std::string merged = dir_ + "/merged";
+  ASSERT_EQ(RunCli({"eval-merge", out, "--out", merged, "--no-charts"}), 0);
+  const std::string summary = ReadFile(merged + "/summary.json");
+  EXPECT_EQ(RunCli({"eval-merge", out, "--out", merged, "--no-charts"}), 1);
+  EXPECT_EQ(
+      RunCli({"eval-merge", out, "--out", merged, "--no-charts", "--force"}),
+      0);
+  EXPECT_EQ(ReadFile(merged + "/summary.json"), summary);
+  EXPECT_EQ(RunCli({"eval-merge", out, "--out", out, "--force"}), 1);
+  // A directory that holds something else is never written into.
+  const std::string other = dir_ + "/other";
+  fs::create_directory(other);
+  std::ofstream(other + "/notes.txt") << "mine";
+  for (const bool with_force : {false, true}) {
+    auto args = Args(other);
+    std::vector<std::string> merge = {"eval-merge", out, "--out", other};
+    if (with_force) {
+      args.push_back("--force");
+      merge.push_back("--force");
+    }
+    EXPECT_EQ(RunFakeEval(args), 1) << with_force;
+    EXPECT_EQ(RunCli(merge), 1) << with_force;
+  }
+  EXPECT_EQ(ReadFile(other + "/notes.txt"), "mine");
 }
 
 TEST_F(EvalCommandTest, CallableWithOptions) {

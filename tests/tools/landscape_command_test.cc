@@ -80,6 +80,28 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return cells;
 }
 
+// Refused while parsing, before the display, the data or the model is needed.
+TEST(LandscapeCommand, GridMustBeOddAndOutputNew) {
+  std::string out;
+  EXPECT_NE(RunTool({"landscape", "absent.h5", "--pair", "p", "--grid", "4",
+                     "--out", Dir() + "/even"},
+                    &out),
+            0);
+  EXPECT_NE(out.find("must be odd"), std::string::npos) << out;
+  EXPECT_NE(RunTool({"landscape", "absent.h5", "--pair", "p", "--threads",
+                     "100000", "--out", Dir() + "/threads"},
+                    &out),
+            0);
+  EXPECT_NE(out.find("--threads"), std::string::npos) << out;
+  fs::create_directories(Dir() + "/existing");
+  std::ofstream(Dir() + "/existing/landscape.csv") << "x";
+  EXPECT_EQ(RunTool({"landscape", "absent.h5", "--pair", "p", "--out",
+                     Dir() + "/existing"},
+                    &out),
+            1);
+  EXPECT_NE(out.find("already exists (pass --force"), std::string::npos) << out;
+}
+
 TEST(LandscapeCommandModel, LearnedAndNumericalOfOneModel) {
   REGNET_REQUIRE_DISPLAY();
   const std::string model = TinyModel(JacobianMode::kLearnedPose);

@@ -63,6 +63,46 @@ TEST(RegisterCommand, JsonHasEveryFieldPerPair) {
   }
 }
 
+TEST(RegisterCommand, ReportsOnlyTheSizeThatWasUsed) {
+  std::string out;
+  ASSERT_EQ(Register({SyntheticData(), "--method", "sift", "--json", "--quiet"},
+                     &out),
+            0);
+  nlohmann::json doc = nlohmann::json::parse(out);
+  EXPECT_TRUE(doc["width"].is_null()) << "no --size: each pair's stored size";
+  EXPECT_TRUE(doc["height"].is_null());
+  ASSERT_EQ(Register({SyntheticData(), "--method", "sift", "--size", "64x48",
+                      "--json", "--quiet"},
+                     &out),
+            0);
+  doc = nlohmann::json::parse(out);
+  EXPECT_EQ(doc["width"], 64);
+  EXPECT_EQ(doc["height"], 48);
+  // The learned methods register at their model's size: --size is refused
+  // rather than reported.
+  for (const char* method : {"regnet", "sift-pnp+regnet-nj"}) {
+    const test::CommandOutput run =
+        test::RunCommand({"register", SyntheticData(), "--method", method,
+                          "--size", "100000x100000"});
+    EXPECT_EQ(run.exit_code, 1);
+    EXPECT_NE(run.err.find("--size"), std::string::npos) << run.err;
+  }
+  const test::CommandOutput learned =
+      test::RunCommand({"register", SyntheticData(), "--method", "regnet",
+                        "--size", "64x48", "--model", "m.pt"});
+  EXPECT_NE(learned.err.find("--size does not apply to method 'regnet'"),
+            std::string::npos)
+      << learned.err;
+  // conventional at an impossible size: a clear refusal, not std::bad_alloc.
+  const test::CommandOutput huge =
+      test::RunCommand({"register", SyntheticData(), "--method", "conventional",
+                        "--size", "100000x100000"});
+  EXPECT_EQ(huge.exit_code, 1);
+  EXPECT_NE(huge.err.find("--size 100000x100000 is too large"),
+            std::string::npos)
+      << huge.err;
+}
+
 TEST(RegisterCommand, SameSeedSameStartAndPairSelection) {
   std::string a, b, c;
   ASSERT_EQ(Register({SyntheticData(), "--method", "sift", "--init",

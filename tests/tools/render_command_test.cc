@@ -191,6 +191,39 @@ TEST(RenderCommandOptions, CheckRefusesBadValues) {
   bad = options;
   bad.cloud.height = 0;
   test::ExpectRefused(bad, "--view-height");
+  bad = options;
+  bad.pose.threads = 100000;
+  test::ExpectRefused(bad, "--threads");
+}
+
+TEST(RenderCommandOptions, ExistingOutputsNeedForce) {
+  const std::string dir = test::MakeTempDir("render_command");
+  RenderCommandOptions options;
+  options.pose.data = "data.h5";
+  options.pose.pair = "p";
+  options.pose.method = "sift";
+  options.out = dir + "/fig.png";
+  options.cloud_png = dir + "/cloud.png";
+  options.ply = dir + "/cloud.ply";
+  const std::vector<std::pair<std::string, std::string>> outputs = {
+      {options.out, "--out"},
+      {options.cloud_png, "--cloud"},
+      {options.ply, "--ply"}};
+  for (const auto& [path, flag] : outputs) {
+    std::ofstream(path) << "x";
+    test::ExpectRefused(options, flag + " " + path + ": already exists");
+    options.force = true;
+    EXPECT_NO_THROW(options.Check());
+    options.force = false;
+    fs::remove(path);
+  }
+  ViewCommandOptions view;
+  view.pose.data = "data.h5";
+  view.pose.pair = "p";
+  view.gt = true;
+  view.out = dir + "/view.png";
+  std::ofstream(view.out) << "x";
+  test::ExpectRefused(view, "--out");
 }
 
 TEST(ViewCommandOptions, CheckRefusesBadValues) {

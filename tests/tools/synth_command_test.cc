@@ -1,8 +1,11 @@
 #include "tools/synth_command.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 
 #include <chrono>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -92,6 +95,63 @@ TEST(SynthCommand, RejectsBadArguments) {
   EXPECT_NE(Synth({"--out", dir + "/x.h5", "--pairs", "0", "--quiet"}), 0);
 }
 
+TEST(SynthCommand, SeedMustBeANonNegativeInteger) {
+  const std::string dir = test::MakeTempDir("synth_command");
+  for (const char* seed : {"-1", "1.5", "abc", "18446744073709551616"}) {
+    const test::CommandOutput run =
+        test::RunCommand({"synth", "--out", dir + "/x.h5", "--pairs", "1",
+                          "--seed", seed, "--size", "32x24", "--quiet"});
+    EXPECT_NE(run.exit_code, 0) << seed;
+    EXPECT_NE(run.err.find("--seed"), std::string::npos) << run.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.h5"));
+  // The largest seed is accepted and printed as given.
+  const test::CommandOutput run = test::RunCommand(
+      {"synth", "--out", dir + "/y.h5", "--pairs", "1", "--seed",
+       "18446744073709551615", "--size", "32x24", "--quiet"});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("seed 18446744073709551615"), std::string::npos);
+}
+
+TEST(SynthCommand, RefusesToReplaceAnOutputWithoutForce) {
+  const std::string dir = test::MakeTempDir("synth_command");
+  for (const std::string out : {dir + "/s.h5", dir + "/pairs"}) {
+    const std::vector<std::string> args = {"--out",  out,     "--pairs", "2",
+                                           "--size", "32x24", "--quiet"};
+    ASSERT_EQ(Synth(args), 0);
+    const test::CommandOutput refused = test::RunCommand(
+        {"synth", "--out", out, "--pairs", "1", "--size", "32x24", "--quiet"});
+    EXPECT_EQ(refused.exit_code, 1);
+    EXPECT_NE(refused.err.find("already exists (pass --force"),
+              std::string::npos)
+        << refused.err;
+    EXPECT_EQ(OpenDataset(out)->NumPairs(), 2u) << "the output was replaced";
+    ASSERT_EQ(Synth({"--out", out, "--pairs", "1", "--size", "32x24", "--quiet",
+                     "--force"}),
+              0);
+    EXPECT_EQ(OpenDataset(out)->NumPairs(), 1u);
+  }
+  // Only the two outputs: no temporary and no moved-aside tree is left.
+  int entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 2);
+}
+
+TEST(SynthCommand, SigintMidWriteRemovesTheTemporaryAndExits130) {
+  const std::string dir = test::MakeTempDir("synth_signal");
+  const test::SignalledRun run = test::RunAndSignalMidWrite(
+      {"synth", "--out", dir + "/s.h5", "--pairs", "100000", "--size", "64x48",
+       "--jobs", "1", "--quiet"},
+      dir, SIGINT);
+  ASSERT_TRUE(run.signalled_mid_write);
+  ASSERT_TRUE(WIFEXITED(run.status)) << "signal " << WTERMSIG(run.status);
+  EXPECT_EQ(WEXITSTATUS(run.status), 130);
+  EXPECT_TRUE(run.entries.empty()) << run.entries.front();
+}
+
 TEST(SynthCommand, CallableWithOptions) {
   SynthCommandOptions options;
   options.out = test::MakeTempDir("synth_command") + "/pairs";
@@ -127,6 +187,12 @@ TEST(SynthCommandOptions, CheckRefusesBadValues) {
   bad = options;
   bad.size = "32";
   test::ExpectRefused(bad, "--size");
+  bad = options;
+  bad.size = "100000x100000";
+  test::ExpectRefused(bad, "--size");
+  bad = options;
+  bad.pairs = 100000001;
+  test::ExpectRefused(bad, "--pairs");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -135,8 +136,37 @@ TEST(TrainCommandOptions, CheckRefusesBadValues) {
   bad.train.num_threads = 0;
   test::ExpectRefused(bad, "--threads");
   bad = options;
+  bad.train.num_threads = 100000;
+  test::ExpectRefused(bad, "--threads");
+  bad = options;
   bad.dataset.tum_stride = 0;
   test::ExpectRefused(bad, "--tum-stride");
+  bad = options;
+  bad.train.resume_path = test::MakeTempDir("train_command");
+  test::ExpectRefused(bad, "--resume");
+}
+
+TEST(TrainCommandOptions, ExistingOutputsNeedForce) {
+  const std::string dir = test::MakeTempDir("train_command");
+  TrainCommandOptions options;
+  options.out = dir + "/m.pt";
+  options.synth = 4;
+  options.train.log_path = dir + "/log.csv";
+  options.train.checkpoint_every = 10;
+  for (const std::string existing :
+       {options.out, options.train.log_path, options.out + ".ckpt"}) {
+    std::ofstream(existing) << "x";
+    test::ExpectRefused(options, existing);
+    options.force = true;
+    EXPECT_NO_THROW(options.Check());
+    options.force = false;
+    std::filesystem::remove(existing);
+  }
+  // A resumed run continues its own checkpoint and log.
+  std::ofstream(options.out + ".ckpt") << "x";
+  std::ofstream(options.train.log_path) << "x";
+  options.train.resume_path = options.out + ".ckpt";
+  EXPECT_NO_THROW(options.Check());
 }
 
 }  // namespace
