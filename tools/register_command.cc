@@ -57,7 +57,11 @@ InitSpec ParseInit(const std::string& text) {
          "distorted:paper[,SEED], distorted:wide[,SEED]), got '"
       << text << "'";
   spec.distorted = true;
-  spec.distortion = DistortionOptions::Parse(text.substr(prefix.size()));
+  try {
+    spec.distortion = DistortionOptions::Parse(text.substr(prefix.size()));
+  } catch (const Error& e) {
+    REGNET_THROW() << "--init " << text << ": " << e.what();
+  }
   return spec;
 }
 

@@ -434,8 +434,8 @@ class DirectoryWriter : public PairWriter {
     if (target.has_parent_path())
       fs::create_directories(target.parent_path(), ec);
     REGNET_CHECK(fs::create_directory(out_.tmp_path(), ec) && !ec)
-        << out_.tmp_path() << ": cannot create the temporary output directory"
-        << (ec ? ": " + ec.message() : std::string());
+        << out_.path() << ": cannot create the output (its temporary "
+        << out_.tmp_path() << ")" << (ec ? ": " + ec.message() : std::string());
   }
 
   void Write(const ImagePair& pair) override {
