@@ -209,7 +209,7 @@ TEST(ConvertCommand, BadInputsFailCleanly) {
 TEST(ConvertCommand, RefusesToReplaceAnOutputWithoutForce) {
   const std::string dir = test::MakeTempDir("convert_command");
   WriteInput(dir + "/in.h5", 3);
-  for (const std::string out : {dir + "/o.h5", dir + "/o_dir"}) {
+  for (const std::string& out : {dir + "/o.h5", dir + "/o_dir"}) {
     ASSERT_EQ(Convert({"convert", dir + "/in.h5", "--to", out, "--quiet"}), 0);
     ExpectCleanFailure(
         dir,
@@ -237,7 +237,7 @@ TEST(ConvertCommand, SigtermMidWriteRemovesTheTemporaryAndExits143) {
   const std::string in = WriteManyPairs(dir);
   const std::string out_dir = dir + "/out";
   fs::create_directory(out_dir);
-  for (const std::string target : {out_dir + "/pairs", out_dir + "/p.h5"}) {
+  for (const std::string& target : {out_dir + "/pairs", out_dir + "/p.h5"}) {
     const test::SignalledRun run = test::RunAndSignalMidWrite(
         {"convert", in, "--to", target, "--jobs", "2", "--quiet"}, out_dir,
         SIGTERM);

@@ -115,7 +115,7 @@ TEST(SynthCommand, SeedMustBeANonNegativeInteger) {
 
 TEST(SynthCommand, RefusesToReplaceAnOutputWithoutForce) {
   const std::string dir = test::MakeTempDir("synth_command");
-  for (const std::string out : {dir + "/s.h5", dir + "/pairs"}) {
+  for (const std::string& out : {dir + "/s.h5", dir + "/pairs"}) {
     const std::vector<std::string> args = {"--out",  out,     "--pairs", "2",
                                            "--size", "32x24", "--quiet"};
     ASSERT_EQ(Synth(args), 0);

@@ -153,7 +153,7 @@ TEST(TrainCommandOptions, ExistingOutputsNeedForce) {
   options.synth = 4;
   options.train.log_path = dir + "/log.csv";
   options.train.checkpoint_every = 10;
-  for (const std::string existing :
+  for (const std::string& existing :
        {options.out, options.train.log_path, options.out + ".ckpt"}) {
     std::ofstream(existing) << "x";
     test::ExpectRefused(options, existing);
