@@ -27,13 +27,16 @@ struct EvalCommandOptions {
   std::string shard = "1/1";
   // Only pairs whose name matches this glob (--pairs); "" = all.
   std::string pairs;
-  // Output directory (--out), created, or resumed when present.
+  // Output directory (--out), created, or resumed when it holds an
+  // evaluation.
   std::string out;
   // No PNG charts and no figures in report.html (--no-charts).
   bool no_charts = false;
   // Pairs per data file whose qualitative figure report.html shows, one per
   // method (--report-pairs), >= 0: the first ones in name order.
   int report_pairs = 2;
+  // Discard an evaluation already in --out and start over (--force).
+  bool force = false;
   // The evaluation's other settings: --trials, --iters, --max-points, --seed,
   // --model, --jobs, --threads and --quiet set them one to one. Its method
   // list, mode, preset, size, shard and glob come from the fields above. Tests
@@ -54,7 +57,7 @@ EvaluationReport EvalCommand(const EvalCommandOptions& options);
 struct EvalMergeCommandOptions {
   // `regnet eval` output directories of one configuration.
   std::vector<std::string> dirs;
-  // Output directory (--out).
+  // Output directory (--out): new or empty.
   std::string out;
   // No PNG charts and no figures in report.html (--no-charts).
   bool no_charts = false;
@@ -62,6 +65,8 @@ struct EvalMergeCommandOptions {
   // from the data files' recorded paths, TUM sequences paired with the
   // default stride.
   int report_pairs = 2;
+  // Replace an evaluation already in --out (--force).
+  bool force = false;
 
   void Check() const;
 };
