@@ -16,6 +16,8 @@ constexpr uint32_t kZip64Marker = 0xffffffff;
 constexpr size_t kEndRecordSize = 22;
 constexpr size_t kCentralEntrySize = 46;
 constexpr size_t kLocalEntrySize = 30;
+// The MS-DOS "directory" bit of an entry's external attributes.
+constexpr uint32_t kDosDirectoryAttribute = 0x10;
 
 const std::array<uint32_t, 256>& CrcTable() {
   static const std::array<uint32_t, 256> table = [] {
@@ -107,6 +109,11 @@ size_t VerifyEntry(const std::string& b, size_t at, const std::string& path) {
       local + kLocalEntrySize + U16(b, local + 26) + U16(b, local + 28);
   REGNET_CHECK(data <= b.size() && compressed <= b.size() - data)
       << where << ": data runs past the end of the file (truncated?)";
+  // miniz (LibTorch's reader) extracts nothing from an entry it takes for a
+  // directory, leaving the tensor's memory as it was.
+  REGNET_CHECK((U32(b, at + 38) & kDosDirectoryAttribute) == 0 &&
+               (name.empty() || name.back() != '/'))
+      << where << ": marked as a directory (the file is corrupted)";
   if (method == 0) {
     REGNET_CHECK(compressed == size)
         << where << ": stored entry with different sizes";

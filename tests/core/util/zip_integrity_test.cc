@@ -114,5 +114,20 @@ TEST(ZipIntegrity, CentralDirectoryPointingPastTheFileIsRefused) {
   EXPECT_NE(ErrorOf(zip), "");
 }
 
+// An entry marked as a directory is refused: LibTorch's reader would skip it
+// and leave the tensor's memory unfilled.
+TEST(ZipIntegrity, EntriesMarkedAsDirectoriesAreRefused) {
+  const std::string zip = StoredZip({{"archive/data/0", "0123456789"}});
+  const size_t central = zip.find("PK\x01\x02");
+  ASSERT_NE(central, std::string::npos);
+  std::string directory = zip;
+  directory[central + 38] = '\x10';  // external attributes: MS-DOS directory
+  EXPECT_NE(ErrorOf(directory).find("m.pt: entry 'archive/data/0': marked as "
+                                    "a directory"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(StoredZip({{"archive/data/", ""}})).find("directory"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace regnet
