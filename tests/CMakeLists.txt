@@ -54,6 +54,7 @@ regnet_add_test(NAME core_methods_test
 regnet_add_test(NAME core_eval_test
   SOURCES core/eval/eval_input_test.cc core/eval/eval_json_test.cc
           core/eval/eval_merge_test.cc core/eval/eval_options_test.cc
+          core/eval/eval_pair_file_test.cc
           core/eval/eval_report_test.cc core/eval/eval_run_test.cc
           core/eval/eval_summary_test.cc core/eval/eval_trial_test.cc
           core/eval/metrics_test.cc

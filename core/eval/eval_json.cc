@@ -1,20 +1,16 @@
 #include "core/eval/eval_json.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <tuple>
 
 #include "core/eval/metrics.h"
 #include "core/util/check.h"
-#include "core/util/file_util.h"
 
 namespace regnet {
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
@@ -32,15 +28,45 @@ void AddPoseJson(const Rigid3d& t, json* j) {
   (*j)["t"] = {t.translation.x(), t.translation.y(), t.translation.z()};
 }
 
+// n numbers of a JSON list.
+void NumbersFromJson(const json& list, int n, const char* what, double* out) {
+  REGNET_CHECK(list.is_array() && list.size() == static_cast<size_t>(n))
+      << "\"" << what << "\" must be a list of " << n << " numbers, got "
+      << list.dump();
+  for (int i = 0; i < n; ++i) {
+    REGNET_CHECK(list[i].is_number())
+        << "\"" << what << "\" holds " << list[i].dump() << ", not a number";
+    out[i] = list[i].get<double>();
+  }
+}
+
 Rigid3d PoseFromJson(const json& j) {
   Rigid3d t;
-  const json& rot = j.at("R");
+  const json& rot = JsonMember(j, "R");
+  REGNET_CHECK(rot.is_array() && rot.size() == 3)
+      << "\"R\" must be a list of 3 rows, got " << rot.dump();
   for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) t.rotation(i, k) = rot.at(i).at(k);
+    double row[3];
+    NumbersFromJson(rot[i], 3, "R", row);
+    for (int k = 0; k < 3; ++k) t.rotation(i, k) = row[k];
   }
-  const json& tr = j.at("t");
-  for (int i = 0; i < 3; ++i) t.translation[i] = tr.at(i);
+  double tr[3];
+  NumbersFromJson(JsonMember(j, "t"), 3, "t", tr);
+  t.translation = Eigen::Vector3d(tr[0], tr[1], tr[2]);
   return t;
+}
+
+// "identity" or a start index 0..2^31-2.
+int TrialIndexFromJson(const json& trial) {
+  if (trial.is_string()) {
+    REGNET_CHECK(trial.get<std::string>() == "identity")
+        << "trial must be \"identity\" or an index, got " << trial.dump();
+    return kIdentityTrial;
+  }
+  REGNET_CHECK(trial.is_number_integer() && trial.get<int64_t>() >= 0 &&
+               trial.get<int64_t>() < std::numeric_limits<int>::max())
+      << "trial must be \"identity\" or an index, got " << trial.dump();
+  return static_cast<int>(trial.get<int64_t>());
 }
 
 json DataFileJson(const EvaluationInput& f) {
@@ -80,10 +106,27 @@ void SortRecords(const std::vector<std::string>& methods,
 
 json JsonNumber(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-double JsonNumberOr(const json& j, const char* key, double missing) {
+double JsonNumberAt(const json& j, const char* key, double if_null) {
+  const json& v = JsonMember(j, key);
+  if (v.is_null()) return if_null;
+  REGNET_CHECK(v.is_number())
+      << "\"" << key << "\" must be a number or null, got " << v.dump();
+  return v.get<double>();
+}
+
+const json& JsonMember(const json& j, const char* key) {
+  REGNET_CHECK(j.is_object())
+      << "expected an object holding \"" << key << "\", got " << j.type_name();
   const auto it = j.find(key);
-  if (it == j.end() || it->is_null()) return missing;
-  return it->get<double>();
+  REGNET_CHECK(it != j.end()) << "\"" << key << "\" missing";
+  return *it;
+}
+
+std::string JsonString(const json& j, const char* key) {
+  const json& v = JsonMember(j, key);
+  REGNET_CHECK(v.is_string())
+      << "\"" << key << "\" must be a string, got " << v.dump();
+  return v.get<std::string>();
 }
 
 json TrialToJson(const TrialRecord& r) {
@@ -111,29 +154,22 @@ json TrialToJson(const TrialRecord& r) {
 
 TrialRecord TrialFromJson(const json& j) {
   TrialRecord r;
-  r.method = j.at("method").get<std::string>();
-  r.file = j.at("file").get<std::string>();
-  r.pair = j.at("pair").get<std::string>();
-  const json& trial = j.at("trial");
-  if (trial.is_string()) {
-    REGNET_CHECK(trial.get<std::string>() == "identity")
-        << "trial must be \"identity\" or an index, got " << trial.dump();
-    r.trial = kIdentityTrial;
-  } else {
-    r.trial = trial.get<int>();
-  }
-  r.initial_error_pct = JsonNumberOr(j, "initial_error_pct", kInf);
-  r.final_error_pct = JsonNumberOr(j, "final_error_pct", kInf);
-  r.rotation_error_deg = JsonNumberOr(j, "rotation_error_deg", kNaN);
-  r.translation_error_deg = JsonNumberOr(j, "translation_error_deg", kNaN);
-  r.time_ms = JsonNumberOr(j, "time_ms", kNaN);
-  r.termination = j.at("termination").get<std::string>();
-  r.kept_stage = j.value("kept_stage", std::string());
+  r.method = JsonString(j, "method");
+  r.file = JsonString(j, "file");
+  r.pair = JsonString(j, "pair");
+  r.trial = TrialIndexFromJson(JsonMember(j, "trial"));
+  r.initial_error_pct = JsonNumberAt(j, "initial_error_pct", kInf);
+  r.final_error_pct = JsonNumberAt(j, "final_error_pct", kInf);
+  r.rotation_error_deg = JsonNumberAt(j, "rotation_error_deg", kNaN);
+  r.translation_error_deg = JsonNumberAt(j, "translation_error_deg", kNaN);
+  r.time_ms = JsonNumberAt(j, "time_ms", kNaN);
+  r.termination = JsonString(j, "termination");
+  if (j.contains("kept_stage")) r.kept_stage = JsonString(j, "kept_stage");
   if (j.contains("depth_errors")) {
-    const json& d = j["depth_errors"];
-    r.depth_l1_inv = JsonNumberOr(d, "l1_inv", kNaN);
-    r.depth_sc_inv = JsonNumberOr(d, "sc_inv", kNaN);
-    r.depth_l1_rel = JsonNumberOr(d, "l1_rel", kNaN);
+    const json& d = j.at("depth_errors");
+    r.depth_l1_inv = JsonNumberAt(d, "l1_inv", kNaN);
+    r.depth_sc_inv = JsonNumberAt(d, "sc_inv", kNaN);
+    r.depth_l1_rel = JsonNumberAt(d, "l1_rel", kNaN);
   }
   r.cam1_from_cam0 = PoseFromJson(j);
   return r;
@@ -206,89 +242,6 @@ std::string ConfigDifference(const json& a, const json& b) {
     if (!a.contains(it.key())) return it.key() + " missing";
   }
   return "";
-}
-
-std::string EvaluationFileName(const std::string& name) {
-  std::string out;
-  for (unsigned char c : name) {
-    if (std::isalnum(c) || c == '.' || c == '_' || c == '-') {
-      out += static_cast<char>(c);
-    } else {
-      char hex[4];
-      std::snprintf(hex, sizeof(hex), "%%%02X", c);
-      out += hex;
-    }
-  }
-  // "." and ".." are not file names; a leading '.' would hide the file.
-  if (!out.empty() && out[0] == '.') out = "%2E" + out.substr(1);
-  return out.empty() ? "%" : out;
-}
-
-std::string PairFilePath(const std::string& dir, const std::string& label,
-                         const std::string& pair) {
-  return (fs::path(dir) / "pairs" / EvaluationFileName(label) /
-          (EvaluationFileName(pair) + ".json"))
-      .string();
-}
-
-std::vector<std::string> ListPairFiles(const std::string& dir) {
-  std::vector<std::string> files;
-  const fs::path root = fs::path(dir) / "pairs";
-  if (!fs::is_directory(root)) return files;
-  for (const auto& label_dir : fs::directory_iterator(root)) {
-    if (!label_dir.is_directory()) continue;
-    if (label_dir.path().filename().string().rfind('.', 0) == 0) continue;
-    for (const auto& f : fs::directory_iterator(label_dir.path())) {
-      const std::string name = f.path().filename().string();
-      if (!f.is_regular_file() || name.rfind('.', 0) == 0 ||
-          f.path().extension() != ".json") {
-        continue;
-      }
-      files.push_back(f.path().string());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
-json ParseJsonFile(const std::string& path) {
-  try {
-    return json::parse(ReadFile(path));
-  } catch (const json::exception& e) {
-    REGNET_THROW() << path << ": not a valid evaluation file: " << e.what();
-  }
-}
-
-PairFile ReadPairFile(const std::string& path) {
-  const json j = ParseJsonFile(path);
-  PairFile d;
-  try {
-    d.config = j.at("config");
-    d.file.label = j.at("file").at("label").get<std::string>();
-    d.file.path = j.at("file").at("path").get<std::string>();
-    d.file.hash = j.at("file").at("hash").get<std::string>();
-    d.model_path = j.at("model").at("path").get<std::string>();
-    d.model_hash = j.at("model").at("hash").get<std::string>();
-    if (j.contains("pair") && j["pair"].is_string()) {
-      d.pair = j["pair"].get<std::string>();
-    }
-    for (const auto& t : j.at("trials")) d.records.push_back(TrialFromJson(t));
-  } catch (const json::exception& e) {
-    REGNET_THROW() << path
-                   << ": not a valid evaluation pair file: " << e.what();
-  }
-  return d;
-}
-
-void WritePairFile(const PairFile& pair_file, const std::string& path) {
-  json j;
-  j["config"] = pair_file.config;
-  j["file"] = DataFileJson(pair_file.file);
-  j["model"] = {{"path", pair_file.model_path}, {"hash", pair_file.model_hash}};
-  j["pair"] = pair_file.pair;
-  j["trials"] = json::array();
-  for (const auto& r : pair_file.records) j["trials"].push_back(TrialToJson(r));
-  WriteFileAtomic(path, j.dump(1));
 }
 
 std::string ReportJson(const EvaluationReport& report) {

@@ -1,10 +1,9 @@
 #pragma once
 
-// The JSON files of an evaluation directory (docs/DATA_FORMATS.md): one pair
-// file per evaluated pair, DIR/pairs/<label>/<pair>.json, holding the run's
-// configuration, the data file, the model and the pair's trials; and the
-// report's report.json and summary.json. JSON has no inf or NaN: they are
-// stored as null.
+// The JSON of an evaluation directory (docs/DATA_FORMATS.md): trials and
+// configurations as the pair files (eval_pair_file.h) hold them, the report's
+// report.json and summary.json, and the directory read back into a report.
+// JSON has no inf or NaN: they are stored as null.
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -12,6 +11,7 @@
 
 #include "core/eval/eval_input.h"
 #include "core/eval/eval_options.h"
+#include "core/eval/eval_pair_file.h"
 #include "core/eval/eval_report.h"
 #include "core/eval/eval_summary.h"
 #include "core/eval/eval_trial.h"
@@ -20,11 +20,17 @@ namespace regnet {
 
 // A number, or null when it is not finite.
 nlohmann::json JsonNumber(double v);
-// j[key] as a number; `missing` when absent or null.
-double JsonNumberOr(const nlohmann::json& j, const char* key, double missing);
+// j[key] as a number, `if_null` when null. Throws regnet::Error when absent or
+// holding anything else.
+double JsonNumberAt(const nlohmann::json& j, const char* key, double if_null);
+// j[key]; throws regnet::Error naming the key when j is no object or lacks it.
+const nlohmann::json& JsonMember(const nlohmann::json& j, const char* key);
+// j[key] as a string; throws regnet::Error when absent or not a string.
+std::string JsonString(const nlohmann::json& j, const char* key);
 
 // A trial and back; null errors read back as +inf, null optional values
-// (motion errors, time, depth errors) as NaN.
+// (motion errors, time, depth errors) as NaN. TrialFromJson throws
+// regnet::Error naming the first missing key or value of the wrong type.
 nlohmann::json TrialToJson(const TrialRecord& r);
 TrialRecord TrialFromJson(const nlohmann::json& j);
 // One method's summary on one file, as in summary.json (without wall times).
@@ -37,40 +43,14 @@ nlohmann::json ConfigJson(const EvaluationOptions& options,
 // they agree).
 std::string ConfigDifference(const nlohmann::json& a, const nlohmann::json& b);
 
-// The file name under DIR/pairs/<label>/ of a pair: characters outside
-// [A-Za-z0-9._-] become %XX, so "group/0" -> "group%2F0".
-std::string EvaluationFileName(const std::string& name);
-// DIR/pairs/<label>/<pair>.json.
-std::string PairFilePath(const std::string& dir, const std::string& label,
-                         const std::string& pair);
-// Every pairs/<label>/<pair>.json under dir (hidden temporaries skipped),
-// sorted.
-std::vector<std::string> ListPairFiles(const std::string& dir);
-// Parses a file; throws regnet::Error naming it when it is no JSON.
-nlohmann::json ParseJsonFile(const std::string& path);
-
-// The content of one pair file.
-struct PairFile {
-  nlohmann::json config;
-  // The data file's label, path and hash.
-  EvaluationInput file;
-  std::string model_path;
-  std::string model_hash;
-  std::string pair;
-  std::vector<TrialRecord> records;
-};
-// Reads a pair file; throws regnet::Error naming it when it is malformed.
-PairFile ReadPairFile(const std::string& path);
-// Writes a pair file atomically.
-void WritePairFile(const PairFile& pair_file, const std::string& path);
-
 // The report.json text: configuration, data files, model and every trial.
 std::string ReportJson(const EvaluationReport& report);
 // The summary.json text of a report (also what tests compare).
 std::string SummaryJson(const EvaluationReport& report);
 
 // Reads all pair files of out_dir/pairs into a report (sorted, summarised);
-// they must share one configuration and each data file one hash.
+// each is checked (ReadPairFile), they must share one configuration and each
+// data file one hash. Throws regnet::Error naming the first file that fails.
 EvaluationReport LoadEvaluation(const std::string& out_dir);
 
 }  // namespace regnet

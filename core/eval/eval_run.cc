@@ -2,7 +2,10 @@
 
 #include <fnmatch.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -59,31 +62,62 @@ std::vector<Item> SelectItems(const EvaluationOptions& options,
   return items;
 }
 
-// Resume: the items without a pair file in out_dir. An existing pair file must
-// come from the same configuration and data file; `skipped` counts them.
+// Resume: the items without a sound pair file in out_dir. Every pair file
+// already there is checked before any work (ReadPairFile). One that fails is
+// recomputed when it is one of `items`, with a line on stderr naming it and
+// why; any other stops the run, naming it. A sound file must come from this
+// run's configuration and, when its data file is one of `inputs`, from that
+// file's content and one of its pairs. `skipped` counts the items done.
 std::vector<Item> ItemsToDo(const std::vector<Item>& items,
                             const std::vector<EvaluationInput>& inputs,
                             const json& config, const std::string& out_dir,
                             int* skipped) {
-  std::vector<Item> todo;
+  std::map<std::string, size_t> item_by_path;
+  for (size_t i = 0; i < items.size(); ++i) {
+    const EvaluationInput& in = inputs[items[i].input];
+    item_by_path[PairFilePath(out_dir, in.label,
+                              in.pair_names[items[i].pair])] = i;
+  }
+  std::map<std::string, const EvaluationInput*> input_by_label;
+  for (const auto& in : inputs) input_by_label[in.label] = &in;
+
+  std::vector<bool> done(items.size(), false);
   *skipped = 0;
-  for (const Item& it : items) {
-    const EvaluationInput& in = inputs[it.input];
-    const std::string path =
-        PairFilePath(out_dir, in.label, in.pair_names[it.pair]);
-    if (!fs::exists(path)) {
-      todo.push_back(it);
+  for (const auto& path : ListPairFiles(out_dir)) {
+    const auto item = item_by_path.find(path);
+    PairFile d;
+    try {
+      d = ReadPairFile(path);
+    } catch (const Error& e) {
+      REGNET_CHECK(item != item_by_path.end())
+          << e.what() << "; it is not one of the pairs this run evaluates, "
+          << "so it cannot be recomputed: remove it";
+      std::fprintf(stderr, "eval: recomputing %s\n", e.what());
       continue;
     }
-    const PairFile d = ReadPairFile(path);
     REGNET_CHECK(d.config == config)
         << path << " was written by a run with another configuration (this run "
         << "vs the file: " << ConfigDifference(config, d.config)
         << "); use another output directory or remove it";
-    REGNET_CHECK(d.file.hash == in.hash)
-        << path << " was computed from " << d.file.path << " (" << d.file.hash
-        << ") but " << in.path << " has hash " << in.hash;
-    ++*skipped;
+    const auto in = input_by_label.find(d.file.label);
+    if (in != input_by_label.end()) {
+      const EvaluationInput& input = *in->second;
+      REGNET_CHECK(d.file.hash == input.hash)
+          << path << " was computed from " << d.file.path << " (" << d.file.hash
+          << ") but " << input.path << " has hash " << input.hash;
+      REGNET_CHECK(std::find(input.pair_names.begin(), input.pair_names.end(),
+                             d.pair) != input.pair_names.end())
+          << path << " holds pair '" << d.pair << "', which " << input.path
+          << " does not have; remove it";
+    }
+    if (item != item_by_path.end()) {
+      done[item->second] = true;
+      ++*skipped;
+    }
+  }
+  std::vector<Item> todo;
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (!done[i]) todo.push_back(items[i]);
   }
   return todo;
 }

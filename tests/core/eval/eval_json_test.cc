@@ -3,13 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "core/util/check.h"
-#include "core/util/file_util.h"
 #include "tests/core/eval/eval_test_util.h"
 #include "tests/test_util.h"
 
@@ -18,15 +16,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-TEST(EvaluationFileName, KeepsNamesApartAndSafe) {
-  EXPECT_EQ(EvaluationFileName("0001"), "0001");
-  EXPECT_EQ(EvaluationFileName("group/0"), "group%2F0");
-  EXPECT_EQ(EvaluationFileName("a b"), "a%20b");
-  EXPECT_NE(EvaluationFileName("a/b"), EvaluationFileName("a%2Fb"));
-  EXPECT_EQ(EvaluationFileName(".."), "%2E.");
-  EXPECT_EQ(PairFilePath("/d", "alpha", "a/0"), "/d/pairs/alpha/a%2F0.json");
-}
 
 TrialRecord SomeTrial() {
   TrialRecord r;
@@ -106,45 +95,33 @@ TEST(ConfigJson, DifferenceNamesTheFirstDifferingField) {
   EXPECT_TRUE(ConfigJson(o, "").contains("conventional_max_points"));
 }
 
-TEST(PairFile, RoundTripsAndRejectsMalformedFiles) {
-  const std::string dir = test::MakeTempDir("eval_pair_file");
-  PairFile f;
-  f.config = ConfigJson(test::FakeOptions({"keep"}, 1), "");
-  f.file.label = "alpha";
-  f.file.path = "/memory/alpha.h5";
-  f.file.hash = "fnv1a64:alpha";
-  f.pair = "a/0";
-  f.records = {SomeTrial(), SomeTrial()};
-  const std::string path = dir + "/pair.json";
-  WritePairFile(f, path);
-  const PairFile back = ReadPairFile(path);
-  EXPECT_EQ(back.config, f.config);
-  EXPECT_EQ(back.file.label, "alpha");
-  EXPECT_EQ(back.file.hash, "fnv1a64:alpha");
-  EXPECT_EQ(back.pair, "a/0");
-  ASSERT_EQ(back.records.size(), 2u);
-  EXPECT_EQ(back.records[1].initial_error_pct, 12.5);
-
-  WriteFileAtomic(dir + "/not_json.json", "{");
-  EXPECT_THROW(ReadPairFile(dir + "/not_json.json"), Error);
-  WriteFileAtomic(dir + "/no_trials.json", "{\"config\": {}}");
-  EXPECT_THROW(ReadPairFile(dir + "/no_trials.json"), Error);
-}
-
-// Pair files are listed sorted; hidden files and directories are skipped.
-TEST(PairFile, ListingSkipsHiddenFiles) {
-  const std::string dir = test::MakeTempDir("eval_list");
-  for (const char* rel : {"pairs/b/2.json", "pairs/a/1.json", "pairs/a/.t.json",
-                          "pairs/.hidden/3.json", "pairs/a/4.txt"}) {
-    const std::string path = dir + "/" + rel;
-    std::filesystem::create_directories(
-        std::filesystem::path(path).parent_path());
-    WriteFileAtomic(path, "{}");
+// Values of the wrong type are refused, not converted.
+TEST(TrialJson, RefusesValuesOfTheWrongType) {
+  const nlohmann::json good = TrialToJson(SomeTrial());
+  for (const char* key : {"method", "trial", "termination", "R", "t"}) {
+    nlohmann::json bad = good;
+    bad.erase(key);
+    EXPECT_THROW(TrialFromJson(bad), Error) << key;
   }
-  EXPECT_EQ(ListPairFiles(dir),
-            (std::vector<std::string>{dir + "/pairs/a/1.json",
-                                      dir + "/pairs/b/2.json"}));
-  EXPECT_TRUE(ListPairFiles(dir + "/none").empty());
+  nlohmann::json bad = good;
+  bad["initial_error_pct"] = true;
+  EXPECT_THROW(TrialFromJson(bad), Error);
+  bad = good;
+  bad["trial"] = 2.0;
+  EXPECT_THROW(TrialFromJson(bad), Error);
+  bad = good;
+  bad["trial"] = 4294967296ll;
+  EXPECT_THROW(TrialFromJson(bad), Error);
+  bad = good;
+  bad["R"][1] = {1, 2};
+  EXPECT_THROW(TrialFromJson(bad), Error);
+  bad = good;
+  bad["t"][2] = nullptr;
+  EXPECT_THROW(TrialFromJson(bad), Error);
+  bad = good;
+  bad["depth_errors"] = "none";
+  EXPECT_THROW(TrialFromJson(bad), Error);
+  EXPECT_THROW(TrialFromJson(nlohmann::json::array()), Error);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,56 @@ TEST(RunEvaluation, ResumeSkipsDonePairsAndGivesTheSameSummary) {
     EXPECT_NE(std::string(e.what()).find("seed"), std::string::npos)
         << e.what();
   }
+}
+
+// A resumed run evaluates a pair again when its pair file is bad, saying on
+// stderr which file and why; the summary is that of a clean run.
+TEST(RunEvaluation, ResumeRecomputesABadPairFileNamingIt) {
+  namespace fs = std::filesystem;
+  const std::string base = test::MakeTempDir("eval_resume_bad");
+  const std::string full = base + "/full", resumed = base + "/resumed";
+  EvaluationOptions o = FakeOptions({"half", "keep"}, 4);
+  const std::string reference = SummaryJson(RunEvaluation(o, TwoFiles(), full));
+  for (const auto& bad : test::BadPairEdits()) {
+    fs::remove_all(resumed);
+    fs::copy(full, resumed, fs::copy_options::recursive);
+    const std::string path = PairFilePath(resumed, "alpha", "a/0");
+    test::EditPairFile(path, bad);
+    std::atomic<int> reads{0};
+    testing::internal::CaptureStderr();
+    const EvaluationReport r = RunEvaluation(o, TwoFiles(&reads), resumed);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(r.pairs_evaluated, 1) << bad.name;
+    EXPECT_EQ(r.pairs_skipped, 7) << bad.name;
+    EXPECT_EQ(reads.load(), 1) << bad.name;
+    EXPECT_EQ(SummaryJson(r), reference) << bad.name;
+    EXPECT_NE(err.find("recomputing " + path + ": "), std::string::npos)
+        << bad.name << ": " << err;
+    EXPECT_NE(err.find(bad.message), std::string::npos)
+        << bad.name << ": " << err;
+    EXPECT_NO_THROW(ReadPairFile(path)) << bad.name;
+  }
+}
+
+// A bad pair file that this run does not select cannot be recomputed: the run
+// stops before any work, naming it.
+TEST(RunEvaluation, ABadPairFileOutsideTheSelectionStopsTheRun) {
+  const std::string dir = test::MakeTempDir("eval_resume_other");
+  EvaluationOptions o = FakeOptions({"half", "keep"}, 4);
+  RunEvaluation(o, TwoFiles(), dir);
+  const std::string path = PairFilePath(dir, "beta", "b1");
+  test::EditPairFile(path, test::BadPairEdits()[0]);
+  EvaluationOptions partial = o;
+  partial.pair_glob = "a/*";
+  std::atomic<int> reads{0};
+  try {
+    RunEvaluation(partial, TwoFiles(&reads), dir);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": "), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(reads.load(), 0);
 }
 
 TEST(RunEvaluation, RejectsUnknownMethodsBeforeAnyWork) {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -15,6 +16,7 @@
 #include "core/eval/evaluation.h"
 #include "core/geometry/se3.h"
 #include "core/util/check.h"
+#include "core/util/file_util.h"
 
 namespace regnet {
 namespace test {
@@ -158,6 +160,70 @@ inline std::vector<EvaluationInput> TwoFiles(
     std::atomic<int>* reads = nullptr) {
   return {MakeInput("alpha", {"a/0", "a/1", "a/2", "a/3", "a/4"}, reads),
           MakeInput("beta", {"b0", "b1", "b2"}, reads)};
+}
+
+// A change to the JSON of a pair file of FakeOptions({"half", "keep"}, 4) over
+// pair "a/0" of "alpha", which the checks must refuse with a message holding
+// `message`. `resign` writes a matching digest after the change, so that the
+// check named by `name`, not the digest, must catch it.
+struct BadPairEdit {
+  std::string name;
+  std::function<void(nlohmann::json*)> edit;
+  std::string message;
+  bool resign = true;
+};
+
+inline std::vector<BadPairEdit> BadPairEdits() {
+  using nlohmann::json;
+  return {
+      {"empty trial list", [](json* j) { (*j)["trials"] = json::array(); },
+       "holds 0 trials, expected 10"},
+      {"method renamed", [](json* j) { (*j)["trials"][1]["method"] = "bogus"; },
+       "method 'bogus'"},
+      {"duplicated trial",
+       [](json* j) { (*j)["trials"].push_back((*j)["trials"][2]); },
+       "repeats method 'half' from start 1"},
+      {"trial dropped", [](json* j) { (*j)["trials"].erase(3); },
+       "holds 9 trials, expected 10"},
+      {"pair renamed",
+       [](json* j) {
+         (*j)["pair"] = "a/9";
+         for (auto& t : (*j)["trials"]) t["pair"] = "a/9";
+       },
+       "holds pair 'a/9'"},
+      {"trial of another pair",
+       [](json* j) { (*j)["trials"][4]["pair"] = "a/1"; },
+       "trial entry 4 is of pair 'a/1'"},
+      {"huge trial index",
+       [](json* j) { (*j)["trials"][1]["trial"] = 1000000000000; },
+       "trial must be \"identity\" or an index, got 1000000000000"},
+      {"trial index past the run's trials",
+       [](json* j) { (*j)["trials"][1]["trial"] = 4; },
+       "outside the configuration's 0..3"},
+      {"key deleted", [](json* j) { (*j)["trials"][0].erase("termination"); },
+       "\"termination\" missing"},
+      {"type changed",
+       [](json* j) { (*j)["trials"][0]["final_error_pct"] = "0.5"; },
+       "\"final_error_pct\" must be a number or null"},
+      {"trials count changed", [](json* j) { (*j)["config"]["trials"] = -1; },
+       "config \"trials\" must be an integer"},
+      {"digest deleted", [](json* j) { j->erase("digest"); },
+       "has no \"digest\"", false},
+      {"number edited",
+       [](json* j) {
+         (*j)["trials"][1]["final_error_pct"] =
+             (*j)["trials"][1]["final_error_pct"].get<double>() + 1.0;
+       },
+       "does not match its digest", false},
+  };
+}
+
+// Applies `e` to the pair file at `path`.
+inline void EditPairFile(const std::string& path, const BadPairEdit& e) {
+  nlohmann::json j = nlohmann::json::parse(ReadFile(path));
+  e.edit(&j);
+  if (e.resign) j["digest"] = PairFileDigest(j);
+  WriteFileAtomic(path, j.dump(1));
 }
 
 }  // namespace test
