@@ -18,12 +18,14 @@ cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
 cd ..
 # The suites of the libraries that do not link LibTorch (util, geometry, io)
-# and the fuzz label again under AddressSanitizer and
-# UndefinedBehaviorSanitizer, in a second build of only those targets.
+# and the fuzz tests that do not link it (DeMoN files, text, eval folders)
+# again under AddressSanitizer and UndefinedBehaviorSanitizer, in a second
+# build of only those targets.
 # LibTorch's own libraries are not instrumented, so the suites that link it
 # run in the plain build only.
 sanitized=(core_util_test core_geometry_test loaders_io_test
-           loaders_demon_fuzz_test loaders_text_fuzz_test)
+           loaders_demon_fuzz_test loaders_text_fuzz_test
+           core_eval_folder_fuzz_test)
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREGNET_SANITIZE=ON \
   -DREGNET_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-asan -j"$(nproc)" --target "${sanitized[@]}"

@@ -59,6 +59,17 @@ regnet_add_test(NAME core_eval_test
           core/eval/eval_summary_test.cc core/eval/eval_trial_test.cc
           core/eval/metrics_test.cc
   LIBS regnet_eval)
+# The fuzz tests of the files the suite reads back: eval folders (linking only
+# regnet_eval_folder, so scripts/test.sh builds it under the sanitizers) and
+# model files (LibTorch, the plain build only).
+regnet_add_test(NAME core_eval_folder_fuzz_test
+  SOURCES core/eval/eval_folder_fuzz_test.cc
+  LIBS regnet_eval_folder
+  LABELS fuzz)
+regnet_add_test(NAME core_nn_model_fuzz_test
+  SOURCES core/nn/regnet_model_fuzz_test.cc
+  LIBS regnet_nn ${TORCH_LIBRARIES}
+  LABELS fuzz)
 
 regnet_add_test(NAME loaders_io_test
   SOURCES loaders/io/demon_codec_test.cc loaders/io/demon_h5_test.cc
