@@ -187,6 +187,7 @@ TEST_F(EvalCommandTest, ResumeAndShardsGiveTheSummaryOfOneRun) {
   EXPECT_EQ(RunCli({"eval-merge", one, dir_ + "/other", "--out", dir_ + "/bad",
                     "--no-charts"}),
             1);
+  EXPECT_FALSE(fs::exists(dir_ + "/bad"));
   // Nor does resuming into a directory of another configuration.
   auto resume_other = Args(one);
   resume_other[8] = "4";

@@ -256,6 +256,8 @@ TEST(EvalFolderFuzz, MutatedBytesAreRefusedOrChangeNothing) {
   const auto [accepted, refused] = FuzzFolder(
       dir, kMutations,
       [&](const std::string& text) { return MutateBytes(text, &rng); });
+  RecordProperty("accepted", accepted);
+  RecordProperty("refused", refused);
   // Both outcomes occur: layout-only changes are accepted.
   EXPECT_GT(refused, kMutations / 2);
   EXPECT_GT(accepted, 0);
@@ -268,6 +270,7 @@ TEST(EvalFolderFuzz, MutatedJsonIsRefusedOrChangesNothing) {
   const int refused = FuzzFolder(dir, kMutations, [&](const std::string& text) {
                         return MutateJson(text, ++i % 2 == 0, &rng);
                       }).second;
+  RecordProperty("refused", refused);
   // Structural changes, signed or not, are refused.
   EXPECT_GT(refused, kMutations * 9 / 10);
 }

@@ -123,6 +123,22 @@ TEST(RunEvaluation, ABadPairFileOutsideTheSelectionStopsTheRun) {
   EXPECT_EQ(reads.load(), 0);
 }
 
+// A sound pair file of a pair its data file does not have is refused.
+TEST(RunEvaluation, APairFileOfAPairNotInTheDataFileStopsTheRun) {
+  const std::string dir = test::MakeTempDir("eval_resume_foreign");
+  EvaluationOptions o = FakeOptions({"keep"}, 1);
+  RunEvaluation(o, {MakeInput("alpha", {"a/0", "a/9"})}, dir);
+  try {
+    RunEvaluation(o, TwoFiles(), dir);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(PairFilePath(dir, "alpha", "a/9") +
+                                         " holds pair 'a/9', which"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(RunEvaluation, RejectsUnknownMethodsBeforeAnyWork) {
   std::atomic<int> reads{0};
   EvaluationOptions o = FakeOptions({"keep", "nope"}, 1);

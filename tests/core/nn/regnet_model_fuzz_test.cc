@@ -127,6 +127,8 @@ TEST(ModelFileFuzz, MutatedModelsAreRefusedOrLoadIdentically) {
       FAIL() << "mutation " << i << " threw something else: " << e.what();
     }
   }
+  RecordProperty("accepted", accepted);
+  RecordProperty("refused", refused);
   // Both outcomes occur: some header fields are not used by the reader.
   EXPECT_GT(refused, kMutations / 2);
   EXPECT_GT(accepted, 0);
