@@ -56,10 +56,21 @@ regnet_add_test(NAME core_eval_test
   SOURCES core/eval/eval_html_test.cc core/eval/eval_input_test.cc
           core/eval/eval_json_test.cc
           core/eval/eval_merge_test.cc core/eval/eval_options_test.cc
+          core/eval/eval_pair_file_test.cc
           core/eval/eval_report_test.cc core/eval/eval_run_test.cc
           core/eval/eval_summary_test.cc core/eval/eval_trial_test.cc
           core/eval/metrics_test.cc
   LIBS regnet_eval)
+# The fuzz tests of the files the suite reads back: eval folders and model
+# files.
+regnet_add_test(NAME core_eval_folder_fuzz_test
+  SOURCES core/eval/eval_folder_fuzz_test.cc
+  LIBS regnet_eval
+  LABELS fuzz)
+regnet_add_test(NAME core_nn_model_fuzz_test
+  SOURCES core/nn/regnet_model_fuzz_test.cc
+  LIBS regnet_nn ${TORCH_LIBRARIES}
+  LABELS fuzz)
 
 regnet_add_test(NAME loaders_io_test
   SOURCES loaders/io/demon_codec_test.cc loaders/io/demon_h5_test.cc

@@ -1,11 +1,13 @@
 # regnet_eval: DeMoN's error metrics, the convergence study (runs, resume,
-# merge) and its reports (JSON, Markdown, CSV, HTML).
+# merge), the pair files of an evaluation folder and their checks, and the
+# reports (JSON, Markdown, CSV, HTML).
 add_library(regnet_eval
   eval_html.cc
   eval_input.cc
   eval_json.cc
   eval_merge.cc
   eval_options.cc
+  eval_pair_file.cc
   eval_report.cc
   eval_run.cc
   eval_summary.cc
