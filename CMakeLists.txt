@@ -16,6 +16,18 @@ option(REGNET_SANITIZE
   "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh)"
   OFF)
 
+# Install layout: the libraries `regnet` opens on demand (its commands, and
+# the learned library that links LibTorch) live in REGNET_LIBRARY_INSTALL_DIR;
+# the executable finds them at REGNET_LIBRARY_RELATIVE_DIR from its own folder
+# (e.g. ../lib/regnet), and beside itself in the build tree.
+set(REGNET_BIN_INSTALL_DIR "bin" CACHE STRING
+    "Where the regnet executable is installed, relative to the prefix")
+set(REGNET_LIBRARY_INSTALL_DIR "lib/regnet" CACHE STRING
+    "Where regnet's on-demand libraries are installed, relative to the prefix")
+file(RELATIVE_PATH REGNET_LIBRARY_RELATIVE_DIR
+     "${CMAKE_INSTALL_PREFIX}/${REGNET_BIN_INSTALL_DIR}"
+     "${CMAKE_INSTALL_PREFIX}/${REGNET_LIBRARY_INSTALL_DIR}")
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})

@@ -10,6 +10,8 @@ function(regnet_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} regnet_test_main)
+  # Any suite may read an EXR depth file (libregnet_exr.so is small).
+  add_dependencies(${T_NAME} regnet_exr)
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 120
                        PROPERTIES LABELS "${T_LABELS}")
 endfunction()
@@ -20,13 +22,23 @@ target_compile_definitions(regnet_test_main PUBLIC
   REGNET_SHARED_DIR="${REGNET_SHARED_DIR}"
   REGNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(regnet_test_main PUBLIC GTest::gtest regnet_util)
+# Test binaries live outside the executable's folder: test_main.cc points
+# REGNET_LEARNED_LIBRARY and REGNET_EXR_LIBRARY at the build tree's on-demand
+# libraries unless they are set.
+target_compile_definitions(regnet_test_main PRIVATE
+  REGNET_LEARNED_LIBRARY_FILE="$<TARGET_FILE:regnet_learned>"
+  REGNET_EXR_LIBRARY_FILE="$<TARGET_FILE:regnet_exr>")
 
 # One suite per library; a suite links only the libraries it tests (and
-# LibTorch only where it includes the engine's internal torch headers).
+# LibTorch and libregnet_learned.so only where it includes the engine's
+# internal torch headers). Suites that run learned methods through
+# CreateRegistrationMethod open libregnet_learned.so on demand and depend on
+# it being built.
 regnet_add_test(NAME core_util_test
   SOURCES core/util/file_util_test.cc core/util/fnv1a_test.cc
           core/util/parallel_test.cc core/util/progress_bar_test.cc
-          core/util/string_util_test.cc core/util/zip_integrity_test.cc
+          core/util/dynamic_library_test.cc core/util/string_util_test.cc
+          core/util/zip_integrity_test.cc
   LIBS regnet_util)
 regnet_add_test(NAME core_geometry_test
   SOURCES core/geometry/camera_test.cc core/geometry/image_ops_test.cc
@@ -44,13 +56,15 @@ regnet_add_test(NAME core_nn_test
           core/nn/torch_geometry_test.cc
           core/nn/torch_lm_solver_test.cc
           core/nn/torch_photometric_problem_test.cc core/nn/trainer_test.cc
-  LIBS regnet_nn regnet_methods regnet_synth ${TORCH_LIBRARIES})
+  LIBS regnet_learned regnet_nn regnet_methods regnet_synth ${TORCH_LIBRARIES})
 regnet_add_test(NAME core_methods_test
   SOURCES core/methods/classical_methods_test.cc
           core/methods/composed_method_test.cc
+          core/methods/learned_library_test.cc
           core/methods/registration_verdict_test.cc
           core/methods/real_data_registration_test.cc
-  LIBS regnet_methods regnet_eval regnet_io)
+  LIBS regnet_methods regnet_eval regnet_io regnet_synth)
+add_dependencies(core_methods_test regnet_learned)
 regnet_add_test(NAME core_eval_test
   SOURCES core/eval/eval_input_test.cc core/eval/eval_json_test.cc
           core/eval/eval_merge_test.cc core/eval/eval_options_test.cc
@@ -62,7 +76,8 @@ regnet_add_test(NAME core_eval_test
 regnet_add_test(NAME loaders_io_test
   SOURCES loaders/io/demon_codec_test.cc loaders/io/demon_h5_test.cc
           loaders/io/demon_real_data_test.cc
-          loaders/io/directory_dataset_test.cc loaders/io/tum_dataset_test.cc
+          loaders/io/directory_dataset_test.cc loaders/io/exr_depth_test.cc
+          loaders/io/tum_dataset_test.cc
   LIBS regnet_io hdf5::hdf5 ${OpenCV_LIBS} PkgConfig::OIIO)
 # The fuzz test links only regnet_io (no LibTorch, OpenCV's heavy modules,
 # VTK): scripts/test.sh builds it alone under the sanitizers (build-asan).
@@ -109,14 +124,22 @@ regnet_add_test(NAME viz_test
   LIBS regnet_viz regnet_eval)
 
 regnet_add_test(NAME tools_test
-  SOURCES tools/command_test_util.cc tools/command_util_test.cc
+  SOURCES tools/command_list_test.cc tools/command_test_util.cc
+          tools/command_util_test.cc
           tools/convert_command_test.cc tools/eval_command_test.cc
           tools/info_command_test.cc tools/landscape_command_test.cc
           tools/register_command_test.cc tools/render_command_test.cc
           tools/synth_command_test.cc tools/train_command_test.cc
-  LIBS regnet_tools CLI11::CLI11 nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+  LIBS regnet_tools regnet_learned CLI11::CLI11 nlohmann_json::nlohmann_json
+       ${TORCH_LIBRARIES})
+
+# The `regnet` executable maps LibTorch only for learned methods and
+# training, and names a missing libregnet_learned.so.
+add_test(NAME tools_libtorch_on_demand
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/libtorch_on_demand_test.sh
+          $<TARGET_FILE:regnet>)
 
 # No include runs from a lower library to a higher one; LibTorch stays in
-# core/nn and core/methods.
+# the files of libregnet_learned.so.
 add_test(NAME layering
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh)

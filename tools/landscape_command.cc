@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/eval/metrics.h"
+#include "core/methods/learned_library.h"
 #include "core/nn/model_problem.h"
 #include "core/nn/regnet_model.h"
 #include "core/solver/photometric_problem.h"
@@ -329,7 +330,7 @@ void SetUpModel(const ImagePair& pair, const LandscapeCli& c,
   mo.device = c.device;
   mo.num_threads = c.threads;
   mo.batch_size = c.batch;
-  setup->model = std::make_unique<ModelProblem>(c.model, pair, mo);
+  setup->model = GetLearnedLibrary().CreateModelProblem(c.model, pair, mo);
   const ModelProblem& mp = *setup->model;
   std::printf("landscape: %s\n", mp.info().Brief().c_str());
   const bool want_learned =

@@ -1,70 +1,32 @@
-#include <cstdio>
-#include <cstring>
-#include <string>
+#include <iterator>
 
+#include "tools/command_list.h"
 #include "tools/commands.h"
 
 namespace regnet {
 namespace {
 
-struct Command {
-  const char* name;
-  int (*run)(int, char**);
-  const char* help;
+// Every name of kCommandList (tools/command_list.cc), with its function.
+const CommandEntry kCommands[] = {
+    {"info", RunInfo},
+    {"convert", RunConvert},
+    {"synth", RunSynth},
+    {"register", RunRegister},
+    {"train", RunTrain},
+    {"eval", RunEval},
+    {"eval-merge", RunEvalMerge},
+    {"render", RunRender},
+    {"landscape", RunLandscape},
+    {"view", RunView},
 };
-
-const Command kCommands[] = {
-    {"info", RunInfo, "print the pairs, cameras and motion of a dataset"},
-    {"convert", RunConvert,
-     "convert between DeMoN h5, TUM RGB-D and directories"},
-    {"synth", RunSynth, "render synthetic DeMoN-format training pairs"},
-    {"register", RunRegister, "register image pairs with one method"},
-    {"train", RunTrain, "train RegNet's networks"},
-    {"eval", RunEval,
-     "evaluate methods with DeMoN's metrics and the convergence study"},
-    {"eval-merge", RunEvalMerge, "merge sharded evaluation outputs"},
-    {"render", RunRender, "render the qualitative registration figure"},
-    {"landscape", RunLandscape,
-     "slice the energy landscape around the ground truth"},
-    {"view", RunView, "interactive 3-D view of a registered pair"},
-};
-
-void PrintUsage(FILE* out) {
-  std::fprintf(
-      out,
-      "usage: regnet <command> [options]\n\n"
-      "Direct image-to-image pose registration (RegNet) and its tools.\n\n"
-      "commands:\n");
-  for (const auto& c : kCommands)
-    std::fprintf(out, "  %-11s %s\n", c.name, c.help);
-  std::fprintf(out,
-               "  %-11s %s\n  %-11s %s\n\n"
-               "`regnet <command> --help` describes a command.\n",
-               "help", "print this message", "version", "print the version");
-}
 
 }  // namespace
 
 int RunRegnet(int argc, char** argv) {
-  if (argc < 2) {
-    PrintUsage(stderr);
-    return 2;
-  }
-  const std::string name = argv[1];
-  if (name == "help" || name == "--help" || name == "-h") {
-    PrintUsage(stdout);
-    return 0;
-  }
-  if (name == "version" || name == "--version") {
-    std::printf("regnet %s\n", REGNET_VERSION);
-    return 0;
-  }
-  for (const auto& c : kCommands) {
-    if (name == c.name) return c.run(argc - 1, argv + 1);
-  }
-  std::fprintf(stderr, "regnet: unknown command '%s' (see `regnet help`)\n",
-               name.c_str());
-  return 2;
+  const int answered = AnswerWithoutCommands(argc, argv);
+  if (answered >= 0) return answered;
+  return RunListedCommand(kCommands, static_cast<int>(std::size(kCommands)),
+                          argc, argv);
 }
 
 }  // namespace regnet

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/methods/learned_library.h"
 #include "core/nn/network_config.h"
 #include "core/nn/regnet_model.h"
 #include "core/nn/trainer.h"
@@ -153,7 +154,7 @@ void PrintSummary(const TrainSummary& s, const std::string& out) {
         v.num_pairs, v.initial_error_percent, v.final_error_percent,
         100 * v.success_ratio);
   }
-  std::printf("%s\n", ReadModelInfo(out).Brief().c_str());
+  std::printf("%s\n", GetLearnedLibrary().ReadModelInfo(out).Brief().c_str());
 }
 
 }  // namespace
@@ -208,7 +209,8 @@ TrainSummary TrainCommand(const TrainCommandOptions& options) {
                  static_cast<long long>(o.TotalSteps()), o.batch_size,
                  static_cast<unsigned long long>(o.seed), o.num_threads);
   }
-  const TrainSummary summary = Train(source, o, options.out);
+  const TrainSummary summary =
+      GetLearnedLibrary().Train(source, o, options.out);
   PrintSummary(summary, options.out);
   return summary;
 }

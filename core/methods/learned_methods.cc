@@ -133,15 +133,10 @@ class LearnedMethod : public RegistrationMethod {
 
 }  // namespace
 
-bool IsLearnedMethodName(const std::string& name) {
-  return name == "regnet" || name == "regnet-nj" || name == "learned-feature";
-}
-
 std::unique_ptr<RegistrationMethod> CreateLearnedMethod(
     const std::string& name, const MethodOptions& options) {
   REGNET_CHECK(IsLearnedMethodName(name))
       << "not a learned method: '" << name << "'";
-  options.Check();
   return std::make_unique<LearnedMethod>(name, options);
 }
 

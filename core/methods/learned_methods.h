@@ -21,14 +21,19 @@
 
 namespace regnet {
 
-// Throws regnet::Error when the model file is missing, unreadable, or of the
-// wrong kind for `name` (a JPN model for learned-feature, a non-JPN model for
+// Part of libregnet_learned.so: code outside it creates these methods through
+// CreateRegistrationMethod (or LearnedLibrary::CreateMethod,
+// core/methods/learned_library.h), which checks `options` first. Throws
+// regnet::Error when the model file is missing, unreadable, or of the wrong
+// kind for `name` (a JPN model for learned-feature, a non-JPN model for
 // regnet / regnet-nj). Prints the model's ModelInfo::Brief() (with its hash) to
 // stderr unless options say otherwise.
 std::unique_ptr<RegistrationMethod> CreateLearnedMethod(
     const std::string& name, const MethodOptions& options);
 
 // True for "regnet", "regnet-nj" and "learned-feature".
-bool IsLearnedMethodName(const std::string& name);
+inline bool IsLearnedMethodName(const std::string& name) {
+  return name == "regnet" || name == "regnet-nj" || name == "learned-feature";
+}
 
 }  // namespace regnet

@@ -5,6 +5,7 @@
 #include "core/methods/classical_methods.h"
 #include "core/methods/composed_method.h"
 #include "core/methods/conventional_method.h"
+#include "core/methods/learned_library.h"
 #include "core/methods/learned_methods.h"
 #include "core/methods/registration_verdict.h"
 #include "core/util/check.h"
@@ -39,7 +40,8 @@ std::unique_ptr<RegistrationMethod> CreateUncheckedMethod(
   if (name == "open3d") return CreateOpen3dMethod(options);
   if (name == "sift") return CreateSiftMethod(options);
   if (name == "sift-pnp") return CreateSiftPnpMethod(options);
-  if (IsLearnedMethodName(name)) return CreateLearnedMethod(name, options);
+  if (IsLearnedMethodName(name))
+    return GetLearnedLibrary().CreateMethod(name, options);
   std::ostringstream known;
   for (const auto& n : RegistrationMethodNames()) known << " " << n;
   REGNET_THROW() << "unknown or unavailable registration method '" << name

@@ -1,22 +1,32 @@
-# regnet_nn: the networks (U-Net features, Jacobian prediction, depth basis),
-# the batched LibTorch LM solver, model files, the model problem and training.
-# LibTorch is private: the public headers (regnet_model.h, model_problem.h,
-# trainer.h, network_config.h, torch_photometric_problem.h) speak Eigen and
-# plain types; the *_network.h, jacobian_source.h, torch_*.h and
-# regnet_model_torch.h headers are internal to the engine and its tests.
+# regnet_nn: the torch-free part of core/nn, for code that prepares, describes
+# or drives models without running them: network configurations, ModelInfo,
+# the training options and pair sources (train_options.cc).
 add_library(regnet_nn
+  model_info.cc
+  network_config.cc
+  train_options.cc
+)
+target_link_libraries(regnet_nn PUBLIC regnet_solver)
+
+# regnet_nn_torch: the networks (U-Net features, Jacobian prediction, depth
+# basis), the batched LibTorch LM solver, model files, the model problem and
+# training. Its objects go into libregnet_learned.so (core/methods), the one
+# library that links LibTorch. The public headers (regnet_model.h,
+# model_problem.h, trainer.h, network_config.h, torch_photometric_problem.h)
+# speak Eigen and plain types; the *_network.h, jacobian_source.h, torch_*.h
+# and regnet_model_torch.h headers are internal to the engine and its tests.
+add_library(regnet_nn_torch OBJECT
   depth_network.cc
   feature_network.cc
   jacobian_network.cc
   jacobian_source.cc
   model_problem.cc
-  network_config.cc
   regnet_model.cc
   torch_geometry.cc
   torch_lm_solver.cc
   torch_photometric_problem.cc
   trainer.cc
 )
-target_link_libraries(regnet_nn
-  PUBLIC regnet_solver
+target_link_libraries(regnet_nn_torch
+  PUBLIC regnet_nn
   PRIVATE ${TORCH_LIBRARIES})

@@ -15,10 +15,6 @@
 
 namespace regnet {
 
-const char* ModelJacobianKindName(ModelJacobianKind kind) {
-  return kind == ModelJacobianKind::kLearned ? "learned" : "numerical";
-}
-
 void ModelProblemOptions::Check() const {
   REGNET_CHECK(!device.empty()) << "ModelProblemOptions: empty device";
   REGNET_CHECK(num_threads >= 0)

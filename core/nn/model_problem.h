@@ -35,7 +35,9 @@ enum class ModelJacobianKind {
   kLearned,
 };
 // "numerical" / "learned".
-const char* ModelJacobianKindName(ModelJacobianKind kind);
+inline const char* ModelJacobianKindName(ModelJacobianKind kind) {
+  return kind == ModelJacobianKind::kLearned ? "learned" : "numerical";
+}
 
 struct ModelProblemOptions {
   // LibTorch device the networks and the evaluation run on: "cpu", "cuda",
@@ -61,6 +63,9 @@ struct ModelProblemOptions {
   void Check() const;
 };
 
+// The members are virtual so that code outside libregnet_learned.so, which
+// creates the problem through LearnedLibrary::CreateModelProblem
+// (core/methods/learned_library.h), calls them without linking LibTorch.
 class ModelProblem {
  public:
   // Loads the model file at `model_path` (throws regnet::Error naming the path
@@ -69,51 +74,51 @@ class ModelProblem {
   // has no depth or an image is empty.
   ModelProblem(const std::string& model_path, const ImagePair& pair,
                const ModelProblemOptions& options = ModelProblemOptions());
-  ~ModelProblem();
+  virtual ~ModelProblem();
   ModelProblem(const ModelProblem&) = delete;
   ModelProblem& operator=(const ModelProblem&) = delete;
 
   // The model file's config, metadata and hash (print Brief() when loading).
-  const ModelInfo& info() const;
-  const ModelProblemOptions& options() const;
+  virtual const ModelInfo& info() const;
+  virtual const ModelProblemOptions& options() const;
   // The model's feature levels: 4, 0 = coarsest (the JPN's level).
-  int NumLevels() const;
+  virtual int NumLevels() const;
   // Grid of a level (the model's LevelWidth / LevelHeight).
-  int LevelWidth(int level) const;
-  int LevelHeight(int level) const;
+  virtual int LevelWidth(int level) const;
+  virtual int LevelHeight(int level) const;
   // Whether the model has a Jacobian Prediction Network (kLearned works).
-  bool HasLearnedJacobian() const;
+  virtual bool HasLearnedJacobian() const;
   // The level the JPN predicts the Jacobian at (0).
   static constexpr int kLearnedLevel = 0;
   // The fixed damping the model was trained with (metadata "lm_lambda"; 1e-2,
   // the learned methods' fallback, when the file does not record it).
-  double FixedLambda() const;
+  virtual double FixedLambda() const;
   // Whether the learned methods run levels >= 1 with adaptive lambda (metadata
   // "lm_adaptive_fine_levels" = 1); level 0 always uses the fixed lambda.
-  bool AdaptiveFineLevels() const;
+  virtual bool AdaptiveFineLevels() const;
 
   // Cost and LM step with damping lambda at each pose (batched in chunks of
   // options.batch_size). Cost = mean over valid pixels of ||f1 - f2(tau)||^2
   // over the level's feature channels (the model's feature-metric cost).
   // Throws regnet::Error for a level out of range, or kLearned on a model
   // without a JPN or at a level other than kLearnedLevel.
-  std::vector<CostAndStep> Evaluate(const std::vector<Rigid3d>& cam1_from_cam0,
-                                    int level, double lambda,
-                                    ModelJacobianKind kind) const;
-  CostAndStep Evaluate(const Rigid3d& cam1_from_cam0, int level, double lambda,
-                       ModelJacobianKind kind) const;
+  virtual std::vector<CostAndStep> Evaluate(
+      const std::vector<Rigid3d>& cam1_from_cam0, int level, double lambda,
+      ModelJacobianKind kind) const;
+  virtual CostAndStep Evaluate(const Rigid3d& cam1_from_cam0, int level,
+                               double lambda, ModelJacobianKind kind) const;
 
   // The solver settings of Evaluate: the problem's damping, min_valid_pixels
   // and min_z, fixed lambda, no autograd. Start from these for Solve so that
   // its steps are Evaluate's.
-  RegistrationOptions SolverOptions() const;
+  virtual RegistrationOptions SolverOptions() const;
   // The LM the learned methods run at one level, from each start pose:
   // SolveLm on that level alone (as RunPipeline solves each level), with the
   // Jacobian `kind` as in Evaluate and `solver`'s iterations_per_level,
   // initial_lambda, adaptive_lambda and the rest of its LM settings, batched
   // in chunks of options().batch_size. Returns the final poses and, when
   // `summaries` is given, one summary per start.
-  std::vector<Rigid3d> Solve(
+  virtual std::vector<Rigid3d> Solve(
       const std::vector<Rigid3d>& cam1_from_cam0_starts, int level,
       ModelJacobianKind kind, const RegistrationOptions& solver,
       std::vector<RegistrationSummary>* summaries = nullptr) const;

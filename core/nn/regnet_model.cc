@@ -63,26 +63,6 @@ ModelInfo InfoFromArchive(torch::serialize::InputArchive& archive,
 
 }  // namespace
 
-std::string ModelInfo::Brief() const {
-  std::ostringstream s;
-  s << "model " << path << ": config " << config.name << " ("
-    << config.input_width << "x" << config.input_height << "), jacobian "
-    << JacobianModeName(config.jacobian_mode) << ", hash " << hash;
-  return s.str();
-}
-
-std::string ModelInfo::MetadataValue(const std::string& key) const {
-  std::stringstream s(metadata);
-  std::string line;
-  while (std::getline(s, line)) {
-    if (line.size() > key.size() && line.compare(0, key.size(), key) == 0 &&
-        line[key.size()] == '=') {
-      return line.substr(key.size() + 1);
-    }
-  }
-  return "";
-}
-
 ModelInfo ReadModelInfo(const std::string& path) {
   const std::string bytes = ReadFile(path);
   torch::serialize::InputArchive archive;

@@ -1,6 +1,7 @@
 # regnet_util: errors, files, strings, hashing, parallel-for, progress bars,
-# malloc tuning.
+# malloc tuning, libraries opened on demand.
 add_library(regnet_util
+  dynamic_library.cc
   file_util.cc
   fnv1a.cc
   malloc_tuning.cc
@@ -11,4 +12,4 @@ add_library(regnet_util
 )
 target_include_directories(regnet_util PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(regnet_util PUBLIC Threads::Threads)
+target_link_libraries(regnet_util PUBLIC Threads::Threads ${CMAKE_DL_LIBS})

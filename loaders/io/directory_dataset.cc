@@ -1,7 +1,5 @@
 #include "loaders/io/directory_dataset.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <algorithm>
@@ -18,6 +16,7 @@
 
 #include "core/util/check.h"
 #include "core/util/file_util.h"
+#include "loaders/io/exr_depth.h"
 
 namespace regnet {
 namespace {
@@ -108,21 +107,7 @@ ImageF DepthToWrite(const Frame& frame, const std::string& what) {
 }
 
 void WriteDepthExr(const std::string& path, const ImageF& depth) {
-  auto out = OIIO::ImageOutput::create(path);
-  REGNET_CHECK(out) << path
-                    << ": cannot create an EXR writer: " << OIIO::geterror();
-  OIIO::ImageSpec spec(depth.width(), depth.height(), 1, OIIO::TypeDesc::FLOAT);
-  // "Y" (luminance) is what OIIO and OpenCV expect of a one-channel EXR.
-  spec.channelnames = {"Y"};
-  spec.attribute("compression", "zip");
-  // No capture date (OpenEXR's capDate would be the current time): the same
-  // depth gives the same file.
-  spec.attribute("DateTime", "");
-  REGNET_CHECK(out->open(path, spec))
-      << path << ": cannot open: " << out->geterror();
-  REGNET_CHECK(out->write_image(OIIO::TypeDesc::FLOAT, depth.data()))
-      << path << ": cannot write: " << out->geterror();
-  REGNET_CHECK(out->close()) << path << ": cannot close: " << out->geterror();
+  GetExrDepthCodec().Write(path, depth);
 }
 
 void WriteDepthPngMillimetres(const std::string& path, const ImageF& depth) {
@@ -154,16 +139,9 @@ void CheckDepthSize(const std::string& path, int w, int h, int channels,
 }
 
 ImageF ReadDepthExr(const std::string& path, const ImageRgb8& image) {
-  auto in = OIIO::ImageInput::open(path);
-  REGNET_CHECK(in) << path << ": cannot read EXR: " << OIIO::geterror();
-  const OIIO::ImageSpec& spec = in->spec();
-  REGNET_CHECK(spec.depth == 1)
-      << path << ": expected a 2-D image, got a volume";
-  CheckDepthSize(path, spec.width, spec.height, spec.nchannels, image);
-  ImageF depth(spec.width, spec.height, 1);
-  REGNET_CHECK(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, depth.data()))
-      << path << ": cannot decode EXR: " << in->geterror();
-  in->close();
+  int channels = 0;
+  ImageF depth = GetExrDepthCodec().Read(path, &channels);
+  CheckDepthSize(path, depth.width(), depth.height(), channels, image);
   for (float& d : depth.vector()) {
     if (!std::isfinite(d)) d = 0.0f;
   }
