@@ -27,7 +27,7 @@ run() {
     return
   fi
   local loaded=no-torch
-  if cat "$tmp/$name.ld".* | grep -q 'calling init: .*libtorch_cpu'; then
+  if grep -qs "calling init: .*libtorch_cpu" "$tmp/$name.ld".*; then
     loaded=torch
   fi
   if [[ $loaded != "$expect" ]]; then
@@ -42,7 +42,7 @@ run() {
 # path matches PATTERN.
 expect_library() {
   local got=no
-  if cat "$tmp/$1.ld".* | grep -q "calling init: .*$2"; then got=yes; fi
+  if grep -qs "calling init: .*$2" "$tmp/$1.ld".*; then got=yes; fi
   if [[ $got != "$3" ]]; then
     echo "FAIL $1: $2 loaded: expected $3, got $got"
     failures=$((failures + 1))
