@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config ccache
   libeigen3-dev libopencv-dev libopencv-contrib-dev libvtk9-dev libhdf5-dev
-  libopenimageio-dev libtorch-dev libwebp-dev liblz4-dev libcli11-dev
+  libopenimageio-dev libtorch-dev libgloo-dev libwebp-dev liblz4-dev libcli11-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libopen3d-dev
   xvfb xauth
 )

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/nn/distributed.h"
 #include "core/nn/network_config.h"
 #include "core/nn/regnet_model.h"
 #include "core/nn/trainer.h"
@@ -141,6 +142,10 @@ void PrintSummary(const TrainSummary& s, const std::string& out) {
   std::printf("trained %lld batches (%lld pairs) in %.1f s, %.2f pairs/s\n",
               static_cast<long long>(s.steps), static_cast<long long>(s.pairs),
               s.wall_seconds, s.pairs_per_second);
+  if (s.all_reduce_seconds > 0) {
+    std::printf("gradient all-reduce: %.2f ms per step\n",
+                1e3 * s.all_reduce_seconds / std::max<int64_t>(s.steps, 1));
+  }
   for (size_t i = 0; i < s.stage_first_loss.size(); ++i) {
     std::printf("stage loss %zu: %.4f -> %.4f\n", i, s.stage_first_loss[i],
                 s.stage_last_loss[i]);
@@ -154,6 +159,43 @@ void PrintSummary(const TrainSummary& s, const std::string& out) {
         100 * v.success_ratio);
   }
   std::printf("%s\n", ReadModelInfo(out).Brief().c_str());
+}
+
+// The data-parallel flags; each overrides its environment variable.
+void AddDistributedOptions(CLI::App& app, DistributedOptions* d) {
+  app.add_option("--world-size", d->world_size,
+                 "number of ranks of a data-parallel run (default: "
+                 "WORLD_SIZE, else 1)");
+  app.add_option("--rank", d->rank,
+                 "this process's rank in [0, world size) (default: RANK)");
+  app.add_option("--local-rank", d->local_rank,
+                 "this process's rank on its machine, picks cuda:N (default: "
+                 "LOCAL_RANK)");
+  app.add_option("--master-addr", d->master_addr,
+                 "host of rank 0 (default: MASTER_ADDR)");
+  app.add_option("--master-port", d->master_port,
+                 "port of rank 0's rendezvous store (default: MASTER_PORT, "
+                 "else 29500)");
+  app.add_option("--dist-timeout", d->timeout_seconds,
+                 "seconds a rank waits for the rendezvous or for the other "
+                 "ranks before it ends the run with an error")
+      ->capture_default_str();
+}
+
+// The environment's rendezvous (torchrun, Slurm) with the given flags on top.
+DistributedOptions DistributedFromEnvironment(const CLI::App& app,
+                                              const DistributedOptions& flags) {
+  DistributedOptions d;
+  ReadDistributedEnvironment(&d);
+  auto given = [&](const char* name) { return app.count(name) > 0; };
+  if (given("--world-size")) d.world_size = flags.world_size;
+  if (given("--rank")) d.rank = flags.rank;
+  if (given("--local-rank")) d.local_rank = flags.local_rank;
+  if (given("--master-addr")) d.master_addr = flags.master_addr;
+  if (given("--master-port")) d.master_port = flags.master_port;
+  d.timeout_seconds = flags.timeout_seconds;
+  d.Check();
+  return d;
 }
 
 }  // namespace
@@ -199,17 +241,19 @@ TrainSummary TrainCommand(const TrainCommandOptions& options) {
   options.Check();
   TrainOptions o = TrainerOptions(options);
   ConcatPairSource source = OpenSources(options, &o.data_description);
-  if (!o.quiet) {
+  const DistributedOptions& d = o.distributed;
+  if (!o.quiet && d.rank == 0) {
     std::fprintf(stderr,
-                 "training %s (%s, jacobian %s) on %s: %lld batches of %d, "
-                 "seed %llu, %d threads\n",
+                 "training %s (%s, jacobian %s) on %s: %lld batches of %d x "
+                 "%d ranks, seed %llu, %d threads per rank\n",
                  options.out.c_str(), o.config.c_str(),
                  JacobianModeName(o.jacobian_mode), o.data_description.c_str(),
                  static_cast<long long>(o.TotalSteps()), o.batch_size,
-                 static_cast<unsigned long long>(o.seed), o.num_threads);
+                 d.world_size, static_cast<unsigned long long>(o.seed),
+                 o.num_threads);
   }
   const TrainSummary summary = Train(source, o, options.out);
-  PrintSummary(summary, options.out);
+  if (d.rank == 0) PrintSummary(summary, options.out);
   return summary;
 }
 
@@ -293,7 +337,10 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--log", o.log_path, "CSV log of the training curves");
   AddDatasetOptions(app, &options.dataset);
   app.add_flag("--quiet", o.quiet, "no progress bar");
+  DistributedOptions flags;
+  AddDistributedOptions(app, &flags);
   return RunCommand(app, argc, argv, [&]() {
+    o.distributed = DistributedFromEnvironment(app, flags);
     TrainCommand(options);
     return 0;
   });

@@ -14,8 +14,10 @@ struct TrainCommandOptions {
   // The trainer's options that flags set one to one: --config, --batch, --lr,
   // --lm-iterations, --lm-lambda, --max-error, --bootstrap, --val-fraction,
   // --max-val-pairs, --val-every, --checkpoint-every, --checkpoint, --resume,
-  // --seed, --threads, --device, --log, --quiet. The rest of TrainOptions
-  // comes from the fields below.
+  // --seed, --threads, --device, --log, --quiet, and the data-parallel run
+  // (--world-size, --rank, --local-rank, --master-addr, --master-port,
+  // --dist-timeout over WORLD_SIZE, RANK, LOCAL_RANK, MASTER_ADDR,
+  // MASTER_PORT). The rest of TrainOptions comes from the fields below.
   TrainOptions train;
   // Training data (--data): datasets, comma separated.
   std::string data;

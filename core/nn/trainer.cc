@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "core/geometry/pose_distortion.h"
+#include "core/nn/distributed_torch.h"
 #include "core/nn/regnet_model_torch.h"
 #include "core/nn/torch_geometry.h"
 #include "core/util/check.h"
@@ -67,6 +68,7 @@ void TrainOptions::Check() const {
   REGNET_CHECK(max_val_pairs >= 0 && val_every >= 0 && checkpoint_every >= 0)
       << "val / checkpoint intervals must be >= 0";
   REGNET_CHECK(num_threads >= 1) << "threads must be >= 1";
+  distributed.Check();
 }
 
 namespace {
@@ -183,9 +185,12 @@ struct StepResult {
 
 class TrainerImpl {
  public:
-  TrainerImpl(const PairSource& data, const TrainOptions& options)
+  // `group`: the data-parallel group (null for one rank).
+  TrainerImpl(const PairSource& data, const TrainOptions& options,
+              DataParallelGroup* group)
       : data_(data),
         options_(options),
+        group_(group),
         device_(options.device),
         config_(NetworkConfig::Preset(options.config)) {
     config_.jacobian_mode = options.jacobian_mode;
@@ -211,9 +216,12 @@ class TrainerImpl {
   const std::vector<size_t>& train_indices() const { return train_; }
   const std::vector<size_t>& val_indices() const { return val_; }
 
-  // Training pair j of step `step` (epoch-wise seeded shuffles).
+  // Training pair j of step `step` on this rank (epoch-wise seeded shuffles):
+  // slot rank * batch_size + j of the step's world_size * batch_size pairs,
+  // the pairs one rank with world_size times the batch would train.
   size_t TrainPair(int64_t step, int j) {
-    const int64_t k = step * options_.batch_size + j;
+    const DistributedOptions& d = options_.distributed;
+    const int64_t k = (step * d.world_size + d.rank) * options_.batch_size + j;
     const int64_t epoch = k / static_cast<int64_t>(train_.size());
     if (epoch != perm_epoch_) {
       perm_ = Permutation(train_.size(),
@@ -317,12 +325,18 @@ class TrainerImpl {
     if (val_.empty()) return rec;
     torch::NoGradGuard no_grad;
     model_->eval();
+    // Each rank validates every world_size-th pair; the sums are added up
+    // over the ranks.
+    const DistributedOptions& d = options_.distributed;
+    std::vector<size_t> mine;
+    for (size_t i = d.rank; i < val_.size(); i += d.world_size)
+      mine.push_back(val_[i]);
     double init_sum = 0, final_sum = 0, success = 0;
-    for (size_t i = 0; i < val_.size(); i += options_.batch_size) {
+    for (size_t i = 0; i < mine.size(); i += options_.batch_size) {
       std::vector<ImagePair> pairs;
-      for (size_t j = i; j < std::min(val_.size(), i + options_.batch_size);
+      for (size_t j = i; j < std::min(mine.size(), i + options_.batch_size);
            ++j) {
-        pairs.push_back(data_.Read(val_[j]));
+        pairs.push_back(data_.Read(mine[j]));
       }
       // Fixed distortions (trial -1) so that validations compare.
       const StepResult r = Forward(pairs, stage, false, false, -1);
@@ -336,6 +350,14 @@ class TrainerImpl {
       }
     }
     model_->train();
+    if (group_) {
+      torch::Tensor sums =
+          torch::tensor({init_sum, final_sum, success}, torch::kFloat64);
+      group_->AllReduceSum(&sums);
+      init_sum = sums[0].item<double>();
+      final_sum = sums[1].item<double>();
+      success = sums[2].item<double>();
+    }
     rec.num_pairs = static_cast<int>(val_.size());
     rec.initial_error_percent = init_sum / val_.size();
     rec.final_error_percent = final_sum / val_.size();
@@ -346,6 +368,7 @@ class TrainerImpl {
  private:
   const PairSource& data_;
   TrainOptions options_;
+  DataParallelGroup* group_;
   torch::Device device_;
   NetworkConfig config_;
   RegNetModel model_{nullptr};
@@ -367,8 +390,10 @@ std::string Metadata(const TrainOptions& o, int64_t step, double wall,
     << "step=" << step << "\n"
     << "stage_steps=" << o.stage_steps[0] << "," << o.stage_steps[1] << ","
     << o.stage_steps[2] << "," << o.stage_steps[3] << "\n"
-    << "batch_size=" << o.batch_size << "\n"
-    << "learning_rate=" << o.learning_rate << "\n"
+    << "batch_size=" << o.batch_size << "\n";
+  if (o.distributed.IsDistributed())
+    s << "world_size=" << o.distributed.world_size << "\n";
+  s << "learning_rate=" << o.learning_rate << "\n"
     << "lm_iterations=" << o.lm_iterations << "\n"
     << "lm_lambda=" << o.lm_lambda << "\n"
     << "lm_adaptive_fine_levels=" << (o.adaptive_fine_levels ? 1 : 0) << "\n"
@@ -452,11 +477,11 @@ class TrainLog {
   // One line: the step's numbers, the validation when there was one, the
   // throughput over `elapsed` seconds and the wall time including the resumed
   // part.
-  void Write(int64_t step, int batch_size, const StepStats& s,
+  void Write(int64_t step, int step_pairs, const StepStats& s,
              const ValidationRecord* v, int64_t pairs, double elapsed,
              double resumed_wall) {
     if (!log_) return;
-    *log_ << step << "," << s.stage << "," << (step + 1) * batch_size << ","
+    *log_ << step << "," << s.stage << "," << (step + 1) * step_pairs << ","
           << s.loss << "," << (s.bootstrap ? 1 : 0) << "," << s.initial_percent
           << "," << s.final_percent << ",";
     if (v) {
@@ -474,11 +499,67 @@ class TrainLog {
   std::unique_ptr<std::ofstream> log_;
 };
 
-// One batch of `stage`: reads the step's pairs, runs the pipeline, takes one
-// Adam step and checks the loss.
+// Averages the gradients of `params` and the step's numbers over the ranks in
+// one all-reduce, as if one rank had trained all their pairs: a parameter
+// ends with a gradient when it had one on any rank (so Adam updates the same
+// parameters everywhere). Returns whether any rank had a graph, and adds the
+// all-reduce's time to *seconds.
+bool AverageOverRanks(DataParallelGroup* group,
+                      const std::vector<torch::Tensor>& params, bool has_graph,
+                      StepStats* stats, double* seconds) {
+  torch::NoGradGuard no_grad;
+  const size_t n = params.size();
+  std::vector<torch::Tensor> parts;
+  // Tail: has-gradient flag per parameter, has-graph, loss, errors.
+  std::vector<float> tail(n + 4);
+  for (size_t i = 0; i < n; ++i) {
+    const torch::Tensor& g = params[i].grad();
+    tail[i] = g.defined() ? 1.0f : 0.0f;
+    parts.push_back(
+        g.defined() ? g.flatten()
+                    : torch::zeros({params[i].numel()}, params[i].options()));
+  }
+  tail[n] = has_graph ? 1.0f : 0.0f;
+  tail[n + 1] = static_cast<float>(stats->loss);
+  tail[n + 2] = static_cast<float>(stats->initial_percent);
+  tail[n + 3] = static_cast<float>(stats->final_percent);
+  const auto opts = params.front().options();
+  parts.push_back(torch::tensor(tail).to(opts.device(), opts.dtype()));
+  torch::Tensor flat = torch::cat(parts);
+  const Clock::time_point t0 = Clock::now();
+  group->AllReduceSum(&flat);
+  *seconds += Seconds(t0, Clock::now());
+  const double w = group->world_size();
+  const torch::Tensor sums =
+      flat.slice(0, flat.numel() - (n + 4)).to(torch::kCPU, torch::kFloat64);
+  const double* sum = sums.data_ptr<double>();
+  int64_t offset = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const torch::Tensor& p = params[i];
+    if (sum[i] > 0) {
+      const torch::Tensor g =
+          flat.slice(0, offset, offset + p.numel()).view_as(p) / w;
+      if (p.grad().defined()) {
+        p.mutable_grad().copy_(g);
+      } else {
+        p.mutable_grad() = g.clone();
+      }
+    }
+    offset += p.numel();
+  }
+  stats->loss = sum[n + 1] / w;
+  stats->initial_percent = sum[n + 2] / w;
+  stats->final_percent = sum[n + 3] / w;
+  return sum[n] > 0;
+}
+
+// One batch of `stage`: reads the step's pairs, runs the pipeline, averages
+// the gradients over the ranks (a group is given), takes one Adam step and
+// checks the loss.
 StepStats TrainStep(const PairSource& data, const TrainOptions& options,
                     int64_t step, int stage, bool bootstrap,
-                    TrainerImpl* trainer) {
+                    TrainerImpl* trainer, DataParallelGroup* group,
+                    double* all_reduce_seconds) {
   std::vector<ImagePair> pairs;
   for (int j = 0; j < options.batch_size; ++j) {
     pairs.push_back(data.Read(trainer->TrainPair(step, j)));
@@ -488,19 +569,22 @@ StepStats TrainStep(const PairSource& data, const TrainOptions& options,
   trainer->optimizer().zero_grad();
   // No graph when every pair of the batch stopped before its first step (too
   // few valid pixels): nothing to learn from this batch.
-  if (r.loss.requires_grad()) {
-    r.loss.backward();
-    trainer->optimizer().step();
-  }
+  bool learn = r.loss.requires_grad();
+  if (learn) r.loss.backward();
   StepStats stats;
   stats.stage = stage;
   stats.bootstrap = bootstrap;
   stats.loss = r.loss.item<double>();
+  stats.initial_percent = r.initial_percent.mean().item<double>();
+  stats.final_percent = r.final_percent.mean().item<double>();
+  if (group) {
+    learn = AverageOverRanks(group, trainer->model()->parameters(), learn,
+                             &stats, all_reduce_seconds);
+  }
+  if (learn) trainer->optimizer().step();
   REGNET_CHECK(std::isfinite(stats.loss))
       << "training diverged at step " << step << " (stage " << stage
       << "): loss " << stats.loss;
-  stats.initial_percent = r.initial_percent.mean().item<double>();
-  stats.final_percent = r.final_percent.mean().item<double>();
   return stats;
 }
 
@@ -540,19 +624,32 @@ void SummariseStageLosses(const std::vector<std::vector<double>>& stage_losses,
 // and the progress bar around TrainStep.
 class TrainingRun {
  public:
+  // `group`: the data-parallel group (null for one rank).
   TrainingRun(const PairSource& data, const TrainOptions& options,
-              const std::string& out_path)
+              const std::string& out_path, DataParallelGroup* group)
       : data_(data),
         options_(options),
-        trainer_(data, options),
+        group_(group),
+        writes_files_(options.distributed.rank == 0),
+        trainer_(data, options, group),
         checkpoint_path_(options.checkpoint_path.empty()
                              ? out_path + ".ckpt"
                              : options.checkpoint_path) {
     if (!options.resume_path.empty()) resume_ = Resume(options, &trainer_);
+    // Every rank starts from rank 0's weights (the seeded initialisation or
+    // the checkpoint), whatever its LibTorch's random numbers.
+    if (group_) {
+      std::vector<torch::Tensor> params = trainer_.model()->parameters();
+      group_->BroadcastFromRankZero(&params);
+    }
   }
 
   TrainSummary Run(const std::string& out_path) {
-    TrainLog log(options_, resume_.step);
+    TrainOptions log_options = options_;
+    if (!writes_files_) log_options.log_path.clear();
+    TrainLog log(log_options, resume_.step);
+    const int step_pairs =
+        options_.batch_size * options_.distributed.world_size;
     const int64_t total = options_.TotalSteps();
     ProgressBar bar("train", total - resume_.step, options_.quiet);
     t0_ = Clock::now();
@@ -564,11 +661,12 @@ class TrainingRun {
           in_stage < static_cast<int64_t>(options_.bootstrap_fraction *
                                           options_.stage_steps[stage]);
       const StepStats stats =
-          TrainStep(data_, options_, step, stage, bootstrap, &trainer_);
+          TrainStep(data_, options_, step, stage, bootstrap, &trainer_, group_,
+                    &summary_.all_reduce_seconds);
       summary_.losses.push_back(stats.loss);
       stage_losses[stage].push_back(stats.loss);
       summary_.steps++;
-      summary_.pairs += options_.batch_size;
+      summary_.pairs += step_pairs;
 
       const bool stage_end = in_stage == options_.stage_steps[stage] - 1;
       const bool last = step == total - 1;
@@ -577,9 +675,9 @@ class TrainingRun {
           stage_end || last) {
         v = Validate(step, stage);
       }
-      log.Write(step, options_.batch_size, stats, v, summary_.pairs, Elapsed(),
+      log.Write(step, step_pairs, stats, v, summary_.pairs, Elapsed(),
                 resume_.wall_seconds);
-      if (options_.checkpoint_every > 0 &&
+      if (writes_files_ && options_.checkpoint_every > 0 &&
           (step + 1) % options_.checkpoint_every == 0 && !last) {
         SaveCheckpoint(step + 1);
       }
@@ -592,12 +690,17 @@ class TrainingRun {
     summary_.pairs_per_second =
         summary_.pairs / std::max(summary_.wall_seconds, 1e-9);
     SummariseStageLosses(stage_losses, &summary_);
-    const ModelInfo info = SaveModel(
-        trainer_.model(), out_path,
-        Metadata(options_, total, resume_.wall_seconds + summary_.wall_seconds,
-                 LastValidation()));
-    summary_.model_path = out_path;
-    summary_.model_hash = info.hash;
+    if (writes_files_) {
+      const ModelInfo info =
+          SaveModel(trainer_.model(), out_path,
+                    Metadata(options_, total,
+                             resume_.wall_seconds + summary_.wall_seconds,
+                             LastValidation()));
+      summary_.model_path = out_path;
+      summary_.model_hash = info.hash;
+    }
+    // No rank reports success before the model is on disk.
+    if (group_) group_->Barrier();
     return summary_;
   }
 
@@ -618,16 +721,22 @@ class TrainingRun {
     return &summary_.validations.back();
   }
 
-  // The model and the optimiser state after `steps` steps.
+  // The model and the optimiser state after `steps` steps. Both files are
+  // replaced atomically, the optimiser state first: a run that dies meanwhile
+  // leaves the previous checkpoint readable.
   void SaveCheckpoint(int64_t steps) {
+    std::ostringstream adam;
+    torch::save(trainer_.optimizer(), adam);
+    WriteFileAtomic(checkpoint_path_ + ".adam", adam.str());
     SaveModel(trainer_.model(), checkpoint_path_,
               Metadata(options_, steps, resume_.wall_seconds + Elapsed(),
                        LastValidation()));
-    torch::save(trainer_.optimizer(), checkpoint_path_ + ".adam");
   }
 
   const PairSource& data_;
   const TrainOptions& options_;
+  DataParallelGroup* group_;
+  const bool writes_files_;
   TrainerImpl trainer_;
   const std::string checkpoint_path_;
   ResumePoint resume_;
@@ -645,7 +754,18 @@ TrainSummary Train(const PairSource& data, const TrainOptions& options,
   REGNET_CHECK(!out_path.empty()) << "training needs an output model path";
   at::set_num_threads(options.num_threads);
   TuneMalloc();
-  TrainingRun run(data, options, out_path);
+  TrainOptions o = options;
+  std::unique_ptr<DataParallelGroup> group;
+  if (o.distributed.IsDistributed()) {
+    // One GPU per rank of a machine.
+    const torch::Device device(o.device);
+    if (device.is_cuda() && !device.has_index())
+      o.device = "cuda:" + std::to_string(o.distributed.local_rank);
+    if (o.distributed.rank != 0) o.quiet = true;
+    group = std::make_unique<DataParallelGroup>(o.distributed,
+                                                torch::Device(o.device));
+  }
+  TrainingRun run(data, o, out_path, group.get());
   return run.Run(out_path);
 }
 

@@ -36,6 +36,7 @@
 
 #include "core/geometry/image_pair.h"
 #include "core/geometry/pose_distortion.h"
+#include "core/nn/distributed.h"
 #include "core/nn/network_config.h"
 
 namespace regnet {
@@ -80,7 +81,8 @@ struct TrainOptions {
   JacobianMode jacobian_mode = JacobianMode::kLearnedPose;
   // Batches per stage (see the schedule above); 0 skips a stage.
   std::array<int64_t, 4> stage_steps = {400, 200, 200, 200};
-  // Pairs per batch.
+  // Pairs per batch on each rank (a step trains distributed.world_size *
+  // batch_size pairs).
   int batch_size = 4;
   // Adam learning rate (paper: 1e-4).
   double learning_rate = 1e-4;
@@ -132,6 +134,13 @@ struct TrainOptions {
   std::string data_description;
   // No progress bar / messages.
   bool quiet = false;
+  // The data-parallel run this process is a rank of (one rank: none). Rank r
+  // trains slots r * batch_size ... of every step's world_size * batch_size
+  // pairs, the gradients are averaged over the ranks before each Adam step,
+  // validation is split over the ranks and rank 0 alone writes checkpoints,
+  // the log and the model. A resumed run may have another world size; every
+  // rank reads the checkpoint.
+  DistributedOptions distributed;
 
   int64_t TotalSteps() const;
   void Check() const;
@@ -151,22 +160,26 @@ struct ValidationRecord {
 
 struct TrainSummary {
   int64_t steps = 0;  // batches run in this call (excluding resumed ones)
-  int64_t pairs = 0;  // pairs seen in this call
+  int64_t pairs = 0;  // pairs seen in this call, by all ranks
   double wall_seconds = 0.0;
   double pairs_per_second = 0.0;
+  // Time spent in the gradient all-reduce (waiting for the slowest rank
+  // included); 0 for one rank.
+  double all_reduce_seconds = 0.0;
   // Mean training loss (as optimised) of the first and last 10 % of each stage.
   std::vector<double> stage_first_loss;
   std::vector<double> stage_last_loss;
   // Loss of every step, in order.
   std::vector<double> losses;
   std::vector<ValidationRecord> validations;
-  std::string model_path;
+  std::string model_path;  // empty on ranks other than 0
   std::string model_hash;
 };
 
 // Trains a fresh model (or continues options.resume_path) on `data` and writes
 // it to `out_path` (with its configuration, metadata and hash). Throws
-// regnet::Error for bad options, too few pairs or unreadable data.
+// regnet::Error for bad options, too few pairs, unreadable data, or (ranks of
+// a distributed run) a rendezvous that did not complete or a rank that died.
 TrainSummary Train(const PairSource& data, const TrainOptions& options,
                    const std::string& out_path);
 
