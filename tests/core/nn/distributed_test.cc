@@ -110,7 +110,8 @@ TEST(DistributedOptions, RefusesBadValuesWithTheVariablesName) {
   const std::vector<Case> cases = {
       {"2", "abc", "127.0.0.1", "29500", "RANK='abc'"},
       {"2", "-1", "127.0.0.1", "29500", "RANK='-1'"},
-      {"2", "2", "127.0.0.1", "29500", "RANK (--rank) must be in [0, 2)"},
+      {"2", "2", "127.0.0.1", "29500",
+       "RANK (--rank) must be in [0, WORLD_SIZE = 2)"},
       {"two", "0", "127.0.0.1", "29500", "WORLD_SIZE='two'"},
       {"0", "0", "127.0.0.1", "29500", "WORLD_SIZE (--world-size) must be"},
       {"2", "1", "", "29500", "MASTER_ADDR"},
@@ -227,63 +228,109 @@ TrainOptions RankOptions(TrainOptions o, int world, int rank, int port) {
   return o;
 }
 
+// The fraction of the weights of `a` and `b` (entries of all parameters) that
+// differ by more than `tolerance`.
+double FractionApart(const RegNetModel& a, const RegNetModel& b,
+                     double tolerance) {
+  auto pb = b->named_parameters(true);
+  double apart = 0, total = 0;
+  for (const auto& item : a->named_parameters(true)) {
+    const torch::Tensor d = (item.value() - pb[item.key()]).abs();
+    apart += (d > tolerance).sum().item<double>();
+    total += d.numel();
+  }
+  return apart / total;
+}
+
+RegNetModel Load(const std::string& path) {
+  ModelInfo info;
+  return LoadModel(path, torch::kCPU, &info);
+}
+
+// Trains `o` on `ranks` ranks (0: one process without a group) in children
+// and returns the model's path.
+std::string TrainInChildren(const TrainOptions& o, int ranks,
+                            const std::string& dir, const std::string& name) {
+  const std::string out = dir + "/" + name + ".pt";
+  const int port = FreePort();
+  std::vector<pid_t> pids;
+  for (int r = 0; r < std::max(ranks, 1); ++r) {
+    pids.push_back(Spawn(
+        [&, r] {
+          Train(TinyData(8), ranks > 0 ? RankOptions(o, ranks, r, port) : o,
+                out);
+        },
+        dir + "/" + name + ".error" + std::to_string(r)));
+  }
+  for (size_t r = 0; r < pids.size(); ++r) {
+    const std::string error = dir + "/" + name + ".error" + std::to_string(r);
+    EXPECT_EQ(WaitFor(pids[r], 120), 0)
+        << name << " rank " << r << ": " << ReadText(error);
+  }
+  return out;
+}
+
 TEST(DistributedTraining, TwoRanksOfBatchBMatchOneRankOfBatchTwoB) {
   const std::string dir = test::MakeTempDir("regnet_dist");
-  const int port = FreePort();
-  const TrainOptions base = TinyOptions();
-  std::vector<pid_t> ranks;
-  for (int r = 0; r < 2; ++r) {
-    ranks.push_back(Spawn(
-        [&, r] {
-          const TrainOptions o = RankOptions(base, 2, r, port);
-          Train(TinyData(8), o, dir + "/two_ranks.pt");
-        },
-        dir + "/error" + std::to_string(r)));
-  }
-  const pid_t single = Spawn(
-      [&] {
-        TrainOptions o = base;
-        o.batch_size = 2 * base.batch_size;
-        Train(TinyData(8), o, dir + "/one_rank.pt");
-      },
-      dir + "/error_single");
-  for (int r = 0; r < 2; ++r) {
-    EXPECT_EQ(WaitFor(ranks[r], 120), 0)
-        << "rank " << r << ": " << ReadText(dir + "/error" + std::to_string(r));
-  }
-  ASSERT_EQ(WaitFor(single, 120), 0) << ReadText(dir + "/error_single");
-  ASSERT_TRUE(std::filesystem::exists(dir + "/two_ranks.pt"));
+  // One step of the last stage: the pipeline through all four levels, with
+  // the JPN at level 0 and the depth network at level 3, so that every network
+  // gets a gradient. (Over more steps the LM's discrete choices, a pixel in or
+  // out of view, a step accepted or not, turn float rounding into different
+  // trajectories: one process with one and with two threads parts as much.)
+  TrainOptions base = TinyOptions();
+  base.stage_steps = {0, 0, 0, 1};
+  base.val_fraction = 0;
+  TrainOptions twice = base;
+  twice.batch_size = 2 * base.batch_size;
+  const std::string two_ranks = TrainInChildren(base, 2, dir, "two_ranks");
+  const std::string one_rank = TrainInChildren(twice, 0, dir, "one_rank");
+  // Rank 0's pairs alone: what a rank that skipped the all-reduce learns.
+  const std::string rank0 = TrainInChildren(base, 0, dir, "rank0_alone");
+  ASSERT_TRUE(std::filesystem::exists(two_ranks) &&
+              std::filesystem::exists(one_rank) &&
+              std::filesystem::exists(rank0));
+  EXPECT_EQ(ReadModelInfo(two_ranks).MetadataValue("world_size"), "2");
+  EXPECT_EQ(ReadModelInfo(one_rank).MetadataValue("world_size"), "");
 
-  ModelInfo info;
-  RegNetModel two = LoadModel(dir + "/two_ranks.pt", torch::kCPU, &info);
-  EXPECT_EQ(info.MetadataValue("world_size"), "2");
-  EXPECT_EQ(info.MetadataValue("step"), "5");
-  RegNetModel one = LoadModel(dir + "/one_rank.pt", torch::kCPU, &info);
-  EXPECT_EQ(info.MetadataValue("world_size"), "");
   NetworkConfig config = NetworkConfig::Preset("tiny");
   config.jacobian_mode = base.jacobian_mode;
   torch::manual_seed(base.seed);
-  RegNetModel init(config);
-  // The same update up to float rounding: the difference between the runs is
-  // a tiny fraction of how far training moved the weights.
-  auto p_two = two->named_parameters(true);
-  auto p_init = init->named_parameters(true);
-  double moved = 0, apart = 0;
-  for (const auto& item : one->named_parameters(true)) {
-    moved += (item.value() - p_init[item.key()]).square().sum().item<double>();
-    apart += (item.value() - p_two[item.key()]).square().sum().item<double>();
-  }
-  EXPECT_GT(moved, 0.0);
-  EXPECT_LT(std::sqrt(apart), 1e-3 * std::sqrt(moved))
-      << "moved " << std::sqrt(moved) << ", apart " << std::sqrt(apart);
-  // The validation (split over the ranks, then summed) reads the same.
-  EXPECT_EQ(ReadModelInfo(dir + "/two_ranks.pt").MetadataValue("val_pairs"),
-            "2");
-  const double val_two = std::stod(
-      ReadModelInfo(dir + "/two_ranks.pt").MetadataValue("val_error_percent"));
-  const double val_one = std::stod(
-      ReadModelInfo(dir + "/one_rank.pt").MetadataValue("val_error_percent"));
-  EXPECT_NEAR(val_two, val_one, 1e-3 * (1 + val_one));
+  const RegNetModel init(config);
+  const RegNetModel one = Load(one_rank);
+  // Adam's first step moves a weight by about the learning rate whatever the
+  // gradient's size, so a weight whose gradient is at the level of float
+  // rounding may move either way (as between two thread counts: 0.1 to 0.2 %
+  // of them); all others must agree. Rank 0's pairs alone move 13 % of the
+  // weights differently.
+  const double lr = base.learning_rate;
+  const double moved = FractionApart(one, init, 0.5 * lr);
+  const double apart = FractionApart(one, Load(two_ranks), 0.01 * lr);
+  const double control = FractionApart(one, Load(rank0), 0.01 * lr);
+  EXPECT_GT(moved, 0.5);
+  EXPECT_LT(apart, 0.01) << "rank 0 alone differs in " << control;
+  EXPECT_GT(control, 0.05);
+}
+
+TEST(DistributedTraining, ValidationIsSplitOverTheRanksAndSummed) {
+  const std::string dir = test::MakeTempDir("regnet_dist");
+  TrainOptions base = TinyOptions();
+  base.stage_steps = {0, 1, 0, 0};
+  base.val_fraction = 0.5;
+  // Weights that stay where they start, so that both runs validate the same
+  // model.
+  base.learning_rate = 1e-12;
+  TrainOptions twice = base;
+  twice.batch_size = 2 * base.batch_size;
+  const ModelInfo two = ReadModelInfo(TrainInChildren(base, 2, dir, "two"));
+  const ModelInfo one = ReadModelInfo(TrainInChildren(twice, 0, dir, "one"));
+  EXPECT_EQ(two.MetadataValue("val_pairs"), "4");
+  EXPECT_EQ(one.MetadataValue("val_pairs"), "4");
+  const double error_two = std::stod(two.MetadataValue("val_error_percent"));
+  const double error_one = std::stod(one.MetadataValue("val_error_percent"));
+  EXPECT_GT(error_one, 0.0);
+  EXPECT_NEAR(error_two, error_one, 1e-5 * error_one);
+  EXPECT_EQ(two.MetadataValue("val_success_ratio"),
+            one.MetadataValue("val_success_ratio"));
 }
 
 TEST(DistributedTraining, ResumesAOneRankCheckpointOnTwoRanks) {
