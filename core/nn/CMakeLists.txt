@@ -1,7 +1,9 @@
 # regnet_nn: the torch-free part of core/nn, for code that prepares, describes
 # or drives models without running them: network configurations, ModelInfo,
-# the training options and pair sources (train_options.cc).
+# the training options and pair sources (train_options.cc), the rendezvous
+# options of data-parallel training (distributed.cc).
 add_library(regnet_nn
+  distributed.cc
   model_info.cc
   network_config.cc
   train_options.cc
@@ -17,6 +19,7 @@ target_link_libraries(regnet_nn PUBLIC regnet_solver)
 # and regnet_model_torch.h headers are internal to the engine and its tests.
 add_library(regnet_nn_torch OBJECT
   depth_network.cc
+  distributed_torch.cc
   feature_network.cc
   jacobian_network.cc
   jacobian_source.cc
@@ -30,3 +33,7 @@ add_library(regnet_nn_torch OBJECT
 target_link_libraries(regnet_nn_torch
   PUBLIC regnet_nn
   PRIVATE ${TORCH_LIBRARIES})
+# c10d's Gloo process group (exported by libtorch_cpu) is declared only where
+# the build defines USE_C10D_GLOO; its headers come from libgloo-dev.
+set_source_files_properties(distributed_torch.cc PROPERTIES
+  COMPILE_DEFINITIONS USE_C10D_GLOO)

@@ -49,6 +49,7 @@ void TrainOptions::Check() const {
   REGNET_CHECK(max_val_pairs >= 0 && val_every >= 0 && checkpoint_every >= 0)
       << "val / checkpoint intervals must be >= 0";
   REGNET_CHECK(num_threads >= 1) << "threads must be >= 1";
+  distributed.Check();
 }
 
 }  // namespace regnet
