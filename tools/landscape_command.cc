@@ -1,6 +1,8 @@
 // `regnet landscape`: slices of the registration energy around the ground-truth
 // pose (cost heat map and surface, the LM step field per Jacobian kind, the
 // convergence basin), plus the raw grids as CSV.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -145,9 +147,11 @@ struct LandscapeCli {
   int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2,
       batch = 256;
   double lambda = 1e-3, basin_max = 10.0;
-  bool no_basin = false, fixed_lambda = false, adaptive_lambda = false;
-  // Whether --lambda / --levels were given (the model's defaults differ).
-  bool lambda_given = false, levels_given = false;
+  bool no_basin = false, fixed_lambda = false, adaptive_lambda = false,
+       quiet = false;
+  // Whether --lambda / --levels / --batch were given (the model's defaults
+  // differ).
+  bool lambda_given = false, levels_given = false, batch_given = false;
 };
 
 void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
@@ -201,10 +205,15 @@ void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
          "basin colour scale: reprojection error (% of width) at the top")
       ->capture_default_str();
   app->add_flag("--no-basin", c->no_basin, "skip the convergence basin");
-  app->add_option("--threads", c->threads, "CPU threads")
+  app->add_option(
+         "--threads", c->threads,
+         "CPU threads of every stage (cost, steps, basin, reprojection "
+         "errors; with --model LibTorch's intra-op threads)")
       ->capture_default_str();
+  app->add_flag("--quiet", c->quiet, "no progress bar");
   app->add_option("--batch", c->batch,
-                  "poses per batched evaluation or solver call (bounds memory)")
+                  "poses per batched evaluation or solver call (bounds memory; "
+                  "default with --model at level 0: all cells, up to 2048)")
       ->capture_default_str();
   app->add_option("--out", c->out, "output directory")->required();
 }
@@ -258,6 +267,15 @@ std::vector<std::string> ParseJacobianKinds(const LandscapeCli& c) {
   REGNET_CHECK(!(c.fixed_lambda && c.adaptive_lambda))
       << "--fixed-lambda and --adaptive-lambda exclude each other";
   return kinds;
+}
+
+// Poses per model call: --batch, or at the model's level 0 (8 x 6 pixels, about
+// 0.6 MB per pose with the JPN) all cells up to kMaxLevel0Batch, so that each
+// LM iteration is one batched pass over the whole grid.
+int ModelBatch(const LandscapeCli& c, int num_cells) {
+  constexpr int kMaxLevel0Batch = 2048;
+  if (c.batch_given || c.level != 0) return c.batch;
+  return std::min(num_cells, kMaxLevel0Batch);
 }
 
 // The problem being sliced and what owns it.
@@ -328,7 +346,7 @@ void SetUpModel(const ImagePair& pair, const LandscapeCli& c,
   ModelProblemOptions mo;
   mo.device = c.device;
   mo.num_threads = c.threads;
-  mo.batch_size = c.batch;
+  mo.batch_size = ModelBatch(c, num_cells);
   setup->model = std::make_unique<ModelProblem>(c.model, pair, mo);
   const ModelProblem& mp = *setup->model;
   std::printf("landscape: %s\n", mp.info().Brief().c_str());
@@ -558,11 +576,13 @@ int RunLandscape(int argc, char** argv) {
     CheckDatasetOptions(c.dataset);
     c.lambda_given = app.count("--lambda") > 0;
     c.levels_given = app.count("--levels") > 0;
+    c.batch_given = app.count("--batch") > 0;
     RequireDisplay("regnet landscape");
     LandscapeOptions options;
     options.spec = ParseGridSpec(c);
     options.basin = !c.no_basin;
-    options.batch_size = c.batch;
+    options.batch_size =
+        c.model.empty() ? c.batch : ModelBatch(c, options.spec.NumCells());
     const std::vector<std::string> kinds = ParseJacobianKinds(c);
 
     auto dataset = OpenDataset(c.data, c.dataset);
@@ -577,10 +597,12 @@ int RunLandscape(int argc, char** argv) {
     }
     std::fflush(stdout);
     setup.problem.cam1_from_cam0_gt = pair.cam1_from_cam0();
-    setup.problem.reprojection_pct = [&pair](const Rigid3d& pose) {
-      return ReprojectionErrorPercent(pair, pose);
+    const ReprojectionErrorEvaluator reprojection(pair);
+    setup.problem.reprojection_pct = [&](const std::vector<Rigid3d>& poses) {
+      return reprojection.Percent(poses, c.threads);
     };
     options.lambda = setup.lambda;
+    options.show_progress = !c.quiet && isatty(fileno(stderr)) != 0;
 
     const LandscapeResult result = ComputeLandscape(setup.problem, options);
     if (result.has_basin) PrintBasins(result, c.iterations);

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <sstream>
 
@@ -93,11 +94,7 @@ BasinSolver PhotometricBasinSolver(const PhotometricProblem* problem,
       << "pyramid level " << level << " out of range [0, "
       << problem->NumLevels() << ")";
   return [problem, level](const std::vector<Rigid3d>& starts) {
-    std::vector<Rigid3d> out;
-    out.reserve(starts.size());
-    for (const Rigid3d& start : starts)
-      out.push_back(problem->SolveLevel(start, level, nullptr));
-    return out;
+    return problem->SolveLevel(starts, level, nullptr);
   };
 }
 
@@ -173,27 +170,60 @@ LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
   return slice;
 }
 
-Basin ComputeBasin(
-    const LandscapeGridSpec& spec, const Rigid3d& cam1_from_cam0_gt,
-    const BasinSolver& solver,
-    const std::function<double(const Rigid3d&)>& reprojection_pct,
-    int batch_size) {
-  spec.Check();
+namespace {
+
+// The basin's final poses of `solver` from `starts`, in calls of up to
+// `batch_size` starts; iterations_ms is their wall time.
+Basin SolveBasin(const LandscapeGridSpec& spec,
+                 const std::vector<Rigid3d>& starts, const BasinSolver& solver,
+                 int batch_size, ProgressBar* progress) {
   const auto start = std::chrono::steady_clock::now();
   Basin basin;
   basin.spec = spec;
-  const std::vector<Rigid3d> starts = CellPoses(spec, cam1_from_cam0_gt);
-  basin.final_pose =
-      CallChunked<Rigid3d, Rigid3d>(starts, batch_size, "solver", solver);
+  basin.final_pose = CallChunked<Rigid3d, Rigid3d>(
+      starts, batch_size, "solver", [&](const std::vector<Rigid3d>& chunk) {
+        std::vector<Rigid3d> out = solver(chunk);
+        if (progress != nullptr) progress->Increment(chunk.size());
+        return out;
+      });
   basin.iterations_ms = MillisecondsSince(start);
-  const int n = spec.NumCells();
-  basin.initial_error_pct.resize(n);
-  basin.final_error_pct.resize(n);
-  for (int cell = 0; cell < n; ++cell) {
-    basin.initial_error_pct[cell] = reprojection_pct(starts[cell]);
-    basin.final_error_pct[cell] = reprojection_pct(basin.final_pose[cell]);
+  return basin;
+}
+
+// Scores the starts and every basin's final poses in one reprojection_pct
+// call; each basin's time_ms is its iterations plus that pass.
+void ScoreBasins(const std::vector<Rigid3d>& starts,
+                 const ReprojectionScorer& reprojection_pct,
+                 const std::vector<Basin*>& basins) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<Rigid3d> poses = starts;
+  for (const Basin* b : basins)
+    poses.insert(poses.end(), b->final_pose.begin(), b->final_pose.end());
+  const std::vector<double> errors = reprojection_pct(poses);
+  REGNET_CHECK(errors.size() == poses.size())
+      << "landscape reprojection error returned " << errors.size()
+      << " values for " << poses.size() << " poses";
+  const double ms = MillisecondsSince(start);
+  const auto n = static_cast<std::ptrdiff_t>(starts.size());
+  for (size_t k = 0; k < basins.size(); ++k) {
+    Basin* b = basins[k];
+    b->initial_error_pct.assign(errors.begin(), errors.begin() + n);
+    const auto first = errors.begin() + static_cast<std::ptrdiff_t>(k + 1) * n;
+    b->final_error_pct.assign(first, first + n);
+    b->time_ms = b->iterations_ms + ms;
   }
-  basin.time_ms = MillisecondsSince(start);
+}
+
+}  // namespace
+
+Basin ComputeBasin(const LandscapeGridSpec& spec,
+                   const Rigid3d& cam1_from_cam0_gt, const BasinSolver& solver,
+                   const ReprojectionScorer& reprojection_pct, int batch_size,
+                   ProgressBar* progress) {
+  spec.Check();
+  const std::vector<Rigid3d> starts = CellPoses(spec, cam1_from_cam0_gt);
+  Basin basin = SolveBasin(spec, starts, solver, batch_size, progress);
+  ScoreBasins(starts, reprojection_pct, {&basin});
   return basin;
 }
 
@@ -224,13 +254,24 @@ LandscapeResult ComputeLandscape(const LandscapeProblem& problem,
     run.slice = ComputeLandscapeSlice(options.spec, problem.cam1_from_cam0_gt,
                                       jacobian.evaluate, options.lambda,
                                       options.batch_size);
-    if (options.basin) {
-      run.basin =
-          ComputeBasin(options.spec, problem.cam1_from_cam0_gt, jacobian.solve,
-                       problem.reprojection_pct, options.batch_size);
-    }
     result.runs.push_back(std::move(run));
   }
+  if (!options.basin) return result;
+  ProgressBar progress("landscape basin",
+                       static_cast<int64_t>(options.spec.NumCells()) *
+                           static_cast<int64_t>(problem.jacobians.size()),
+                       !options.show_progress);
+  const std::vector<Rigid3d> starts =
+      CellPoses(options.spec, problem.cam1_from_cam0_gt);
+  std::vector<Basin*> basins;
+  for (size_t k = 0; k < problem.jacobians.size(); ++k) {
+    result.runs[k].basin =
+        SolveBasin(options.spec, starts, problem.jacobians[k].solve,
+                   options.batch_size, &progress);
+    basins.push_back(&result.runs[k].basin);
+  }
+  progress.Finish();
+  ScoreBasins(starts, problem.reprojection_pct, basins);
   return result;
 }
 

@@ -9,6 +9,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/geometry/se3.h"
 #include "core/solver/photometric_problem.h"
+#include "core/util/progress_bar.h"
 
 namespace regnet {
 
@@ -56,12 +57,18 @@ using CostStepEvaluator = std::function<std::vector<CostAndStep>(
 using BasinSolver = std::function<std::vector<Rigid3d>(
     const std::vector<Rigid3d>& cam1_from_cam0_starts)>;
 
+// The reprojection error (% of the width, docs/PROTOCOL.md 3) of each pose,
+// e.g. ReprojectionErrorEvaluator::Percent of the pair (core/eval/metrics.h).
+using ReprojectionScorer = std::function<std::vector<double>(
+    const std::vector<Rigid3d>& cam1_from_cam0)>;
+
 // An evaluator of the conventional photometric problem (numerical Jacobian, Eq.
 // 7) at `level` of `problem` (which must outlive it).
 CostStepEvaluator PhotometricEvaluator(const PhotometricProblem* problem,
                                        int level);
 
-// The host solver at `level` of `problem` alone (problem->SolveLevel), with
+// The host solver at `level` of `problem` alone (problem->SolveLevel, threaded
+// over the starts), with
 // the options the problem was built with: its iterations_per_level,
 // initial_lambda and adaptive_lambda make the basin's K iterations, first
 // damping and mode. `problem` must outlive it.
@@ -97,18 +104,18 @@ struct Basin {
   std::vector<double> final_error_pct;
   // Wall time of the LM (the solver calls), ms.
   double iterations_ms = 0.0;
-  // Wall time of everything, including the reprojection errors, ms.
+  // Wall time of the LM plus the reprojection errors, ms (ComputeLandscape
+  // scores the starts and all kinds' final poses in one pass).
   double time_ms = 0.0;
 };
 
-// Runs `solver` from every cell in calls of up to `batch_size` starts;
-// `reprojection_pct(pose)` scores a pose, e.g. ReprojectionErrorPercent of the
-// pair.
-Basin ComputeBasin(
-    const LandscapeGridSpec& spec, const Rigid3d& cam1_from_cam0_gt,
-    const BasinSolver& solver,
-    const std::function<double(const Rigid3d&)>& reprojection_pct,
-    int batch_size = 256);
+// Runs `solver` from every cell in calls of up to `batch_size` starts (each
+// call advances `progress`, when given, by its starts), then scores the
+// starts and the final poses in one `reprojection_pct` call.
+Basin ComputeBasin(const LandscapeGridSpec& spec,
+                   const Rigid3d& cam1_from_cam0_gt, const BasinSolver& solver,
+                   const ReprojectionScorer& reprojection_pct,
+                   int batch_size = 256, ProgressBar* progress = nullptr);
 
 // One kind of Jacobian of the problem a landscape slices.
 struct LandscapeJacobian {
@@ -132,9 +139,8 @@ struct LandscapeProblem {
   Rigid3d cam1_from_cam0_gt;
   // The kinds of Jacobian, in output order; the cost is the first kind's.
   std::vector<LandscapeJacobian> jacobians;
-  // Scores a pose for the basin: reprojection error in % of the width (e.g.
-  // ReprojectionErrorPercent of the pair).
-  std::function<double(const Rigid3d&)> reprojection_pct;
+  // Scores the basin's poses: reprojection error in % of the width.
+  ReprojectionScorer reprojection_pct;
 };
 
 struct LandscapeOptions {
@@ -146,6 +152,8 @@ struct LandscapeOptions {
   bool basin = true;
   // Poses per evaluator or solver call (bounds memory).
   int batch_size = 256;
+  // A progress bar of the basin's cells on stderr.
+  bool show_progress = false;
 
   void Check() const;
 };

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/util/check.h"
+#include "core/util/parallel.h"
 
 namespace regnet {
 namespace {
@@ -15,6 +16,11 @@ constexpr double kMinTranslationNorm = 1e-6;
 
 bool ValidDepth(float z) { return std::isfinite(z) && z > 0.0f; }
 
+// Poses per pass over the pixels (a block of pixels stays in cache for all of
+// them), pixels per block, and poses whose sums are added side by side.
+constexpr int kPosesPerPass = 64;
+constexpr int kPixelBlock = 256;
+constexpr int kSumLanes = 4;
 }  // namespace
 
 double RotationErrorDeg(const Eigen::Matrix3d& r_gt,
@@ -87,6 +93,11 @@ DepthErrors ComputeDepthErrors(const ImageF& depth_gt, const ImageF& depth_pred,
 ReprojectionError ComputeReprojectionError(const ImagePair& pair,
                                            const Rigid3d& cam1_from_cam0,
                                            const ImageF& depth0) {
+  return ReprojectionErrorEvaluator(pair, depth0).Compute(cam1_from_cam0);
+}
+
+ReprojectionErrorEvaluator::ReprojectionErrorEvaluator(const ImagePair& pair,
+                                                       const ImageF& depth0) {
   const ImageF& d0 = pair.v0.depth;
   REGNET_CHECK(!d0.empty()) << "reprojection error of pair '" << pair.name
                             << "': v0 has no ground-truth depth";
@@ -101,12 +112,12 @@ ReprojectionError ComputeReprojectionError(const ImagePair& pair,
       << "reprojection error of pair '" << pair.name << "': the method's depth "
       << d.width() << "x" << d.height() << "x" << d.channels()
       << " must match v0's " << d0.width() << "x" << d0.height();
-
   const Rigid3d gt = pair.cam1_from_cam0();
   const PinholeCamera& c0 = pair.v0.camera;
-  const PinholeCamera& c1 = pair.v1.camera;
-  double sum = 0.0;
-  int n = 0, behind = 0;
+  camera1_ = pair.v1.camera;
+  width0_ = d0.width();
+  for (std::vector<double>* v : {&x_, &y_, &z_, &u_, &v_})
+    v->reserve(d0.size());
   for (int y = 0; y < d0.height(); ++y) {
     for (int x = 0; x < d0.width(); ++x) {
       const float zg = d0.at(x, y);
@@ -115,29 +126,129 @@ ReprojectionError ComputeReprojectionError(const ImagePair& pair,
       const Eigen::Vector2d uv(x + 0.5, y + 0.5);
       const Eigen::Vector3d ray = c0.Unproject(uv, 1.0);
       const Eigen::Vector3d pg = gt * (ray * static_cast<double>(zg));
+      // Points behind v1 under the ground truth are not seen by it.
       if (!(pg.z() > 0.0)) continue;
-      ++n;
-      const Eigen::Vector3d pp =
-          cam1_from_cam0 * (ray * static_cast<double>(zp));
-      if (!(pp.z() > 0.0)) {
-        ++behind;
-        continue;
-      }
-      sum += (c1.Project(pp) - c1.Project(pg)).norm();
+      const Eigen::Vector3d xp = ray * static_cast<double>(zp);
+      const Eigen::Vector2d uv_gt = camera1_.Project(pg);
+      x_.push_back(xp.x());
+      y_.push_back(xp.y());
+      z_.push_back(xp.z());
+      u_.push_back(uv_gt.x());
+      v_.push_back(uv_gt.y());
     }
   }
-  ReprojectionError e;
-  e.num_valid = n;
-  e.num_behind = behind;
-  if (n == 0) {
-    e.mean_pixels = e.percent = std::numeric_limits<double>::quiet_NaN();
-  } else if (behind > 0) {
-    e.mean_pixels = e.percent = std::numeric_limits<double>::infinity();
-  } else {
-    e.mean_pixels = sum / n;
-    e.percent = e.mean_pixels / d0.width() * 100.0;
+}
+
+namespace {
+
+// Per pixel i < m of a block (x, y, z in cam0; u_gt, v_gt the ground truth's
+// projection): error[i] = |tau(x, T, D) - tau(x, T_gt, D0)| and z1[i] the
+// point's depth in v1; returns how many points lie behind v1 (z1 <= 0). The
+// error of a point behind v1 is meaningless, but then the pose's error is
+// +inf whatever the sum. The arithmetic is Rigid3d::operator* and
+// PinholeCamera::Project with the same operations in the same order, in a
+// loop the compiler vectorises, so the values equal a per-pixel loop's.
+int PixelErrors(const double* __restrict x, const double* __restrict y,
+                const double* __restrict z, const double* __restrict u_gt,
+                const double* __restrict v_gt, int m, const Rigid3d& pose,
+                const PinholeCamera& c1, double* __restrict z1,
+                double* __restrict error) {
+  const Eigen::Matrix3d& r = pose.rotation;
+  const Eigen::Vector3d& t = pose.translation;
+  const double r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0),
+               r11 = r(1, 1), r12 = r(1, 2), r20 = r(2, 0), r21 = r(2, 1),
+               r22 = r(2, 2), t0 = t(0), t1 = t(1), t2 = t(2);
+  const double fx = c1.fx, fy = c1.fy, skew = c1.skew, cx = c1.cx, cy = c1.cy;
+  for (int i = 0; i < m; ++i) {
+    // Eigen's 3x3 product sums the first two rows left to right (its packet
+    // path) and the third as a0 + (a1 + a2) (its scalar reduction).
+    const double a = r00 * x[i] + r01 * y[i] + r02 * z[i] + t0;
+    const double b = r10 * x[i] + r11 * y[i] + r12 * z[i] + t1;
+    const double c = r20 * x[i] + (r21 * y[i] + r22 * z[i]) + t2;
+    const double inv_z = 1.0 / c;
+    const double du = fx * a * inv_z + skew * b * inv_z + cx - u_gt[i];
+    const double dv = fy * b * inv_z + cy - v_gt[i];
+    error[i] = du * du + dv * dv;
+    z1[i] = c;
   }
-  return e;
+  // Eigen's packet square root (std::sqrt would keep the loop above scalar
+  // for errno).
+  Eigen::Map<Eigen::ArrayXd> e(error, m);
+  e = e.sqrt();
+  int behind = 0;
+  for (int i = 0; i < m; ++i) behind += !(z1[i] > 0.0);
+  return behind;
+}
+
+}  // namespace
+
+std::vector<ReprojectionError> ReprojectionErrorEvaluator::Compute(
+    const std::vector<Rigid3d>& poses, int num_threads) const {
+  const int num_poses = static_cast<int>(poses.size());
+  const int n = static_cast<int>(x_.size());
+  std::vector<ReprojectionError> out(num_poses);
+  const int passes = (num_poses + kPosesPerPass - 1) / kPosesPerPass;
+  // Each pass takes up to kPosesPerPass poses through the pixels block by
+  // block; every pose's sum still runs over the pixels in order.
+  ParallelFor(passes, num_threads, [&](int pass) {
+    const int first = pass * kPosesPerPass;
+    const int count = std::min(num_poses, first + kPosesPerPass) - first;
+    // Lanes padded to whole groups of kSumLanes (padding sums are unused).
+    const int lanes = (count + kSumLanes - 1) / kSumLanes * kSumLanes;
+    std::vector<double> sum(lanes, 0.0);
+    std::vector<int> behind(lanes, 0);
+    std::vector<double> error(static_cast<size_t>(kPixelBlock) * lanes, 0.0);
+    std::vector<double> z1(kPixelBlock);
+    for (int b0 = 0; b0 < n; b0 += kPixelBlock) {
+      const int m = std::min(n, b0 + kPixelBlock) - b0;
+      for (int k = 0; k < count; ++k) {
+        behind[k] +=
+            PixelErrors(x_.data() + b0, y_.data() + b0, z_.data() + b0,
+                        u_.data() + b0, v_.data() + b0, m, poses[first + k],
+                        camera1_, z1.data(), error.data() + k * kPixelBlock);
+      }
+      // In pixel order per pose, kSumLanes independent sums at a time.
+      for (int k = 0; k < lanes; k += kSumLanes) {
+        double s[kSumLanes];
+        const double* e[kSumLanes];
+        for (int l = 0; l < kSumLanes; ++l) {
+          s[l] = sum[k + l];
+          e[l] = error.data() + (k + l) * kPixelBlock;
+        }
+        for (int i = 0; i < m; ++i) {
+          for (int l = 0; l < kSumLanes; ++l) s[l] += e[l][i];
+        }
+        for (int l = 0; l < kSumLanes; ++l) sum[k + l] = s[l];
+      }
+    }
+    for (int k = 0; k < count; ++k) {
+      ReprojectionError& r = out[first + k];
+      r.num_valid = n;
+      r.num_behind = behind[k];
+      if (n == 0) {
+        r.mean_pixels = r.percent = std::numeric_limits<double>::quiet_NaN();
+      } else if (r.num_behind > 0) {
+        r.mean_pixels = r.percent = std::numeric_limits<double>::infinity();
+      } else {
+        r.mean_pixels = sum[k] / n;
+        r.percent = r.mean_pixels / width0_ * 100.0;
+      }
+    }
+  });
+  return out;
+}
+
+ReprojectionError ReprojectionErrorEvaluator::Compute(
+    const Rigid3d& cam1_from_cam0) const {
+  return Compute(std::vector<Rigid3d>{cam1_from_cam0}, 1)[0];
+}
+
+std::vector<double> ReprojectionErrorEvaluator::Percent(
+    const std::vector<Rigid3d>& poses, int num_threads) const {
+  const std::vector<ReprojectionError> errors = Compute(poses, num_threads);
+  std::vector<double> out(errors.size());
+  for (size_t i = 0; i < errors.size(); ++i) out[i] = errors[i].percent;
+  return out;
 }
 
 double ReprojectionErrorPercent(const ImagePair& pair,

@@ -5,6 +5,7 @@
 // (reprojection error in % of the image width). Torch-free; Eigen only.
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "core/geometry/image.h"
 #include "core/geometry/image_pair.h"
@@ -84,6 +85,36 @@ ReprojectionError ComputeReprojectionError(const ImagePair& pair,
 double ReprojectionErrorPercent(const ImagePair& pair,
                                 const Rigid3d& cam1_from_cam0,
                                 const ImageF& depth0 = ImageF());
+
+// PROTOCOL 3 of one pair at many poses (a landscape's basin scores millions of
+// point projections): v0's valid pixels are back-projected with the method's
+// depth and their ground-truth projections computed once; each pose then
+// costs one transform and one projection per pixel. Gives exactly
+// ComputeReprojectionError's values (the same double operations in the same
+// pixel order).
+class ReprojectionErrorEvaluator {
+ public:
+  // The pair and depth0 as ComputeReprojectionError takes them (throws
+  // regnet::Error in the same cases).
+  explicit ReprojectionErrorEvaluator(const ImagePair& pair,
+                                      const ImageF& depth0 = ImageF());
+
+  ReprojectionError Compute(const Rigid3d& cam1_from_cam0) const;
+  // The errors at every pose, threaded over the poses (values independent of
+  // num_threads).
+  std::vector<ReprojectionError> Compute(
+      const std::vector<Rigid3d>& cam1_from_cam0, int num_threads) const;
+  // The percent of every pose.
+  std::vector<double> Percent(const std::vector<Rigid3d>& cam1_from_cam0,
+                              int num_threads) const;
+
+ private:
+  // Per valid pixel, structure of arrays: X = K0^-1 (x + 0.5, y + 0.5, 1) * D
+  // in cam0 and the ground truth's projection (u, v) in v1.
+  std::vector<double> x_, y_, z_, u_, v_;
+  PinholeCamera camera1_;
+  int width0_ = 0;
+};
 
 // PROTOCOL 3: success means a final reprojection error < 5 % of the width.
 constexpr double kSuccessReprojectionPercent = 5.0;

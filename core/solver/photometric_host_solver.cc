@@ -501,11 +501,32 @@ int PhotometricHostSolver::NumSelectedPixels(int level) const {
 
 CostAndStep PhotometricHostSolver::Evaluate(const Rigid3d& pose, int level,
                                             double lambda) const {
+  return EvaluateOne(pose, level, lambda, options_.num_threads);
+}
+
+int PhotometricHostSolver::ThreadsPerPose(size_t num_poses) const {
+  return num_poses <= 1 ? options_.num_threads : 1;
+}
+
+std::vector<CostAndStep> PhotometricHostSolver::Evaluate(
+    const std::vector<Rigid3d>& poses, int level, double lambda) const {
+  REGNET_CHECK(level >= 0 && level < NumLevels())
+      << "no level " << level << " (the problem has " << NumLevels() << ")";
+  std::vector<CostAndStep> out(poses.size());
+  const int per_pose = ThreadsPerPose(poses.size());
+  ParallelFor(static_cast<int>(poses.size()), options_.num_threads, [&](int i) {
+    out[i] = EvaluateOne(poses[i], level, lambda, per_pose);
+  });
+  return out;
+}
+
+CostAndStep PhotometricHostSolver::EvaluateOne(const Rigid3d& pose, int level,
+                                               double lambda,
+                                               int num_threads) const {
   REGNET_CHECK(level >= 0 && level < NumLevels())
       << "no level " << level << " (the problem has " << NumLevels() << ")";
   const LevelEval e = FromSums(
-      AccumulateLevel(*host_levels_[level], pose, true, options_.num_threads),
-      true);
+      AccumulateLevel(*host_levels_[level], pose, true, num_threads), true);
   CostAndStep c;
   c.num_valid = e.num_valid;
   c.valid = e.num_valid >= options_.min_valid_pixels;
@@ -565,10 +586,9 @@ void StopTooFewValidPixels(int level, int iteration, const char* what,
 
 }  // namespace
 
-bool PhotometricHostSolver::SolveOneLevel(int li, Rigid3d* pose,
+bool PhotometricHostSolver::SolveOneLevel(int li, int threads, Rigid3d* pose,
                                           RegistrationSummary* s) const {
   const RegistrationOptions& o = options_;
-  const int threads = o.num_threads;
   const HostLevel& level = *host_levels_[li];
   LevelEval cur = FromSums(AccumulateLevel(level, *pose, true, threads), true);
   if (cur.num_valid < o.min_valid_pixels) {
@@ -627,30 +647,51 @@ bool PhotometricHostSolver::SolveOneLevel(int li, Rigid3d* pose,
 }
 
 Rigid3d PhotometricHostSolver::SolveLevels(const Rigid3d& init, int first_level,
-                                           int last_level,
+                                           int last_level, int threads,
                                            RegistrationSummary* summary) const {
   RegistrationSummary s;
   Rigid3d pose = init;
-  s.initial_cost = EvaluateCost(init, last_level, nullptr);
+  const auto cost_at = [&](const Rigid3d& p) {
+    return FromSums(
+               AccumulateLevel(*host_levels_[last_level], p, false, threads),
+               false)
+        .cost;
+  };
+  s.initial_cost = cost_at(init);
   bool active = true;  // not stopped by too few valid pixels
   for (int li = first_level; li <= last_level && active; ++li)
-    active = SolveOneLevel(li, &pose, &s);
+    active = SolveOneLevel(li, threads, &pose, &s);
   // Stopped early: the final cost at the finest level at the kept pose.
-  if (!active) s.final_cost = EvaluateCost(pose, last_level, nullptr);
+  if (!active) s.final_cost = cost_at(pose);
   if (summary != nullptr) *summary = std::move(s);
   return pose;
 }
 
 Rigid3d PhotometricHostSolver::Solve(const Rigid3d& init,
                                      RegistrationSummary* summary) const {
-  return SolveLevels(init, 0, NumLevels() - 1, summary);
+  return SolveLevels(init, 0, NumLevels() - 1, options_.num_threads, summary);
 }
 
 Rigid3d PhotometricHostSolver::SolveLevel(const Rigid3d& init, int level,
                                           RegistrationSummary* summary) const {
   REGNET_CHECK(level >= 0 && level < NumLevels())
       << "no level " << level << " (the solver has " << NumLevels() << ")";
-  return SolveLevels(init, level, level, summary);
+  return SolveLevels(init, level, level, options_.num_threads, summary);
+}
+
+std::vector<Rigid3d> PhotometricHostSolver::SolveLevel(
+    const std::vector<Rigid3d>& inits, int level,
+    std::vector<RegistrationSummary>* summaries) const {
+  REGNET_CHECK(level >= 0 && level < NumLevels())
+      << "no level " << level << " (the solver has " << NumLevels() << ")";
+  std::vector<Rigid3d> out(inits.size());
+  if (summaries != nullptr) summaries->assign(inits.size(), {});
+  const int per_pose = ThreadsPerPose(inits.size());
+  ParallelFor(static_cast<int>(inits.size()), options_.num_threads, [&](int i) {
+    out[i] = SolveLevels(inits[i], level, level, per_pose,
+                         summaries != nullptr ? &(*summaries)[i] : nullptr);
+  });
+  return out;
 }
 
 }  // namespace regnet

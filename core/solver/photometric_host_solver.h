@@ -70,6 +70,11 @@ class PhotometricHostSolver {
   // PhotometricProblem::Evaluate.
   CostAndStep Evaluate(const Rigid3d& cam1_from_cam0, int level,
                        double lambda) const;
+  // Evaluate at each pose, threaded over the poses (options.num_threads, one
+  // pose per thread; the sums do not depend on the thread count, so the values
+  // are Evaluate's pose by pose).
+  std::vector<CostAndStep> Evaluate(const std::vector<Rigid3d>& cam1_from_cam0,
+                                    int level, double lambda) const;
   // Cost (mean ||r_i||^2 over valid pixels, 0 when none) and valid count only.
   double EvaluateCost(const Rigid3d& cam1_from_cam0, int level,
                       int* num_valid) const;
@@ -87,16 +92,28 @@ class PhotometricHostSolver {
   // it (the landscape basin at a sliced level).
   Rigid3d SolveLevel(const Rigid3d& cam1_from_cam0_init, int level,
                      RegistrationSummary* summary) const;
+  // SolveLevel from each start, threaded over the starts as the batched
+  // Evaluate; `summaries` (optional) gets one per start.
+  std::vector<Rigid3d> SolveLevel(
+      const std::vector<Rigid3d>& cam1_from_cam0_inits, int level,
+      std::vector<RegistrationSummary>* summaries) const;
 
  private:
-  // Levels first_level..last_level in order; the initial and final costs are
-  // at last_level.
+  // Evaluate with the pixel sums on `num_threads` threads.
+  CostAndStep EvaluateOne(const Rigid3d& cam1_from_cam0, int level,
+                          double lambda, int num_threads) const;
+  // Levels first_level..last_level in order, the pixel sums on `num_threads`
+  // threads; the initial and final costs are at last_level.
   Rigid3d SolveLevels(const Rigid3d& cam1_from_cam0_init, int first_level,
-                      int last_level, RegistrationSummary* summary) const;
+                      int last_level, int num_threads,
+                      RegistrationSummary* summary) const;
   // The iterations of one level from *cam1_from_cam0 (moved to the result);
   // false when the pair stops there with too few valid pixels.
-  bool SolveOneLevel(int level, Rigid3d* cam1_from_cam0,
+  bool SolveOneLevel(int level, int num_threads, Rigid3d* cam1_from_cam0,
                      RegistrationSummary* summary) const;
+  // Threads per pose when `num_poses` poses share options.num_threads: all of
+  // them for one pose, else one (the poses are spread over the threads).
+  int ThreadsPerPose(size_t num_poses) const;
 
   RegistrationOptions options_;
   std::vector<PhotometricLevel> levels_;

@@ -40,10 +40,7 @@ std::vector<CostAndStep> PhotometricProblem::Evaluate(
     const std::vector<Rigid3d>& poses, int level, double lambda) const {
   REGNET_CHECK(level >= 0 && level < NumLevels())
       << "no level " << level << " (the problem has " << NumLevels() << ")";
-  std::vector<CostAndStep> out(poses.size());
-  for (size_t i = 0; i < poses.size(); ++i)
-    out[i] = impl_->host->Evaluate(poses[i], level, lambda);
-  return out;
+  return impl_->host->Evaluate(poses, level, lambda);
 }
 
 CostAndStep PhotometricProblem::Evaluate(const Rigid3d& pose, int level,
@@ -79,6 +76,20 @@ Rigid3d PhotometricProblem::SolveLevel(const Rigid3d& init, int level,
   RegistrationSummary s;
   const Rigid3d pose = impl_->host->SolveLevel(init, level, &s);
   return FinitePoseOrInit(pose, init, std::move(s), summary);
+}
+
+std::vector<Rigid3d> PhotometricProblem::SolveLevel(
+    const std::vector<Rigid3d>& inits, int level,
+    std::vector<RegistrationSummary>* summaries) const {
+  std::vector<RegistrationSummary> s;
+  std::vector<Rigid3d> poses = impl_->host->SolveLevel(inits, level, &s);
+  if (summaries != nullptr) summaries->resize(inits.size());
+  for (size_t i = 0; i < inits.size(); ++i) {
+    poses[i] =
+        FinitePoseOrInit(poses[i], inits[i], std::move(s[i]),
+                         summaries != nullptr ? &(*summaries)[i] : nullptr);
+  }
+  return poses;
 }
 
 }  // namespace regnet

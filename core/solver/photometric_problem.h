@@ -30,7 +30,8 @@ class PhotometricProblem {
   int LevelWidth(int level) const;
   int LevelHeight(int level) const;
 
-  // Cost and LM step with damping lambda at each pose (batched in one call).
+  // Cost and LM step with damping lambda at each pose (batched in one call,
+  // threaded over the poses; the values of the one-pose overload).
   std::vector<CostAndStep> Evaluate(const std::vector<Rigid3d>& cam1_from_cam0,
                                     int level, double lambda) const;
   CostAndStep Evaluate(const Rigid3d& cam1_from_cam0, int level,
@@ -43,6 +44,11 @@ class PhotometricProblem {
   // Solve gives on a problem whose pyramid is that level only.
   Rigid3d SolveLevel(const Rigid3d& cam1_from_cam0_init, int level,
                      RegistrationSummary* summary) const;
+  // SolveLevel from each start, threaded over the starts (the poses the
+  // one-start overload gives); `summaries` (optional) gets one per start.
+  std::vector<Rigid3d> SolveLevel(
+      const std::vector<Rigid3d>& cam1_from_cam0_inits, int level,
+      std::vector<RegistrationSummary>* summaries) const;
 
  private:
   struct Impl;

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/eval/metrics.h"
+#include "core/geometry/se3.h"
 #include "core/nn/model_problem.h"
 #include "core/nn/regnet_model_torch.h"
 #include "loaders/io/dataset.h"
@@ -140,6 +142,70 @@ TEST(LandscapeCommandModel, LearnedAndNumericalOfOneModel) {
   EXPECT_EQ(std::stoi(gt_row[3]), at_gt.num_valid);
   EXPECT_NEAR(std::stod(gt_row[7]), at_gt.step[kTz], 1e-4 * at_gt.step.norm());
   for (int k = 4; k < 11; ++k) EXPECT_TRUE(std::isfinite(std::stod(gt_row[k])));
+}
+
+// A model's landscape evaluated for all cells in one batch per call equals,
+// cell by cell to float tolerance, the one-pose calls of the same problem.
+TEST(LandscapeCommandModel, BatchedEqualsPerCellEvaluation) {
+  const std::string model = TinyModel(JacobianMode::kLearnedPose);
+  const ImagePair pair = OpenDataset(SyntheticData())->ReadPair(0);
+  ModelProblemOptions mo;
+  mo.num_threads = 1;
+  const ModelProblem problem(model, pair, mo);
+  RegistrationOptions solver = problem.SolverOptions();
+  solver.iterations_per_level = 2;
+  solver.initial_lambda = problem.FixedLambda();
+  LandscapeOptions lo;
+  lo.spec.grid = 5;
+  lo.spec.half_ranges = {3.0 * M_PI / 180.0, 0.04};
+  lo.lambda = problem.FixedLambda();
+  lo.batch_size = lo.spec.NumCells();
+  const ReprojectionErrorEvaluator reprojection(pair);
+  LandscapeProblem lp;
+  lp.cam1_from_cam0_gt = pair.cam1_from_cam0();
+  lp.reprojection_pct = [&](const std::vector<Rigid3d>& poses) {
+    return reprojection.Percent(poses, 2);
+  };
+  const std::vector<ModelJacobianKind> kinds = {ModelJacobianKind::kLearned,
+                                                ModelJacobianKind::kNumerical};
+  for (ModelJacobianKind kind : kinds) {
+    LandscapeJacobian j;
+    j.name = ModelJacobianKindName(kind);
+    j.evaluate = [&, kind](const std::vector<Rigid3d>& poses, double lambda) {
+      return problem.Evaluate(poses, 0, lambda, kind);
+    };
+    j.solve = [&, kind](const std::vector<Rigid3d>& starts) {
+      return problem.Solve(starts, 0, kind, solver);
+    };
+    lp.jacobians.push_back(j);
+  }
+  const LandscapeResult result = ComputeLandscape(lp, lo);
+  ASSERT_EQ(result.runs.size(), 2u);
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    const LandscapeRun& run = result.runs[k];
+    for (int cell = 0; cell < lo.spec.NumCells(); ++cell) {
+      const std::string what = run.name + " cell " + std::to_string(cell);
+      const Rigid3d start =
+          PerturbLeft(lo.spec.Delta(cell), pair.cam1_from_cam0());
+      const CostAndStep one = problem.Evaluate(start, 0, lo.lambda, kinds[k]);
+      ASSERT_TRUE(one.valid) << what;
+      EXPECT_EQ(run.slice.num_valid[cell], one.num_valid) << what;
+      EXPECT_NEAR(run.slice.cost[cell], one.cost, 1e-5 * one.cost) << what;
+      EXPECT_LT((run.slice.step[cell] - one.step).norm(),
+                1e-4 * one.step.norm() + 1e-9)
+          << what;
+      const Rigid3d end = problem.Solve({start}, 0, kinds[k], solver)[0];
+      EXPECT_LT((run.basin.final_pose[cell].ToMatrix() - end.ToMatrix()).norm(),
+                1e-6)
+          << what;
+      EXPECT_EQ(run.basin.initial_error_pct[cell],
+                ReprojectionErrorPercent(pair, start))
+          << what;
+      EXPECT_NEAR(run.basin.final_error_pct[cell],
+                  ReprojectionErrorPercent(pair, end), 1e-4)
+          << what;
+    }
+  }
 }
 
 TEST(LandscapeCommandModel, OneAxisAtAFinerLevel) {

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "core/eval/metrics.h"
 #include "core/solver/lm_strategy.h"
@@ -48,8 +51,9 @@ TEST(LandscapeTest, MinimumAtGroundTruthAndBasinConverges) {
   LandscapeProblem lp;
   lp.cam1_from_cam0_gt = pair.cam1_from_cam0();
   lp.jacobians = {PhotometricLandscapeJacobian(&problem, 0)};
-  lp.reprojection_pct = [&](const Rigid3d& pose) {
-    return ReprojectionErrorPercent(pair, pose);
+  const ReprojectionErrorEvaluator reprojection(pair);
+  lp.reprojection_pct = [&](const std::vector<Rigid3d>& poses) {
+    return reprojection.Percent(poses, 2);
   };
   LandscapeOptions lo;
   lo.spec = RxTzSpec(9);
@@ -113,8 +117,9 @@ TEST(LandscapeTest, MinimumAtGroundTruthAndBasinConverges) {
 TEST(LandscapeTest, BasinEndsWhereTheSolverEnds) {
   const ImagePair pair = test::SyntheticPlanePair();
   const LandscapeGridSpec spec = RxTzSpec(5);
-  const auto reprojection = [&](const Rigid3d& pose) {
-    return ReprojectionErrorPercent(pair, pose);
+  const ReprojectionErrorEvaluator evaluator(pair);
+  const auto reprojection = [&](const std::vector<Rigid3d>& poses) {
+    return evaluator.Percent(poses, 1);
   };
   for (bool adaptive : {true, false}) {
     RegistrationOptions options;
@@ -155,6 +160,82 @@ TEST(LandscapeTest, BasinEndsWhereTheSolverEnds) {
               alone.Solve(start, nullptr).ToMatrix())
         << "cell " << cell;
   }
+}
+
+// The batched landscape (cells spread over threads, solver calls of
+// batch_size starts, one reprojection pass over all poses) gives cell by cell
+// what the one-pose calls give, bitwise, and so the same CSV.
+TEST(LandscapeTest, BatchedEqualsPerCellEvaluation) {
+  const ImagePair pair = test::SyntheticPlanePair();
+  RegistrationOptions options;
+  options.num_levels = 2;
+  options.iterations_per_level = 3;
+  options.initial_lambda = 1e-2;
+  options.num_threads = 2;
+  const PhotometricProblem problem(pair, options);
+  constexpr int kLevel = 1;
+  const ReprojectionErrorEvaluator reprojection(pair);
+  LandscapeProblem lp;
+  lp.cam1_from_cam0_gt = pair.cam1_from_cam0();
+  lp.jacobians = {PhotometricLandscapeJacobian(&problem, kLevel)};
+  lp.reprojection_pct = [&](const std::vector<Rigid3d>& poses) {
+    return reprojection.Percent(poses, 2);
+  };
+  LandscapeOptions lo;
+  lo.spec = RxTzSpec(5);
+  lo.spec.half_ranges = {12.0 * M_PI / 180.0, 0.4};
+  lo.lambda = 1e-2;
+  lo.batch_size = 7;
+  const LandscapeResult batched = ComputeLandscape(lp, lo);
+
+  LandscapeResult per_cell;
+  per_cell.spec = lo.spec;
+  per_cell.has_basin = true;
+  LandscapeRun run;
+  run.name = "numerical";
+  run.slice.spec = run.basin.spec = lo.spec;
+  int moved = 0;
+  for (int cell = 0; cell < lo.spec.NumCells(); ++cell) {
+    const Rigid3d start =
+        PerturbLeft(lo.spec.Delta(cell), pair.cam1_from_cam0());
+    const CostAndStep at = problem.Evaluate(start, kLevel, lo.lambda);
+    run.slice.cost.push_back(at.valid ? at.cost : NAN);
+    run.slice.num_valid.push_back(at.num_valid);
+    run.slice.step.push_back(at.valid ? at.step : Vector6d::Zero());
+    const Rigid3d end = problem.SolveLevel(start, kLevel, nullptr);
+    run.basin.final_pose.push_back(end);
+    run.basin.initial_error_pct.push_back(
+        ReprojectionErrorPercent(pair, start));
+    run.basin.final_error_pct.push_back(ReprojectionErrorPercent(pair, end));
+    moved += end.ToMatrix() != start.ToMatrix();
+  }
+  per_cell.runs.push_back(run);
+  EXPECT_GT(moved, lo.spec.NumCells() / 2);
+
+  const LandscapeRun& b = batched.runs.at(0);
+  for (int cell = 0; cell < lo.spec.NumCells(); ++cell) {
+    SCOPED_TRACE("cell " + std::to_string(cell));
+    EXPECT_EQ(b.slice.num_valid[cell], run.slice.num_valid[cell]);
+    EXPECT_EQ(std::isnan(b.slice.cost[cell]), std::isnan(run.slice.cost[cell]));
+    if (!std::isnan(run.slice.cost[cell]))
+      EXPECT_EQ(b.slice.cost[cell], run.slice.cost[cell]);
+    EXPECT_EQ(b.slice.step[cell], run.slice.step[cell]);
+    EXPECT_EQ(b.basin.final_pose[cell].ToMatrix(),
+              run.basin.final_pose[cell].ToMatrix());
+    EXPECT_EQ(b.basin.initial_error_pct[cell],
+              run.basin.initial_error_pct[cell]);
+    EXPECT_EQ(b.basin.final_error_pct[cell], run.basin.final_error_pct[cell]);
+  }
+  const std::string dir = test::MakeTempDir("regnet_landscape_batched");
+  WriteLandscapeCsv(dir + "/batched.csv", batched);
+  WriteLandscapeCsv(dir + "/per_cell.csv", per_cell);
+  std::ifstream a(dir + "/batched.csv"), c(dir + "/per_cell.csv");
+  const std::string text_a((std::istreambuf_iterator<char>(a)),
+                           std::istreambuf_iterator<char>());
+  const std::string text_c((std::istreambuf_iterator<char>(c)),
+                           std::istreambuf_iterator<char>());
+  EXPECT_FALSE(text_a.empty());
+  EXPECT_EQ(text_a, text_c);
 }
 
 TEST(LandscapeTest, OptionsCheckRejectsBadValues) {

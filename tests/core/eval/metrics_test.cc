@@ -5,7 +5,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <random>
+#include <vector>
 
+#include "core/geometry/se3.h"
 #include "core/util/check.h"
 
 namespace regnet {
@@ -182,6 +185,98 @@ TEST(ReprojectionErrorTest, InvalidGroundTruthAndPointsBehind) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("shifted"), std::string::npos);
   }
+}
+
+// A 64x48 pair with varied depth (some pixels invalid: 0, NaN, or behind v1
+// under the ground truth), a skewed camera and a general ground-truth motion.
+ImagePair VariedPair() {
+  ImagePair pair;
+  pair.name = "varied";
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> depth(0.3f, 4.0f);
+  for (Frame* f : {&pair.v0, &pair.v1}) {
+    f->image = ImageRgb8(64, 48, 3, 128);
+    f->depth = ImageF(64, 48, 1, 0.0f);
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 64; ++x) f->depth.at(x, y) = depth(rng);
+    f->camera.fx = 61.0;
+    f->camera.fy = 58.5;
+    f->camera.skew = 0.7;
+    f->camera.cx = 31.3;
+    f->camera.cy = 24.9;
+  }
+  pair.v0.depth.at(3, 4) = 0.0f;
+  pair.v0.depth.at(5, 6) = std::numeric_limits<float>::quiet_NaN();
+  Vector6d motion;
+  motion << 0.05, -0.02, -0.5, 0.03, -0.25, 0.02;
+  pair.v1.cam_from_world = SE3Exp(motion);
+  return pair;
+}
+
+// PROTOCOL 3 written per pixel with the camera and pose types.
+ReprojectionError PerPixelReprojectionError(const ImagePair& pair,
+                                            const Rigid3d& pose) {
+  const Rigid3d gt = pair.cam1_from_cam0();
+  const ImageF& d0 = pair.v0.depth;
+  double sum = 0.0;
+  ReprojectionError e;
+  for (int y = 0; y < d0.height(); ++y) {
+    for (int x = 0; x < d0.width(); ++x) {
+      const float z = d0.at(x, y);
+      if (!std::isfinite(z) || !(z > 0.0f)) continue;
+      const Eigen::Vector3d ray =
+          pair.v0.camera.Unproject(Eigen::Vector2d(x + 0.5, y + 0.5), 1.0);
+      const Eigen::Vector3d pg = gt * (ray * static_cast<double>(z));
+      if (!(pg.z() > 0.0)) continue;
+      ++e.num_valid;
+      const Eigen::Vector3d pp = pose * (ray * static_cast<double>(z));
+      if (!(pp.z() > 0.0)) {
+        ++e.num_behind;
+        continue;
+      }
+      sum += (pair.v1.camera.Project(pp) - pair.v1.camera.Project(pg)).norm();
+    }
+  }
+  e.mean_pixels = e.num_behind > 0 ? std::numeric_limits<double>::infinity()
+                                   : sum / e.num_valid;
+  e.percent =
+      e.num_behind > 0 ? e.mean_pixels : e.mean_pixels / d0.width() * 100.0;
+  return e;
+}
+
+TEST(ReprojectionErrorTest, EvaluatorEqualsThePerPixelDefinitionExactly) {
+  const ImagePair pair = VariedPair();
+  std::vector<Rigid3d> poses = {pair.cam1_from_cam0(), Rigid3d::Identity()};
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 0.05);
+  // Enough poses for several passes and a short last group.
+  for (int k = 0; k < 150; ++k) {
+    Vector6d d;
+    for (int a = 0; a < 6; ++a) d[a] = n(rng);
+    poses.push_back(PerturbLeft(d, pair.cam1_from_cam0()));
+  }
+  // Far forward: points behind v1.
+  poses.push_back(
+      Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -2)));
+  const ReprojectionErrorEvaluator evaluator(pair);
+  for (int threads : {1, 2, 3}) {
+    const std::vector<ReprojectionError> batch =
+        evaluator.Compute(poses, threads);
+    const std::vector<double> percent = evaluator.Percent(poses, threads);
+    ASSERT_EQ(batch.size(), poses.size());
+    for (size_t k = 0; k < poses.size(); ++k) {
+      const ReprojectionError want = PerPixelReprojectionError(pair, poses[k]);
+      EXPECT_EQ(batch[k].num_valid, want.num_valid) << "pose " << k;
+      EXPECT_EQ(batch[k].num_behind, want.num_behind) << "pose " << k;
+      EXPECT_EQ(batch[k].mean_pixels, want.mean_pixels) << "pose " << k;
+      EXPECT_EQ(batch[k].percent, want.percent) << "pose " << k;
+      EXPECT_EQ(percent[k], want.percent) << "pose " << k;
+    }
+  }
+  EXPECT_LT(PerPixelReprojectionError(pair, poses[0]).num_valid, 64 * 48 - 2);
+  EXPECT_GT(PerPixelReprojectionError(pair, poses.back()).num_behind, 0);
+  EXPECT_EQ(evaluator.Compute(poses[5]).percent,
+            PerPixelReprojectionError(pair, poses[5]).percent);
 }
 
 }  // namespace
