@@ -90,14 +90,10 @@ DepthErrors ComputeDepthErrors(const ImageF& depth_gt, const ImageF& depth_pred,
   return e;
 }
 
-ReprojectionError ComputeReprojectionError(const ImagePair& pair,
-                                           const Rigid3d& cam1_from_cam0,
-                                           const ImageF& depth0) {
-  return ReprojectionErrorEvaluator(pair, depth0).Compute(cam1_from_cam0);
-}
+namespace {
 
-ReprojectionErrorEvaluator::ReprojectionErrorEvaluator(const ImagePair& pair,
-                                                       const ImageF& depth0) {
+// The depth the method used (depth0, or D0 when empty), checked against v0.
+const ImageF& MethodDepth(const ImagePair& pair, const ImageF& depth0) {
   const ImageF& d0 = pair.v0.depth;
   REGNET_CHECK(!d0.empty()) << "reprojection error of pair '" << pair.name
                             << "': v0 has no ground-truth depth";
@@ -112,6 +108,64 @@ ReprojectionErrorEvaluator::ReprojectionErrorEvaluator(const ImagePair& pair,
       << "reprojection error of pair '" << pair.name << "': the method's depth "
       << d.width() << "x" << d.height() << "x" << d.channels()
       << " must match v0's " << d0.width() << "x" << d0.height();
+  return d;
+}
+
+// Per pose, the error from the sum over the valid pixels.
+ReprojectionError FromSum(int num_valid, int num_behind, double sum,
+                          int width0) {
+  ReprojectionError e;
+  e.num_valid = num_valid;
+  e.num_behind = num_behind;
+  if (num_valid == 0) {
+    e.mean_pixels = e.percent = std::numeric_limits<double>::quiet_NaN();
+  } else if (num_behind > 0) {
+    e.mean_pixels = e.percent = std::numeric_limits<double>::infinity();
+  } else {
+    e.mean_pixels = sum / num_valid;
+    e.percent = e.mean_pixels / width0 * 100.0;
+  }
+  return e;
+}
+
+}  // namespace
+
+ReprojectionError ComputeReprojectionError(const ImagePair& pair,
+                                           const Rigid3d& cam1_from_cam0,
+                                           const ImageF& depth0) {
+  const ImageF& d0 = pair.v0.depth;
+  const ImageF& d = MethodDepth(pair, depth0);
+  const Rigid3d gt = pair.cam1_from_cam0();
+  const PinholeCamera& c0 = pair.v0.camera;
+  const PinholeCamera& c1 = pair.v1.camera;
+  double sum = 0.0;
+  int n = 0, behind = 0;
+  for (int y = 0; y < d0.height(); ++y) {
+    for (int x = 0; x < d0.width(); ++x) {
+      const float zg = d0.at(x, y);
+      const float zp = d.at(x, y);
+      if (!ValidDepth(zg) || !ValidDepth(zp)) continue;
+      const Eigen::Vector2d uv(x + 0.5, y + 0.5);
+      const Eigen::Vector3d ray = c0.Unproject(uv, 1.0);
+      const Eigen::Vector3d pg = gt * (ray * static_cast<double>(zg));
+      if (!(pg.z() > 0.0)) continue;
+      ++n;
+      const Eigen::Vector3d pp =
+          cam1_from_cam0 * (ray * static_cast<double>(zp));
+      if (!(pp.z() > 0.0)) {
+        ++behind;
+        continue;
+      }
+      sum += (c1.Project(pp) - c1.Project(pg)).norm();
+    }
+  }
+  return FromSum(n, behind, sum, d0.width());
+}
+
+ReprojectionErrorEvaluator::ReprojectionErrorEvaluator(const ImagePair& pair,
+                                                       const ImageF& depth0) {
+  const ImageF& d0 = pair.v0.depth;
+  const ImageF& d = MethodDepth(pair, depth0);
   const Rigid3d gt = pair.cam1_from_cam0();
   const PinholeCamera& c0 = pair.v0.camera;
   camera1_ = pair.v1.camera;
@@ -221,19 +275,8 @@ std::vector<ReprojectionError> ReprojectionErrorEvaluator::Compute(
         for (int l = 0; l < kSumLanes; ++l) sum[k + l] = s[l];
       }
     }
-    for (int k = 0; k < count; ++k) {
-      ReprojectionError& r = out[first + k];
-      r.num_valid = n;
-      r.num_behind = behind[k];
-      if (n == 0) {
-        r.mean_pixels = r.percent = std::numeric_limits<double>::quiet_NaN();
-      } else if (r.num_behind > 0) {
-        r.mean_pixels = r.percent = std::numeric_limits<double>::infinity();
-      } else {
-        r.mean_pixels = sum[k] / n;
-        r.percent = r.mean_pixels / width0_ * 100.0;
-      }
-    }
+    for (int k = 0; k < count; ++k)
+      out[first + k] = FromSum(n, behind[k], sum[k], width0_);
   });
   return out;
 }

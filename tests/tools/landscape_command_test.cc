@@ -145,7 +145,8 @@ TEST(LandscapeCommandModel, LearnedAndNumericalOfOneModel) {
 }
 
 // A model's landscape evaluated for all cells in one batch per call equals,
-// cell by cell to float tolerance, the one-pose calls of the same problem.
+// cell by cell to float tolerance, the one-pose calls of the same problem;
+// the reprojection errors of the starts are the per-pose function's exactly.
 TEST(LandscapeCommandModel, BatchedEqualsPerCellEvaluation) {
   const std::string model = TinyModel(JacobianMode::kLearnedPose);
   const ImagePair pair = OpenDataset(SyntheticData())->ReadPair(0);
@@ -195,8 +196,10 @@ TEST(LandscapeCommandModel, BatchedEqualsPerCellEvaluation) {
                 1e-4 * one.step.norm() + 1e-9)
           << what;
       const Rigid3d end = problem.Solve({start}, 0, kinds[k], solver)[0];
+      // SolveLm's poses are float32 and the JPN's convolutions round
+      // differently per batch size.
       EXPECT_LT((run.basin.final_pose[cell].ToMatrix() - end.ToMatrix()).norm(),
-                1e-6)
+                1e-4)
           << what;
       EXPECT_EQ(run.basin.initial_error_pct[cell],
                 ReprojectionErrorPercent(pair, start))

@@ -213,43 +213,14 @@ ImagePair VariedPair() {
   return pair;
 }
 
-// PROTOCOL 3 written per pixel with the camera and pose types.
-ReprojectionError PerPixelReprojectionError(const ImagePair& pair,
-                                            const Rigid3d& pose) {
-  const Rigid3d gt = pair.cam1_from_cam0();
-  const ImageF& d0 = pair.v0.depth;
-  double sum = 0.0;
-  ReprojectionError e;
-  for (int y = 0; y < d0.height(); ++y) {
-    for (int x = 0; x < d0.width(); ++x) {
-      const float z = d0.at(x, y);
-      if (!std::isfinite(z) || !(z > 0.0f)) continue;
-      const Eigen::Vector3d ray =
-          pair.v0.camera.Unproject(Eigen::Vector2d(x + 0.5, y + 0.5), 1.0);
-      const Eigen::Vector3d pg = gt * (ray * static_cast<double>(z));
-      if (!(pg.z() > 0.0)) continue;
-      ++e.num_valid;
-      const Eigen::Vector3d pp = pose * (ray * static_cast<double>(z));
-      if (!(pp.z() > 0.0)) {
-        ++e.num_behind;
-        continue;
-      }
-      sum += (pair.v1.camera.Project(pp) - pair.v1.camera.Project(pg)).norm();
-    }
-  }
-  e.mean_pixels = e.num_behind > 0 ? std::numeric_limits<double>::infinity()
-                                   : sum / e.num_valid;
-  e.percent =
-      e.num_behind > 0 ? e.mean_pixels : e.mean_pixels / d0.width() * 100.0;
-  return e;
-}
-
-TEST(ReprojectionErrorTest, EvaluatorEqualsThePerPixelDefinitionExactly) {
+// The batched evaluator gives ComputeReprojectionError's values bit for bit.
+TEST(ReprojectionErrorTest, EvaluatorEqualsThePerPixelLoopExactly) {
   const ImagePair pair = VariedPair();
   std::vector<Rigid3d> poses = {pair.cam1_from_cam0(), Rigid3d::Identity()};
   std::mt19937 rng(11);
   std::normal_distribution<double> n(0.0, 0.05);
-  // Enough poses for several passes and a short last group.
+  // Several passes of poses, the last one short and not a whole number of
+  // sum lanes.
   for (int k = 0; k < 150; ++k) {
     Vector6d d;
     for (int a = 0; a < 6; ++a) d[a] = n(rng);
@@ -265,7 +236,7 @@ TEST(ReprojectionErrorTest, EvaluatorEqualsThePerPixelDefinitionExactly) {
     const std::vector<double> percent = evaluator.Percent(poses, threads);
     ASSERT_EQ(batch.size(), poses.size());
     for (size_t k = 0; k < poses.size(); ++k) {
-      const ReprojectionError want = PerPixelReprojectionError(pair, poses[k]);
+      const ReprojectionError want = ComputeReprojectionError(pair, poses[k]);
       EXPECT_EQ(batch[k].num_valid, want.num_valid) << "pose " << k;
       EXPECT_EQ(batch[k].num_behind, want.num_behind) << "pose " << k;
       EXPECT_EQ(batch[k].mean_pixels, want.mean_pixels) << "pose " << k;
@@ -273,10 +244,19 @@ TEST(ReprojectionErrorTest, EvaluatorEqualsThePerPixelDefinitionExactly) {
       EXPECT_EQ(percent[k], want.percent) << "pose " << k;
     }
   }
-  EXPECT_LT(PerPixelReprojectionError(pair, poses[0]).num_valid, 64 * 48 - 2);
-  EXPECT_GT(PerPixelReprojectionError(pair, poses.back()).num_behind, 0);
+  EXPECT_LT(ComputeReprojectionError(pair, poses[0]).num_valid, 64 * 48 - 2);
+  EXPECT_GT(ComputeReprojectionError(pair, poses.back()).num_behind, 0);
   EXPECT_EQ(evaluator.Compute(poses[5]).percent,
-            PerPixelReprojectionError(pair, poses[5]).percent);
+            ComputeReprojectionError(pair, poses[5]).percent);
+  // With the method's depth.
+  ImageF depth = pair.v0.depth;
+  for (int x = 0; x < 64; ++x) depth.at(x, 7) = 0.5f * depth.at(x, 7) + 0.1f;
+  depth.at(9, 9) = 0.0f;
+  const ReprojectionErrorEvaluator with_depth(pair, depth);
+  const std::vector<double> got = with_depth.Percent(poses, 2);
+  for (size_t k = 0; k < poses.size(); ++k)
+    EXPECT_EQ(got[k], ReprojectionErrorPercent(pair, poses[k], depth)) << k;
+  EXPECT_THROW(ReprojectionErrorEvaluator(pair, ImageF(3, 3, 1, 1.0f)), Error);
 }
 
 }  // namespace
