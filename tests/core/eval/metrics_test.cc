@@ -5,8 +5,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
+#include "core/geometry/se3.h"
 #include "core/util/check.h"
 
 namespace regnet {
@@ -245,6 +247,76 @@ TEST(RelativePoseErrorTest, TooFewFramesAndMismatchedTrajectories) {
   EXPECT_TRUE(std::isnan(e.rotation_rmse_deg));
   EXPECT_THROW(ComputeRelativePoseError(t.gt, {t.gt[0]}, 1), Error);
   EXPECT_THROW(ComputeRelativePoseError(t.gt, t.gt, 0), Error);
+// A 64x48 pair with varied depth (some pixels invalid: 0, NaN, or behind v1
+// under the ground truth), a skewed camera and a general ground-truth motion.
+ImagePair VariedPair() {
+  ImagePair pair;
+  pair.name = "varied";
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> depth(0.3f, 4.0f);
+  for (Frame* f : {&pair.v0, &pair.v1}) {
+    f->image = ImageRgb8(64, 48, 3, 128);
+    f->depth = ImageF(64, 48, 1, 0.0f);
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 64; ++x) f->depth.at(x, y) = depth(rng);
+    f->camera.fx = 61.0;
+    f->camera.fy = 58.5;
+    f->camera.skew = 0.7;
+    f->camera.cx = 31.3;
+    f->camera.cy = 24.9;
+  }
+  pair.v0.depth.at(3, 4) = 0.0f;
+  pair.v0.depth.at(5, 6) = std::numeric_limits<float>::quiet_NaN();
+  Vector6d motion;
+  motion << 0.05, -0.02, -0.5, 0.03, -0.25, 0.02;
+  pair.v1.cam_from_world = SE3Exp(motion);
+  return pair;
+}
+
+// The batched evaluator gives ComputeReprojectionError's values bit for bit.
+TEST(ReprojectionErrorTest, EvaluatorEqualsThePerPixelLoopExactly) {
+  const ImagePair pair = VariedPair();
+  std::vector<Rigid3d> poses = {pair.cam1_from_cam0(), Rigid3d::Identity()};
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 0.05);
+  // Several passes of poses, the last one short and not a whole number of
+  // sum lanes.
+  for (int k = 0; k < 150; ++k) {
+    Vector6d d;
+    for (int a = 0; a < 6; ++a) d[a] = n(rng);
+    poses.push_back(PerturbLeft(d, pair.cam1_from_cam0()));
+  }
+  // Far forward: points behind v1.
+  poses.push_back(
+      Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -2)));
+  const ReprojectionErrorEvaluator evaluator(pair);
+  for (int threads : {1, 2, 3}) {
+    const std::vector<ReprojectionError> batch =
+        evaluator.Compute(poses, threads);
+    const std::vector<double> percent = evaluator.Percent(poses, threads);
+    ASSERT_EQ(batch.size(), poses.size());
+    for (size_t k = 0; k < poses.size(); ++k) {
+      const ReprojectionError want = ComputeReprojectionError(pair, poses[k]);
+      EXPECT_EQ(batch[k].num_valid, want.num_valid) << "pose " << k;
+      EXPECT_EQ(batch[k].num_behind, want.num_behind) << "pose " << k;
+      EXPECT_EQ(batch[k].mean_pixels, want.mean_pixels) << "pose " << k;
+      EXPECT_EQ(batch[k].percent, want.percent) << "pose " << k;
+      EXPECT_EQ(percent[k], want.percent) << "pose " << k;
+    }
+  }
+  EXPECT_LT(ComputeReprojectionError(pair, poses[0]).num_valid, 64 * 48 - 2);
+  EXPECT_GT(ComputeReprojectionError(pair, poses.back()).num_behind, 0);
+  EXPECT_EQ(evaluator.Compute(poses[5]).percent,
+            ComputeReprojectionError(pair, poses[5]).percent);
+  // With the method's depth.
+  ImageF depth = pair.v0.depth;
+  for (int x = 0; x < 64; ++x) depth.at(x, 7) = 0.5f * depth.at(x, 7) + 0.1f;
+  depth.at(9, 9) = 0.0f;
+  const ReprojectionErrorEvaluator with_depth(pair, depth);
+  const std::vector<double> got = with_depth.Percent(poses, 2);
+  for (size_t k = 0; k < poses.size(); ++k)
+    EXPECT_EQ(got[k], ReprojectionErrorPercent(pair, poses[k], depth)) << k;
+  EXPECT_THROW(ReprojectionErrorEvaluator(pair, ImageF(3, 3, 1, 1.0f)), Error);
 }
 
 }  // namespace
