@@ -104,7 +104,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND
 endif()
 
 regnet_add_test(NAME viz_test
-  SOURCES viz/chart_test.cc viz/color_map_test.cc viz/figure_test.cc
+  SOURCES viz/chart_test.cc viz/color_map_test.cc viz/display_test.cc
+          viz/figure_output_test.cc viz/figure_test.cc
           viz/landscape_test.cc viz/pair_warp_test.cc viz/point_cloud_test.cc
   LIBS regnet_viz regnet_eval)
 
@@ -120,3 +121,8 @@ regnet_add_test(NAME tools_test
 # core/nn and core/methods.
 add_test(NAME layering
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh)
+
+# PDF and SVG figures of `regnet render` and `regnet eval` without DISPLAY,
+# validated with pdftoppm and xmllint.
+add_test(NAME vector_figures
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_figures.sh $<TARGET_FILE:regnet>)

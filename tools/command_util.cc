@@ -81,6 +81,29 @@ void CheckDatasetOptions(const DatasetOptions& options) {
   options.Check();
 }
 
+FigureOutputOptions FigureOutputFlags::Parse() const {
+  FigureOutputOptions o;
+  o.formats = ParseFigureFormats(formats);
+  if (!size.empty()) o.size = ParseFigureSize(size);
+  o.dpi = dpi;
+  o.Check();
+  return o;
+}
+
+void AddFigureOutputOptions(CLI::App& app, FigureOutputFlags* flags) {
+  app.add_option("--format", flags->formats,
+                 "figure files to write, a comma list of png, pdf, svg (PDF "
+                 "and SVG keep the text as text)")
+      ->capture_default_str();
+  app.add_option("--figure-size", flags->size,
+                 "physical figure size, e.g. '17cm x 9cm' or '6.5in' (the "
+                 "height then follows); text stays in points (default: each "
+                 "figure's own size in pixels, one pixel per point)");
+  app.add_option("--dpi", flags->dpi,
+                 "resolution of PNGs and of the raster parts of vector pages "
+                 "(default 72 without --figure-size, 300 with it)");
+}
+
 std::vector<size_t> PairIndices(const PairDataset& dataset,
                                 const std::vector<std::string>& names) {
   std::vector<size_t> indices;

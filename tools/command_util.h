@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "loaders/io/dataset.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -36,6 +37,23 @@ Shard ParseShard(const std::string& text);
 void AddDatasetOptions(CLI::App& app, DatasetOptions* options);
 // DatasetOptions::Check with messages that name those flags.
 void CheckDatasetOptions(const DatasetOptions& options);
+
+// The figure flags as typed: --format, --figure-size, --dpi.
+struct FigureOutputFlags {
+  // Comma list of png, pdf, svg.
+  std::string formats = "png";
+  // "17cm x 9cm", "6.5in" or "" (the figures' own pixel sizes).
+  std::string size;
+  // PNG resolution; 0 = 72 without --figure-size, 300 with it.
+  double dpi = 0.0;
+
+  // The options they describe; throws regnet::Error naming the flag.
+  FigureOutputOptions Parse() const;
+};
+
+// Adds --format, --figure-size and --dpi to `app`. Every command that writes
+// figures declares them through here.
+void AddFigureOutputOptions(CLI::App& app, FigureOutputFlags* flags);
 
 // Indices of the pairs named in `names`, in that order, or of every pair when
 // `names` is empty (--pair NAME). Throws regnet::Error naming a missing pair.

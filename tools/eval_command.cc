@@ -52,10 +52,10 @@ void PrintBrief(const EvaluationReport& report) {
 }
 
 void ChartsOrNote(const EvaluationReport& report, const std::string& out,
-                  bool charts) {
+                  bool charts, const FigureOutputOptions& output) {
   if (!charts) return;
   std::string why;
-  if (!WriteEvaluationCharts(report, out, &why)) {
+  if (!WriteEvaluationCharts(report, out, &why, output)) {
     std::fprintf(stderr, "charts skipped: %s (CSV files are written)\n",
                  why.c_str());
   }
@@ -177,20 +177,21 @@ std::vector<EvaluationInput> OpenInputs(
 }  // namespace
 
 bool WriteEvaluationCharts(const EvaluationReport& report,
-                           const std::string& out_dir, std::string* why) {
+                           const std::string& out_dir, std::string* why,
+                           const FigureOutputOptions& output) {
   if (!HasDisplay()) {
-    if (why) *why = "no X display (run under xvfb-run for PNG charts)";
+    if (why) *why = NoDisplayReason();
     return false;
   }
   for (const auto& file : report.summary.files) {
     const std::string name = EvaluationFileName(file) + ".png";
     const LineChartSpec cdf = CdfChart(report, file);
     if (cdf.series.empty()) continue;
-    RenderLineChart(cdf, (fs::path(out_dir) / ("cdf_" + name)).string());
+    WriteLineChart(cdf, output, (fs::path(out_dir) / ("cdf_" + name)).string());
     const LineChartSpec bins = SuccessByBinChart(report.summary, file);
     if (!bins.series.empty()) {
-      RenderLineChart(
-          bins, (fs::path(out_dir) / ("success_by_bin_" + name)).string());
+      WriteLineChart(bins, output,
+                     (fs::path(out_dir) / ("success_by_bin_" + name)).string());
     }
   }
   return true;
@@ -224,7 +225,7 @@ EvaluationReport EvalCommand(const EvalCommandOptions& options) {
   const std::vector<EvaluationInput> inputs = OpenInputs(options, &datasets);
   const EvaluationReport report =
       RunEvaluation(EvaluationOptionsFor(options), inputs, options.out);
-  ChartsOrNote(report, options.out, !options.no_charts);
+  ChartsOrNote(report, options.out, !options.no_charts, options.output);
   std::printf(
       "evaluated %d pairs, %d already in %s; %zu trials in the report\n",
       report.pairs_evaluated, report.pairs_skipped, options.out.c_str(),
@@ -243,7 +244,7 @@ void EvalMergeCommandOptions::Check() const {
 EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options) {
   options.Check();
   const EvaluationReport report = MergeEvaluations(options.dirs, options.out);
-  ChartsOrNote(report, options.out, !options.no_charts);
+  ChartsOrNote(report, options.out, !options.no_charts, options.output);
   std::printf("merged %zu directories: %zu trials\n", options.dirs.size(),
               report.records.size());
   PrintBrief(report);
@@ -258,7 +259,8 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
       "from the identity start and the convergence study from N distorted "
       "starts per pair, every method on the same trials. Writes report.json, "
       "summary.json, summary.md, trials.csv, cdf.csv, success_by_bin.csv and "
-      "PNG charts (with an X display) into --out; per-pair results go to "
+      "the charts (PNG, PDF or SVG: --format; without DISPLAY on a private "
+      "Xvfb) into --out; per-pair results go to "
       "OUT/pairs/<file>/<pair>.json, so an interrupted run resumes and "
       "--shard k/n outputs combine with `regnet eval-merge`.",
       "regnet eval");
@@ -308,8 +310,11 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
                  "only pairs whose name matches this glob");
   AddDatasetOptions(app, &options.dataset);
   app.add_flag("--quiet", e.quiet, "no progress bar");
-  app.add_flag("--no-charts", options.no_charts, "skip the PNG charts");
+  app.add_flag("--no-charts", options.no_charts, "skip the charts");
+  FigureOutputFlags figure_flags;
+  AddFigureOutputOptions(app, &figure_flags);
   return RunCommand(app, argc, argv, [&]() {
+    options.output = figure_flags.Parse();
     EvalCommand(options);
     return 0;
   });
@@ -329,8 +334,11 @@ int RunEvalMerge(int argc, char** argv) {
   app.add_option("dirs", options.dirs, "evaluation output directories")
       ->required();
   app.add_option("--out", options.out, "output directory")->required();
-  app.add_flag("--no-charts", options.no_charts, "skip the PNG charts");
+  app.add_flag("--no-charts", options.no_charts, "skip the charts");
+  FigureOutputFlags figure_flags;
+  AddFigureOutputOptions(app, &figure_flags);
   return RunCommand(app, argc, argv, [&]() {
+    options.output = figure_flags.Parse();
     EvalMergeCommand(options);
     return 0;
   });

@@ -5,6 +5,7 @@
 
 #include "core/eval/evaluation.h"
 #include "loaders/io/dataset.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -27,8 +28,10 @@ struct EvalCommandOptions {
   std::string pairs;
   // Output directory (--out), created, or resumed when present.
   std::string out;
-  // No PNG charts (--no-charts).
+  // No charts (--no-charts).
   bool no_charts = false;
+  // Formats, size and DPI of the charts (--format, --figure-size, --dpi).
+  FigureOutputOptions output;
   // The evaluation's other settings: --trials, --iters, --max-points, --seed,
   // --model, --jobs, --threads and --quiet set them one to one. Its method
   // list, mode, preset, size, shard and glob come from the fields above. Tests
@@ -50,8 +53,10 @@ struct EvalMergeCommandOptions {
   std::vector<std::string> dirs;
   // Output directory (--out).
   std::string out;
-  // No PNG charts (--no-charts).
+  // No charts (--no-charts).
   bool no_charts = false;
+  // Formats, size and DPI of the charts (--format, --figure-size, --dpi).
+  FigureOutputOptions output;
 
   void Check() const;
 };
@@ -65,10 +70,13 @@ EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options);
 // tests inject test-local methods.
 int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory);
 
-// Draws DIR/cdf_<file>.png and DIR/success_by_bin_<file>.png through
-// viz/chart.h for every data file of the report. Returns false (and draws
-// nothing) without an X display; `why` then says so.
+// Draws DIR/cdf_<file>.png and DIR/success_by_bin_<file>.png (and .pdf /
+// .svg per `output`) through viz/chart.h for every data file of the report.
+// Without DISPLAY they render on a private Xvfb (viz/display.h); returns
+// false (and draws nothing) where there is no display even so, and `why`
+// then says why.
 bool WriteEvaluationCharts(const EvaluationReport& report,
-                           const std::string& out_dir, std::string* why);
+                           const std::string& out_dir, std::string* why,
+                           const FigureOutputOptions& output = {});
 
 }  // namespace regnet

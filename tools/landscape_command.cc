@@ -73,6 +73,17 @@ std::string AxisLabel(int axis) {
          (IsRotationAxis(axis) ? " (deg)" : "");
 }
 
+// The unit of a cost: the photometric cost is the mean squared residual of
+// grey levels in [0, 1], the feature-metric cost that of the model's feature
+// values.
+std::string CostUnit(const std::string& cost_name) {
+  return cost_name.rfind("photometric", 0) == 0 ? "(grey levels)^2"
+                                                : "(feature units)^2";
+}
+std::string CostLabel(const std::string& cost_name) {
+  return cost_name + " " + CostUnit(cost_name);
+}
+
 // A grid of values per cell as a heat-map image: x = axis 0, y = axis 1
 // upwards.
 ImageF GridImage(const LandscapeGridSpec& s,
@@ -139,6 +150,10 @@ void AddStepArrows(const LandscapeSlice& slice, ImagePanel* p) {
 struct LandscapeCli {
   // How a TUM sequence is opened (the flags every data command shares).
   DatasetOptions dataset;
+  // Formats, size and DPI of the figures (the flags every figure command
+  // shares), parsed into `output`.
+  FigureOutputFlags figure_flags;
+  FigureOutputOptions output;
   std::string data, pair_name, axes = "rx,tz", range = "10deg,0.2",
                                jacobians = "numerical", model, out, size,
                                device = "cpu";
@@ -391,13 +406,15 @@ void WriteTwoAxisFigures(const LandscapeResult& result,
                          const std::string& where, const std::string& cost_name,
                          double cmin, double cmax,
                          const std::string& basin_title, double basin_max,
+                         const FigureOutputOptions& output,
                          const fs::path& out) {
   const LandscapeGridSpec& spec = result.spec;
   const LandscapeSlice& cost = result.cost();
   Figure heat;
   heat.title = where;
-  ImagePanel cp = ImagePanel::Scalar(cost_name, GridImage(spec, cost.cost),
-                                     ColorMap::kViridis, cmin, cmax, "cost");
+  ImagePanel cp =
+      ImagePanel::Scalar(cost_name, GridImage(spec, cost.cost),
+                         ColorMap::kViridis, cmin, cmax, CostUnit(cost_name));
   SetAxes(spec, &cp);
   AddGroundTruthMarker(spec, &cp);
   heat.panels.push_back(cp);
@@ -412,7 +429,7 @@ void WriteTwoAxisFigures(const LandscapeResult& result,
   FigureOptions fo;
   fo.columns = static_cast<int>(heat.panels.size());
   fo.panel_width = 360;
-  WriteFigurePng(heat, fo, (out / "cost_heatmap.png").string());
+  WriteFigure(heat, fo, output, (out / "cost_heatmap.png").string());
 
   SurfaceSpec surface;
   surface.nx = surface.ny = spec.grid;
@@ -423,9 +440,9 @@ void WriteTwoAxisFigures(const LandscapeResult& result,
   surface.y_max = Shown(spec.axes[1], spec.half_ranges[1]);
   surface.x_label = AxisLabel(spec.axes[0]);
   surface.y_label = AxisLabel(spec.axes[1]);
-  surface.value_label = cost_name;
+  surface.value_label = CostLabel(cost_name);
   surface.title = where;
-  WritePng(RenderSurface(surface).image, (out / "cost_surface.png").string());
+  WriteSurface(surface, output, (out / "cost_surface.png").string());
 
   if (!result.has_basin) return;
   Figure bf;
@@ -433,7 +450,7 @@ void WriteTwoAxisFigures(const LandscapeResult& result,
   for (const LandscapeRun& r : result.runs) {
     ImagePanel bp = ImagePanel::Scalar(
         r.name + " Jacobian", GridImage(spec, r.basin.final_error_pct),
-        ColorMap::kTurbo, 0.0, basin_max, "reproj %");
+        ColorMap::kCividis, 0.0, basin_max, "% of width");
     SetAxes(spec, &bp);
     AddGroundTruthMarker(spec, &bp);
     bf.panels.push_back(bp);
@@ -441,7 +458,7 @@ void WriteTwoAxisFigures(const LandscapeResult& result,
   FigureOptions fo2;
   fo2.columns = static_cast<int>(bf.panels.size());
   fo2.panel_width = 360;
-  WriteFigurePng(bf, fo2, (out / "basin.png").string());
+  WriteFigure(bf, fo2, output, (out / "basin.png").string());
 }
 
 // A line of the valid (finite) values of `y` over the axis values `xs`.
@@ -463,6 +480,7 @@ LineSeries ValidSeries(const std::string& name, const std::vector<double>& xs,
 void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
                         const std::string& cost_name,
                         const std::string& pair_name, int iterations,
+                        const FigureOutputOptions& output,
                         const fs::path& out) {
   const LandscapeGridSpec& spec = result.spec;
   const int axis = spec.axes[0];
@@ -471,9 +489,9 @@ void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
   LineChartSpec cc;
   cc.title = where;
   cc.x_label = AxisLabel(axis);
-  cc.y_label = cost_name;
+  cc.y_label = CostLabel(cost_name);
   cc.series.push_back(ValidSeries(cost_name, xs, result.cost().cost));
-  RenderLineChart(cc, (out / "cost.png").string());
+  WriteLineChart(cc, output, (out / "cost.png").string());
   LineChartSpec sc;
   sc.title = pair_name + ": LM step along " + PoseAxisName(axis);
   sc.x_label = AxisLabel(axis);
@@ -486,7 +504,7 @@ void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
     }
     sc.series.push_back(ValidSeries(r.name, xs, y));
   }
-  RenderLineChart(sc, (out / "step.png").string());
+  WriteLineChart(sc, output, (out / "step.png").string());
   if (!result.has_basin) return;
   LineChartSpec bc;
   bc.title = pair_name + ": reprojection error after " +
@@ -499,7 +517,7 @@ void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
   bc.series.push_back(init);
   for (const LandscapeRun& r : result.runs)
     bc.series.push_back(ValidSeries(r.name, xs, r.basin.final_error_pct));
-  RenderLineChart(bc, (out / "basin.png").string());
+  WriteLineChart(bc, output, (out / "basin.png").string());
 }
 
 // landscape.csv and the figures of a 2-D or 1-D slice.
@@ -519,7 +537,7 @@ void WriteLandscapeOutputs(const LandscapeResult& result,
                             (with_model ? " of the model" : "");
   if (result.spec.axes.size() == 1) {
     WriteOneAxisCharts(result, where, setup.cost_name, pair_name, c.iterations,
-                       out);
+                       c.output, out);
     return;
   }
   double cmin = INFINITY, cmax = -INFINITY;
@@ -533,7 +551,7 @@ void WriteLandscapeOutputs(const LandscapeResult& result,
       pair_name + ", " + setup.cost_name + ": final reprojection error after " +
       std::to_string(c.iterations) + " LM iterations (% of width)";
   WriteTwoAxisFigures(result, where, setup.cost_name, cmin, cmax, basin_title,
-                      c.basin_max, out);
+                      c.basin_max, c.output, out);
 }
 
 }  // namespace
@@ -548,14 +566,17 @@ int RunLandscape(int argc, char** argv) {
       "learned = the model's JPN at level 0) as arrows over the cost, and the "
       "convergence basin (the registration's own LM solver, K iterations at "
       "the sliced level from every cell, coloured by the final reprojection "
-      "error, all kinds on one colour scale). Writes PNGs and landscape.csv "
-      "to DIR. Needs an X display for the PNGs.",
+      "error, all kinds on one colour scale). Writes the figures (PNG, PDF or "
+      "SVG: --format) and landscape.csv to DIR; without DISPLAY it renders on "
+      "a private Xvfb.",
       "regnet landscape"};
   LandscapeCli c;
   AddLandscapeOptions(&app, &c);
   AddDatasetOptions(app, &c.dataset);
+  AddFigureOutputOptions(app, &c.figure_flags);
   return RunCommand(app, argc, argv, [&]() {
     CheckDatasetOptions(c.dataset);
+    c.output = c.figure_flags.Parse();
     c.lambda_given = app.count("--lambda") > 0;
     c.levels_given = app.count("--levels") > 0;
     RequireDisplay("regnet landscape");

@@ -211,8 +211,8 @@ ImagePanel DepthPanel(const ImageF& depth) {
     hi = valid[std::min(valid.size() - 1, valid.size() * 98 / 100)];
     if (!(hi > lo)) hi = lo + 1e-3;
   }
-  return ImagePanel::Scalar("D0 (v0 depth)", shown, ColorMap::kTurbo, lo, hi,
-                            "depth");
+  return ImagePanel::Scalar("D0 (v0 depth)", shown, ColorMap::kViridis, lo, hi,
+                            "depth (data units)");
 }
 
 // The two clouds: v0 in its own frame, v1 moved into v0's frame by the
@@ -222,7 +222,7 @@ PointCloud PairCloud(const ImagePair& pair, const PoseEstimate& e, int stride,
   BackProjectOptions o;
   o.stride = stride;
   o.tint_weight = tint;
-  o.tint = {255, 140, 0};
+  o.tint = kSourceCloudColor;
   const ImageF& d0 = e.depth0.empty() ? pair.v0.depth : e.depth0;
   PointCloud cloud;
   if (!d0.empty()) {
@@ -230,7 +230,7 @@ PointCloud PairCloud(const ImagePair& pair, const PoseEstimate& e, int stride,
                             Rigid3d::Identity(), o);
   }
   if (!pair.v1.depth.empty()) {
-    o.tint = {0, 120, 255};
+    o.tint = kTargetCloudColor;
     cloud.Append(BackProjectView(pair.v1.image, pair.v1.depth, pair.v1.camera,
                                  e.cam1_from_cam0.Inverse(), o));
   }
@@ -244,7 +244,12 @@ void AddCloudOptions(CLI::App& app, CloudOptions* c) {
   app.add_option("--stride", c->stride, "back-project every n-th pixel")
       ->capture_default_str();
   app.add_option("--tint", c->tint,
-                 "blend v0 orange and v1 blue by this weight in [0, 1]")
+                 "colour v0 (source) orange and v1 (target) blue by this "
+                 "weight in [0, 1] over the images' colours (1: flat colours)")
+      ->capture_default_str();
+  app.add_option("--viewpoint", c->viewpoint,
+                 "v0 (v0's camera orbited by --azimuth, --elevation) or "
+                 "overview (behind and above both cameras, frusta drawn)")
       ->capture_default_str();
   app.add_option("--azimuth", c->azimuth,
                  "viewpoint: orbit about the cloud (deg)")
@@ -260,9 +265,43 @@ void AddCloudOptions(CLI::App& app, CloudOptions* c) {
       ->capture_default_str();
 }
 
+// The frusta of both views under the estimate, the image plane at 0.3 times
+// v0's median depth.
+std::vector<CameraFrustum> PairFrusta(const ImagePair& pair,
+                                      const PoseEstimate& e) {
+  std::vector<float> depths;
+  for (float d : pair.v0.depth.vector())
+    if (d > 0.0f && std::isfinite(d)) depths.push_back(d);
+  double depth = 1.0;
+  if (!depths.empty()) {
+    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2,
+                     depths.end());
+    depth = 0.3 * depths[depths.size() / 2];
+  }
+  CameraFrustum f0{pair.v0.camera,
+                   pair.v0.image.width(),
+                   pair.v0.image.height(),
+                   Rigid3d::Identity(),
+                   depth,
+                   kSourceCloudColor};
+  CameraFrustum f1{pair.v1.camera,
+                   pair.v1.image.width(),
+                   pair.v1.image.height(),
+                   e.cam1_from_cam0.Inverse(),
+                   depth,
+                   kTargetCloudColor};
+  return {f0, f1};
+}
+
 PointCloudViewOptions ViewOptions(const CloudOptions& c,
-                                  const std::string& title) {
+                                  const std::string& title,
+                                  const ImagePair& pair,
+                                  const PoseEstimate& e) {
   PointCloudViewOptions v;
+  if (c.viewpoint == "overview") {
+    v.viewpoint = CloudViewpoint::kOverview;
+    v.frusta = PairFrusta(pair, e);
+  }
   v.width = c.width;
   v.height = c.height;
   v.azimuth_deg = c.azimuth;
@@ -289,14 +328,15 @@ Figure QualitativeFigure(const ImagePair& pair, const PoseEstimate& primary,
       WarpTargetIntoSource(pair, second.cam1_from_cam0, second.depth0);
   const WarpedTarget w_initial =
       WarpTargetIntoSource(pair, initial.cam1_from_cam0);
+  // abs(), not |x|: VTK exports text with a "|" as glyph paths, not text.
   auto error_panel = [&](const std::string& label, const WarpedTarget& w) {
     return ImagePanel::Scalar(
-        "|I1 - I2w| " + label + ", mean " + Fmt("%.3f", w.mean_error), w.error,
-        ColorMap::kInferno, 0.0, error_max, "error");
+        "abs(I1 - I2w) " + label + ", mean " + Fmt("%.3f", w.mean_error),
+        w.error, ColorMap::kInferno, 0.0, error_max, "grey levels (0-1)");
   };
   Figure figure;
   figure.title =
-      pair.name + "   " + ErrorText(primary) + "   |   " + ErrorText(second);
+      pair.name + "   " + ErrorText(primary) + "   vs   " + ErrorText(second);
   figure.panels = {
       ImagePanel::Rgb("I1 (v0)", pair.v0.image),
       ImagePanel::Rgb("I2 (v1)", pair.v1.image),
@@ -310,22 +350,41 @@ Figure QualitativeFigure(const ImagePair& pair, const PoseEstimate& primary,
   return figure;
 }
 
-// The clouds of the estimate and the comparison side by side, to `path`.
+// The files written for `path`, for the report on stdout.
+std::string WrittenFiles(const std::string& path,
+                         const FigureOutputOptions& output) {
+  std::string list;
+  for (const FigureFormat f : output.formats)
+    list += (list.empty() ? "" : ", ") + FigurePath(path, f);
+  return list;
+}
+
+// The clouds of the estimate and the comparison side by side, to `path`;
+// the clouds are rendered at the figure's raster resolution.
 void WriteCloudFigure(const ImagePair& pair, const PoseEstimate& primary,
                       const PoseEstimate& second, const CloudOptions& cloud,
+                      const FigureOutputOptions& output,
                       const std::string& path) {
   Figure clouds;
-  clouds.title = pair.name + ": v0 and v1 back-projected, v1 moved into v0";
+  clouds.title = pair.name + ": v0 (orange) and v1 (blue) back-projected, " +
+                 "v1 moved into v0";
+  const double s = std::min(output.PixelsPerPoint(),
+                            4096.0 / std::max(cloud.width, cloud.height));
   for (const PoseEstimate* e : {&primary, &second}) {
     const PointCloud c = PairCloud(pair, *e, cloud.stride, cloud.tint);
-    clouds.panels.push_back(ImagePanel::Rgb(
-        ErrorText(*e), RenderPointCloud(c, ViewOptions(cloud, "")).image));
+    PointCloudViewOptions view = ViewOptions(cloud, "", pair, *e);
+    view.width = static_cast<int>(std::lround(cloud.width * s));
+    view.height = static_cast<int>(std::lround(cloud.height * s));
+    view.point_size *= s;
+    view.frustum_line_width *= s;
+    clouds.panels.push_back(
+        ImagePanel::Rgb(ErrorText(*e), RenderPointCloud(c, view).image));
   }
   FigureOptions options;
   options.columns = 2;
   options.panel_width = cloud.width;
   options.panel_title_font_size = 13;
-  WriteFigurePng(clouds, options, path);
+  WriteFigure(clouds, options, output, path);
 }
 
 }  // namespace
@@ -351,6 +410,8 @@ void CloudOptions::Check() const {
   REGNET_CHECK(width >= 1 && height >= 1)
       << "--view-width and --view-height must be >= 1, got " << width << "x"
       << height;
+  REGNET_CHECK(viewpoint == "v0" || viewpoint == "overview")
+      << "--viewpoint must be v0 or overview, got '" << viewpoint << "'";
 }
 
 void RenderCommandOptions::Check() const {
@@ -361,6 +422,7 @@ void RenderCommandOptions::Check() const {
   REGNET_CHECK(panel_width >= 1)
       << "--panel-width must be >= 1, got " << panel_width;
   cloud.Check();
+  output.Check();
 }
 
 void RenderCommand(const RenderCommandOptions& options) {
@@ -382,10 +444,11 @@ void RenderCommand(const RenderCommandOptions& options) {
   figure_options.panel_width = options.panel_width;
   figure_options.title_font_size = 16;
   figure_options.panel_title_font_size = 13;
-  WriteFigurePng(figure, figure_options, options.out);
+  WriteFigure(figure, figure_options, options.output, options.out);
   std::printf("wrote %s\n  %s\n  %s\n  identity: reproj %.2f %%\n",
-              options.out.c_str(), ErrorText(primary).c_str(),
-              ErrorText(second).c_str(), identity_pct);
+              WrittenFiles(options.out, options.output).c_str(),
+              ErrorText(primary).c_str(), ErrorText(second).c_str(),
+              identity_pct);
 
   if (!options.ply.empty()) {
     const PointCloud c =
@@ -394,8 +457,10 @@ void RenderCommand(const RenderCommandOptions& options) {
     std::printf("wrote %s (%zu points)\n", options.ply.c_str(), c.size());
   }
   if (!options.cloud_png.empty()) {
-    WriteCloudFigure(pair, primary, second, options.cloud, options.cloud_png);
-    std::printf("wrote %s\n", options.cloud_png.c_str());
+    WriteCloudFigure(pair, primary, second, options.cloud, options.output,
+                     options.cloud_png);
+    std::printf("wrote %s\n",
+                WrittenFiles(options.cloud_png, options.output).c_str());
   }
 }
 
@@ -403,6 +468,7 @@ void ViewCommandOptions::Check() const {
   pose.Check();
   if (!gt) CheckOnePoseSource(pose);
   cloud.Check();
+  output.Check();
 }
 
 void ViewCommand(const ViewCommandOptions& options) {
@@ -420,10 +486,11 @@ void ViewCommand(const ViewCommandOptions& options) {
     std::printf("wrote %s\n", options.ply.c_str());
   }
   const PointCloudViewOptions view =
-      ViewOptions(options.cloud, pair.name + ": " + ErrorText(e));
+      ViewOptions(options.cloud, pair.name + ": " + ErrorText(e), pair, e);
   if (!options.out.empty()) {
-    WritePng(RenderPointCloud(c, view).image, options.out);
-    std::printf("wrote %s\n", options.out.c_str());
+    WritePointCloudView(c, view, options.output, options.out);
+    std::printf("wrote %s\n",
+                WrittenFiles(options.out, options.output).c_str());
   } else {
     ShowPointCloud(c, view);
   }
@@ -434,15 +501,18 @@ int RunRender(int argc, char** argv) {
       "Render the qualitative figure of one pair: I1, I2, I2 warped into "
       "I1's frame with the estimated pose and depth beside the same with the "
       "ground truth (or a second method), and the photometric error maps "
-      "|I1 - warped I2| (grey levels in [0, 1]) with colour bars. Needs an X "
-      "display (run under xvfb-run).",
+      "|I1 - warped I2| (grey levels in [0, 1]) with colour bars. Writes PNG, "
+      "PDF or SVG (--format); without DISPLAY it renders on a private Xvfb.",
       "regnet render"};
   RenderCommandOptions options;
   AddPoseOptions(app, &options.pose);
   app.add_option("--compare", options.compare,
                  "second column: gt (ground truth) or another method")
       ->capture_default_str();
-  app.add_option("--out", options.out, "output PNG of the figure")->required();
+  app.add_option("--out", options.out,
+                 "output figure, e.g. fig.png (the extension is replaced per "
+                 "--format)")
+      ->required();
   app.add_option(
          "--error-max", options.error_max,
          "upper end of the error maps' colour range (errors are in [0, 1])")
@@ -452,11 +522,14 @@ int RunRender(int argc, char** argv) {
       ->capture_default_str();
   app.add_option(
       "--cloud", options.cloud_png,
-      "also render the point clouds (estimate | comparison) to this PNG");
+      "also render the point clouds (estimate | comparison) to this figure");
   app.add_option("--ply", options.ply,
                  "also write the estimated point cloud (v0 + moved v1) as PLY");
   AddCloudOptions(app, &options.cloud);
+  FigureOutputFlags figure_flags;
+  AddFigureOutputOptions(app, &figure_flags);
   return RunCommand(app, argc, argv, [&]() {
+    options.output = figure_flags.Parse();
     RenderCommand(options);
     return 0;
   });
@@ -476,9 +549,13 @@ int RunView(int argc, char** argv) {
   app.add_flag("--gt", options.gt,
                "use the ground-truth pose (no --method needed)");
   app.add_option("--out", options.out,
-                 "render offscreen to this PNG instead of a window");
+                 "render offscreen to this file (PNG, or per --format) "
+                 "instead of a window");
   app.add_option("--ply", options.ply, "also write the cloud as PLY");
+  FigureOutputFlags figure_flags;
+  AddFigureOutputOptions(app, &figure_flags);
   return RunCommand(app, argc, argv, [&]() {
+    options.output = figure_flags.Parse();
     ViewCommand(options);
     return 0;
   });

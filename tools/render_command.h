@@ -3,6 +3,7 @@
 #include <string>
 
 #include "loaders/io/dataset.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -38,8 +39,13 @@ struct PairPoseOptions {
 struct CloudOptions {
   // Back-project every n-th pixel (--stride), >= 1.
   int stride = 2;
-  // Blend v0 orange and v1 blue by this weight in [0, 1] (--tint).
-  double tint = 0.0;
+  // Blend the image colours towards one colour per cloud (v0, the source,
+  // orange; v1, the target, blue) by this weight in [0, 1] (--tint); 1 = the
+  // two colours alone, 0 = the images' colours.
+  double tint = 1.0;
+  // Viewpoint (--viewpoint): "v0" (v0's camera, orbited) or "overview"
+  // (behind and above both cameras, their frusta drawn).
+  std::string viewpoint = "v0";
   // Viewpoint: orbit about the cloud and elevation in degrees (--azimuth,
   // --elevation), distance as a multiple of v0's distance (--distance, > 0).
   double azimuth = 30.0;
@@ -58,8 +64,11 @@ struct RenderCommandOptions {
   PairPoseOptions pose;
   // Second column (--compare): gt (ground truth) or another method.
   std::string compare = "gt";
-  // Output PNG of the figure (--out).
+  // Output figure (--out); its extension is replaced per format.
   std::string out;
+  // Formats, physical size and DPI of the figures (--format, --figure-size,
+  // --dpi).
+  FigureOutputOptions output;
   // Upper end of the error maps' colour range (--error-max), > 0.
   double error_max = 1.0;
   // Width of each panel in pixels (--panel-width), >= 1.
@@ -86,8 +95,11 @@ struct ViewCommandOptions {
   PairPoseOptions pose;
   // Use the ground-truth pose (--gt).
   bool gt = false;
-  // Render offscreen to this PNG instead of opening a window (--out).
+  // Render offscreen to this file instead of opening a window (--out); its
+  // extension is replaced per format.
   std::string out;
+  // Formats, physical size and DPI of --out.
+  FigureOutputOptions output;
   // Also write the cloud as PLY (--ply); "" = no.
   std::string ply;
   // How the cloud is drawn.

@@ -4,6 +4,7 @@ find_package(X11 REQUIRED)
 add_library(regnet_viz
   color_map.cc
   display.cc
+  figure_output.cc
   chart.cc
   figure.cc
   landscape.cc

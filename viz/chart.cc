@@ -24,10 +24,11 @@
 namespace regnet {
 
 const std::vector<Rgb8>& ChartPalette() {
+  // Okabe & Ito (2008), "Color Universal Design": told apart with every
+  // common colour-vision deficiency. Yellow comes last (weak on white).
   static const std::vector<Rgb8> kPalette = {
-      {31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
-      {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127},
-      {188, 189, 34},  {23, 190, 207}};
+      {0, 114, 178}, {213, 94, 0},   {0, 158, 115}, {204, 121, 167},
+      {230, 159, 0}, {86, 180, 233}, {0, 0, 0},     {240, 228, 66}};
   return kPalette;
 }
 
@@ -52,32 +53,51 @@ void LineChartSpec::Check() const {
       << "chart '" << title << "': line width must be > 0";
 }
 
-ChartRender RenderLineChartImage(const LineChartSpec& spec) {
-  spec.Check();
-  auto window = internal::MakeOffscreenWindow(spec.width, spec.height,
-                                              "rendering a chart");
-  auto view = vtkSmartPointer<vtkContextView>::New();
-  view->SetRenderWindow(window);
-  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+namespace {
+
+// A chart's window and what tests read back from it.
+struct ChartScene {
+  vtkSmartPointer<vtkContextView> view;
+  vtkSmartPointer<vtkChartXY> chart;
+};
+
+void SetFontSize(vtkTextProperty* prop, int points, double scale) {
+  prop->SetFontSize(static_cast<int>(std::lround(points * scale)));
+}
+
+// The chart on a canvas of width x height pixels, font sizes and line widths
+// multiplied by `scale` (pixels per point).
+ChartScene BuildChart(const LineChartSpec& spec, int width, int height,
+                      double scale) {
+  auto window =
+      internal::MakeOffscreenWindow(width, height, "rendering a chart");
+  ChartScene scene;
+  scene.view = vtkSmartPointer<vtkContextView>::New();
+  scene.view->SetRenderWindow(window);
+  scene.view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
 
   auto chart = vtkSmartPointer<vtkChartXY>::New();
-  view->GetScene()->AddItem(chart);
+  scene.chart = chart;
+  scene.view->GetScene()->AddItem(chart);
   chart->SetTitle(spec.title);
-  chart->GetTitleProperties()->SetFontSize(18);
+  SetFontSize(chart->GetTitleProperties(), 18, scale);
   chart->GetTitleProperties()->SetColor(0, 0, 0);
   chart->SetShowLegend(spec.show_legend);
   if (spec.show_legend) {
     chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
     chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::BOTTOM);
+    // 12 is VTK's own legend font size.
+    if (scale != 1.0)
+      SetFontSize(chart->GetLegend()->GetLabelProperties(), 12, scale);
   }
   vtkAxis* x_axis = chart->GetAxis(vtkAxis::BOTTOM);
   vtkAxis* y_axis = chart->GetAxis(vtkAxis::LEFT);
   x_axis->SetTitle(spec.x_label);
   y_axis->SetTitle(spec.y_label);
-  x_axis->GetTitleProperties()->SetFontSize(15);
-  y_axis->GetTitleProperties()->SetFontSize(15);
-  x_axis->GetLabelProperties()->SetFontSize(13);
-  y_axis->GetLabelProperties()->SetFontSize(13);
+  SetFontSize(x_axis->GetTitleProperties(), 15, scale);
+  SetFontSize(y_axis->GetTitleProperties(), 15, scale);
+  SetFontSize(x_axis->GetLabelProperties(), 13, scale);
+  SetFontSize(y_axis->GetLabelProperties(), 13, scale);
 
   const auto& palette = ChartPalette();
   for (size_t i = 0; i < spec.series.size(); ++i) {
@@ -100,7 +120,7 @@ ChartRender RenderLineChartImage(const LineChartSpec& spec) {
     plot->SetInputData(table, 0, 1);
     const Rgb8 c = s.has_color ? s.color : palette[i % palette.size()];
     plot->SetColor(c[0], c[1], c[2], 255);
-    plot->SetWidth(static_cast<float>(spec.line_width));
+    plot->SetWidth(static_cast<float>(spec.line_width * scale));
     if (s.dashed) plot->GetPen()->SetLineType(vtkPen::DASH_LINE);
     if (auto* points = vtkPlotPoints::SafeDownCast(plot)) {
       points->SetMarkerStyle(s.markers ? vtkPlotPoints::CIRCLE
@@ -115,10 +135,20 @@ ChartRender RenderLineChartImage(const LineChartSpec& spec) {
     y_axis->SetBehavior(vtkAxis::FIXED);
     y_axis->SetRange(spec.y_min, spec.y_max);
   }
+  return scene;
+}
 
+}  // namespace
+
+ChartRender RenderLineChartImage(const LineChartSpec& spec) {
+  spec.Check();
+  const ChartScene scene = BuildChart(spec, spec.width, spec.height, 1.0);
+  vtkChartXY* chart = scene.chart;
   ChartRender result;
-  result.image = internal::CaptureWindow(window);
+  result.image = internal::CaptureWindow(scene.view->GetRenderWindow());
   result.num_plots = static_cast<int>(chart->GetNumberOfPlots());
+  vtkAxis* x_axis = chart->GetAxis(vtkAxis::BOTTOM);
+  vtkAxis* y_axis = chart->GetAxis(vtkAxis::LEFT);
   result.x_range = {x_axis->GetMinimum(), x_axis->GetMaximum()};
   result.y_range = {y_axis->GetMinimum(), y_axis->GetMaximum()};
   return result;
@@ -126,6 +156,22 @@ ChartRender RenderLineChartImage(const LineChartSpec& spec) {
 
 void RenderLineChart(const LineChartSpec& spec, const std::string& png_path) {
   WritePng(RenderLineChartImage(spec).image, png_path);
+}
+
+void WriteLineChart(const LineChartSpec& spec,
+                    const FigureOutputOptions& output,
+                    const std::string& path) {
+  spec.Check();
+  std::vector<ChartScene> keep;
+  internal::WriteFigureFiles(
+      output, spec.width, spec.height,
+      [&](const FigureCanvas& canvas) {
+        keep.push_back(BuildChart(spec, canvas.width, canvas.height,
+                                  canvas.pixels_per_point));
+        return vtkSmartPointer<vtkRenderWindow>(
+            keep.back().view->GetRenderWindow());
+      },
+      /*context_scene=*/true, path);
 }
 
 }  // namespace regnet

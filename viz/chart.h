@@ -7,6 +7,7 @@
 
 #include "core/geometry/image.h"
 #include "viz/color_map.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -34,7 +35,7 @@ struct LineChartSpec {
   std::string x_label;
   std::string y_label;
   std::vector<LineSeries> series;
-  // Output size in pixels.
+  // Output size in pixels (points on a vector page).
   int width = 800;
   int height = 600;
   // Axis ranges; NaN = fit the data.
@@ -68,7 +69,16 @@ ChartRender RenderLineChartImage(const LineChartSpec& spec);
 // Renders the chart and writes it as a PNG (atomically).
 void RenderLineChart(const LineChartSpec& spec, const std::string& png_path);
 
-// The default series colours, in order.
+// Writes the chart in every format of `output` (FigurePath(path, format)),
+// atomically: PNG, and PDF / SVG through VTK's vector exporters (lines and
+// text as vectors). Font sizes are in points at the chart's own size
+// (width x height pixels = points); a physical size keeps them in points.
+void WriteLineChart(const LineChartSpec& spec,
+                    const FigureOutputOptions& output, const std::string& path);
+
+// The default series colours, in order: the Okabe-Ito palette (blue,
+// vermillion, bluish green, reddish purple, orange, sky blue, black, yellow),
+// safe for colour-blind readers.
 const std::vector<Rgb8>& ChartPalette();
 
 }  // namespace regnet

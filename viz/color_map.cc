@@ -24,7 +24,16 @@ const std::vector<Rgb8>& ControlPoints(ColorMap map) {
       {0, 0, 4},      {31, 12, 72},   {85, 15, 109},
       {136, 34, 106}, {186, 54, 85},  {227, 89, 51},
       {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
+  // Cividis (Nunez, Anderton, Renslow 2018): viridis made uniform for
+  // red-green colour-vision deficiency as well.
+  static const std::vector<Rgb8> kCividisPoints = {{0, 34, 78},
+                                                   {53, 69, 108},
+                                                   {124, 123, 120},
+                                                   {188, 175, 111},
+                                                   {254, 232, 56}};
   switch (map) {
+    case ColorMap::kCividis:
+      return kCividisPoints;
     case ColorMap::kGray:
       return kGrayPoints;
     case ColorMap::kViridis:
@@ -44,8 +53,9 @@ ColorMap ParseColorMap(const std::string& name) {
   if (name == "viridis") return ColorMap::kViridis;
   if (name == "turbo") return ColorMap::kTurbo;
   if (name == "inferno") return ColorMap::kInferno;
+  if (name == "cividis") return ColorMap::kCividis;
   REGNET_THROW() << "unknown colour map '" << name
-                 << "' (expected gray, viridis, turbo or inferno)";
+                 << "' (expected gray, viridis, cividis, turbo or inferno)";
 }
 
 const char* ColorMapName(ColorMap map) {
@@ -58,6 +68,8 @@ const char* ColorMapName(ColorMap map) {
       return "turbo";
     case ColorMap::kInferno:
       return "inferno";
+    case ColorMap::kCividis:
+      return "cividis";
   }
   return "?";
 }

@@ -17,11 +17,16 @@ enum class ColorMap {
   kViridis,  // dark purple -> blue -> green -> yellow (perceptually ordered)
   kTurbo,    // dark blue -> cyan -> green -> yellow -> red (rainbow-like)
   kInferno,  // black -> purple -> orange -> pale yellow (errors: dark = small)
+  kCividis,  // dark blue -> grey -> yellow (uniform also for red-green CVD)
 };
+// Viridis, cividis, inferno and gray are safe for colour-blind readers and
+// print in greyscale in order; turbo is neither (kept for the familiar
+// rainbow look on request).
 
 using Rgb8 = std::array<uint8_t, 3>;
 
-// "gray", "viridis", "turbo", "inferno"; throws regnet::Error for other names.
+// "gray", "viridis", "cividis", "turbo", "inferno"; throws regnet::Error for
+// other names.
 ColorMap ParseColorMap(const std::string& name);
 const char* ColorMapName(ColorMap map);
 

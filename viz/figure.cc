@@ -50,6 +50,12 @@ ImageRgb8 PanelRgb(const ImagePanel& p, size_t index) {
   return ApplyColorMap(p.scalar, p.min, p.max, p.color_map);
 }
 
+// A font `by` points smaller than `size`, but not below 8 points unless
+// `size` itself is (figures scaled down to a page).
+int SmallerFont(int size, int by) {
+  return std::max(std::min(8, size), size - by);
+}
+
 void SetTextStyle(vtkTextProperty* prop, int size, const Rgb8& color) {
   prop->SetFontSize(size);
   prop->SetColor(color[0] / 255.0, color[1] / 255.0, color[2] / 255.0);
@@ -258,13 +264,14 @@ struct FigureDrawer {
     const Rgb8& oc = p.overlay_color;
     line_actor->GetProperty()->SetColor(oc[0] / 255.0, oc[1] / 255.0,
                                         oc[2] / 255.0);
-    line_actor->GetProperty()->SetLineWidth(1.5);
+    line_actor->GetProperty()->SetLineWidth(
+        static_cast<float>(options.overlay_line_width));
     renderer->AddActor2D(line_actor);
   }
 
   // The value range at the image's edges and the axis labels.
   void Axes(const ImagePanel& p, const PixelRect& rect) const {
-    const int fs = std::max(8, options.panel_title_font_size - 2);
+    const int fs = SmallerFont(options.panel_title_font_size, 2);
     const Rgb8& tc = options.text_color;
     const int x = rect.x, y = rect.y, w = rect.width, h = rect.height;
     const double below = Flip(y + h + 3);
@@ -293,9 +300,9 @@ struct FigureDrawer {
     bar->UnconstrainedFontSizeOn();
     bar->SetBarRatio(0.3);
     bar->SetTextPositionToSucceedScalarBar();
-    SetTextStyle(bar->GetLabelTextProperty(), std::max(8, ptf - 3),
+    SetTextStyle(bar->GetLabelTextProperty(), SmallerFont(ptf, 3),
                  options.text_color);
-    SetTextStyle(bar->GetTitleTextProperty(), std::max(8, ptf - 2),
+    SetTextStyle(bar->GetTitleTextProperty(), SmallerFont(ptf, 2),
                  options.text_color);
     const double width = layout.width, height = layout.height;
     bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
@@ -337,6 +344,8 @@ void FigureOptions::Check() const {
       << "figure font sizes must be >= 4";
   REGNET_CHECK(color_bar_width >= 20) << "colour bar width must be >= 20";
   REGNET_CHECK(margin >= 0) << "figure margin must be >= 0";
+  REGNET_CHECK(overlay_line_width > 0.0)
+      << "figure overlay line width must be > 0";
 }
 
 ImageRgb8 ResizeImage(const ImageRgb8& image, int width, int height,
@@ -380,7 +389,12 @@ ImageRgb8 ResizeImage(const ImageRgb8& image, int width, int height,
   return out;
 }
 
-FigureRender RenderFigure(const Figure& figure, const FigureOptions& options) {
+namespace {
+
+// The figure's window; fills result's rectangles and colour bars.
+vtkSmartPointer<vtkRenderWindow> BuildFigure(
+    const Figure& figure, const FigureOptions& options, FigureRender* result,
+    std::vector<vtkSmartPointer<vtkScalarBarActor>>* bars) {
   options.Check();
   CheckPanels(figure);
   const FigureLayout layout = ComputeLayout(figure, options);
@@ -394,24 +408,78 @@ FigureRender RenderFigure(const Figure& figure, const FigureOptions& options) {
   if (!figure.title.empty()) draw.Title(figure.title);
 
   const auto& panels = figure.panels;
-  FigureRender result;
-  result.image_rects.resize(panels.size());
-  result.color_bar_rects.resize(panels.size());
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  result.color_bar_ranges.assign(panels.size(), {nan, nan});
-  std::vector<vtkSmartPointer<vtkScalarBarActor>> bars(panels.size());
+  result->image_rects.resize(panels.size());
+  result->color_bar_rects.resize(panels.size());
+  bars->assign(panels.size(), nullptr);
   for (size_t i = 0; i < panels.size(); ++i) {
-    bars[i] = draw.Panel(panels[i], i, &result.image_rects[i],
-                         &result.color_bar_rects[i]);
+    (*bars)[i] = draw.Panel(panels[i], i, &result->image_rects[i],
+                            &result->color_bar_rects[i]);
   }
+  return window;
+}
 
+int Scaled(int points, double scale) {
+  return static_cast<int>(std::lround(points * scale));
+}
+
+// The options for a canvas: every size of `o` (fonts, margins, panels, lines)
+// times one factor, pixels_per_point without a physical size, else the one
+// that makes the figure fill the canvas's width (and fit its height when
+// `fit_height`). The rigid grid cannot reflow, so text scales with it.
+FigureOptions OptionsForCanvas(const Figure& figure, FigureOptions o,
+                               const FigureCanvas& canvas, bool sized,
+                               bool fit_height) {
+  double k = canvas.pixels_per_point;
+  if (sized) {
+    const FigureLayout own = ComputeLayout(figure, o);
+    k = static_cast<double>(canvas.width) / own.width;
+    if (fit_height)
+      k = std::min(k, static_cast<double>(canvas.height) / own.height);
+  }
+  o.title_font_size = std::max(4, Scaled(o.title_font_size, k));
+  o.panel_title_font_size = std::max(4, Scaled(o.panel_title_font_size, k));
+  o.color_bar_width = std::max(20, Scaled(o.color_bar_width, k));
+  o.margin = Scaled(o.margin, k);
+  o.overlay_line_width *= k;
+  o.panel_width = std::clamp(Scaled(o.panel_width, k), 16, 4096);
+  return o;
+}
+
+}  // namespace
+
+FigureRender RenderFigure(const Figure& figure, const FigureOptions& options) {
+  FigureRender result;
+  std::vector<vtkSmartPointer<vtkScalarBarActor>> bars;
+  auto window = BuildFigure(figure, options, &result, &bars);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  result.color_bar_ranges.assign(figure.panels.size(), {nan, nan});
   result.image = internal::CaptureWindow(window);
-  for (size_t i = 0; i < panels.size(); ++i) {
+  for (size_t i = 0; i < bars.size(); ++i) {
     if (!bars[i]) continue;
     const double* range = bars[i]->GetLookupTable()->GetRange();
     result.color_bar_ranges[i] = {range[0], range[1]};
   }
   return result;
+}
+
+void WriteFigure(const Figure& figure, const FigureOptions& options,
+                 const FigureOutputOptions& output, const std::string& path) {
+  options.Check();
+  CheckPanels(figure);
+  const FigureLayout own = ComputeLayout(figure, options);
+  const bool sized = output.size.width_cm > 0.0;
+  const bool fit_height = output.size.height_cm > 0.0;
+  internal::WriteFigureFiles(
+      output, own.width, own.height,
+      [&](const FigureCanvas& canvas) {
+        FigureRender unused;
+        std::vector<vtkSmartPointer<vtkScalarBarActor>> bars;
+        return BuildFigure(
+            figure,
+            OptionsForCanvas(figure, options, canvas, sized, fit_height),
+            &unused, &bars);
+      },
+      /*context_scene=*/false, path);
 }
 
 void WriteFigurePng(const Figure& figure, const FigureOptions& options,

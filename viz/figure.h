@@ -6,6 +6,7 @@
 
 #include "core/geometry/image.h"
 #include "viz/color_map.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -77,6 +78,8 @@ struct FigureOptions {
   int color_bar_width = 90;
   // Space between cells and around the figure.
   int margin = 10;
+  // Width of the overlay segments in pixels.
+  double overlay_line_width = 1.5;
   // Background and text colours.
   Rgb8 background = {255, 255, 255};
   Rgb8 text_color = {0, 0, 0};
@@ -112,6 +115,14 @@ FigureRender RenderFigure(const Figure& figure,
 // Renders and writes a PNG (atomically).
 void WriteFigurePng(const Figure& figure, const FigureOptions& options,
                     const std::string& png_path);
+
+// Writes the figure in every format of `output` (FigurePath(path, format)),
+// atomically. The sizes of `options` are points at the figure's own size;
+// with a physical size the whole figure, text included, is scaled to fill
+// its width (and fit its height when given). PDF and SVG pages hold the text
+// as text over a raster of the rest.
+void WriteFigure(const Figure& figure, const FigureOptions& options,
+                 const FigureOutputOptions& output, const std::string& path);
 
 // Resizes an image of any channel count (bilinear, or nearest when asked).
 ImageRgb8 ResizeImage(const ImageRgb8& image, int width, int height,

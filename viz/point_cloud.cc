@@ -3,6 +3,7 @@
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -19,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -57,10 +59,73 @@ vtkSmartPointer<vtkPolyData> ToPolyData(const PointCloud& cloud) {
   return poly;
 }
 
-// Builds the renderer of a cloud with the camera of `options`.
+// The frusta as one poly data of lines coloured per frustum.
+vtkSmartPointer<vtkActor> FrustaActor(const std::vector<CameraFrustum>& frusta,
+                                      double line_width) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetNumberOfComponents(3);
+  for (const CameraFrustum& f : frusta) {
+    const Eigen::Vector3d centre = f.out_from_cam.translation;
+    const vtkIdType c =
+        points->InsertNextPoint(centre.x(), centre.y(), centre.z());
+    vtkIdType corner[4];
+    const double w = f.image_width, h = f.image_height;
+    const Eigen::Vector2d uv[4] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d p =
+          f.out_from_cam * f.camera.Unproject(uv[k], f.depth);
+      corner[k] = points->InsertNextPoint(p.x(), p.y(), p.z());
+    }
+    for (int k = 0; k < 4; ++k) {
+      const vtkIdType spoke[2] = {c, corner[k]};
+      const vtkIdType edge[2] = {corner[k], corner[(k + 1) % 4]};
+      for (const vtkIdType* ids : {spoke, edge}) {
+        lines->InsertNextCell(2, ids);
+        colors->InsertNextTypedTuple(f.color.data());
+      }
+    }
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  poly->GetCellData()->SetScalars(colors);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  mapper->SetColorModeToDirectScalars();
+  mapper->SetScalarModeToUseCellData();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(line_width));
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+// Places the camera behind and above v0 (orbited by the options' angles) and
+// backs it off until the renderer's props are all in view (distance_scale does
+// not apply).
+void FrameOverview(vtkRenderer* renderer,
+                   const PointCloudViewOptions& options) {
+  vtkCamera* camera = renderer->GetActiveCamera();
+  camera->SetFocalPoint(0.0, 0.0, 1.0);
+  camera->SetPosition(0.0, 0.0, 0.0);
+  camera->SetViewUp(0.0, -1.0, 0.0);
+  camera->SetViewAngle(options.view_angle_deg);
+  camera->Azimuth(options.azimuth_deg);
+  camera->Elevation(options.elevation_deg);
+  camera->OrthogonalizeViewUp();
+  renderer->ResetCamera();
+  // ResetCamera fits the bounding sphere, which leaves a wide border.
+  camera->Dolly(1.3);
+  renderer->ResetCameraClippingRange();
+}
+
+// Builds the renderer of a cloud with the camera of `options`, point sizes,
+// line widths and the title's font times `scale`.
 vtkSmartPointer<vtkRenderer> MakeCloudRenderer(
     vtkPolyData* poly, const PointCloud& cloud,
-    const PointCloudViewOptions& options) {
+    const PointCloudViewOptions& options, int width, int height, double scale) {
   auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
   mapper->SetInputData(poly);
   mapper->SetColorModeToDirectScalars();
@@ -68,13 +133,18 @@ vtkSmartPointer<vtkRenderer> MakeCloudRenderer(
   mapper->ScalarVisibilityOn();
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
-  actor->GetProperty()->SetPointSize(static_cast<float>(options.point_size));
+  actor->GetProperty()->SetPointSize(
+      static_cast<float>(options.point_size * scale));
   actor->GetProperty()->LightingOff();
 
   auto renderer = vtkSmartPointer<vtkRenderer>::New();
   const Rgb8& bg = options.background;
   renderer->SetBackground(bg[0] / 255.0, bg[1] / 255.0, bg[2] / 255.0);
   renderer->AddActor(actor);
+  if (!options.frusta.empty()) {
+    renderer->AddActor(
+        FrustaActor(options.frusta, options.frustum_line_width * scale));
+  }
 
   // Centre: the per-axis median, robust to far-away outliers.
   Eigen::Vector3d centre;
@@ -102,18 +172,21 @@ vtkSmartPointer<vtkRenderer> MakeCloudRenderer(
   camera->Elevation(options.elevation_deg);
   camera->OrthogonalizeViewUp();
   renderer->ResetCameraClippingRange();
+  if (options.viewpoint == CloudViewpoint::kOverview)
+    FrameOverview(renderer, options);
 
   if (!options.title.empty()) {
     auto text = vtkSmartPointer<vtkTextActor>::New();
     text->SetInput(options.title.c_str());
     vtkTextProperty* prop = text->GetTextProperty();
-    prop->SetFontSize(16);
+    prop->SetFontSize(static_cast<int>(std::lround(16 * scale)));
     const double lum = (bg[0] + bg[1] + bg[2]) / (3.0 * 255.0);
     const double tc = lum > 0.5 ? 0.0 : 1.0;
     prop->SetColor(tc, tc, tc);
     prop->SetJustificationToCentered();
     prop->SetVerticalJustificationToTop();
-    text->SetDisplayPosition(options.width / 2, options.height - 6);
+    text->SetDisplayPosition(width / 2,
+                             height - static_cast<int>(std::lround(6 * scale)));
     renderer->AddActor2D(text);
   }
   return renderer;
@@ -264,6 +337,12 @@ void PointCloudViewOptions::Check() const {
       << view_angle_deg;
   REGNET_CHECK(point_size > 0.0)
       << "point size must be > 0, got " << point_size;
+  REGNET_CHECK(frustum_line_width > 0.0)
+      << "frustum line width must be > 0, got " << frustum_line_width;
+  for (const CameraFrustum& f : frusta) {
+    REGNET_CHECK(f.image_width > 0 && f.image_height > 0 && f.depth > 0.0)
+        << "a camera frustum needs a positive image size and depth";
+  }
 }
 
 PointCloudRender RenderPointCloud(const PointCloud& cloud,
@@ -276,24 +355,52 @@ PointCloudRender RenderPointCloud(const PointCloud& cloud,
   auto window = internal::MakeOffscreenWindow(options.width, options.height,
                                               "rendering a point cloud");
   auto poly = ToPolyData(cloud);
-  window->AddRenderer(MakeCloudRenderer(poly, cloud, options));
+  window->AddRenderer(MakeCloudRenderer(poly, cloud, options, options.width,
+                                        options.height, 1.0));
   PointCloudRender result;
   result.image = internal::CaptureWindow(window);
   result.num_points = static_cast<size_t>(poly->GetNumberOfPoints());
   return result;
 }
 
+void WritePointCloudView(const PointCloud& cloud,
+                         const PointCloudViewOptions& options,
+                         const FigureOutputOptions& output,
+                         const std::string& path) {
+  options.Check();
+  REGNET_CHECK(cloud.size() > 0) << "cannot render an empty point cloud";
+  auto poly = ToPolyData(cloud);
+  internal::WriteFigureFiles(
+      output, options.width, options.height,
+      [&](const FigureCanvas& canvas) {
+        auto window = internal::MakeOffscreenWindow(canvas.width, canvas.height,
+                                                    "rendering a point cloud");
+        window->AddRenderer(MakeCloudRenderer(poly, cloud, options,
+                                              canvas.width, canvas.height,
+                                              canvas.pixels_per_point));
+        return window;
+      },
+      /*context_scene=*/false, path);
+}
+
 void ShowPointCloud(const PointCloud& cloud,
                     const PointCloudViewOptions& options) {
   options.Check();
   REGNET_CHECK(cloud.size() > 0) << "cannot show an empty point cloud";
+  // A window on a private Xvfb would wait for input nobody can give.
+  const char* display = std::getenv("DISPLAY");
+  REGNET_CHECK(display != nullptr && display[0] != '\0' &&
+               PrivateXvfbDisplay().empty())
+      << "the interactive point cloud view needs a screen (DISPLAY is not "
+         "set); render to a file with --out instead";
   RequireDisplay("the interactive point cloud view");
   auto poly = ToPolyData(cloud);
   auto window = vtkSmartPointer<vtkRenderWindow>::New();
   window->SetSize(options.width, options.height);
   window->SetWindowName(options.title.empty() ? "regnet view"
                                               : options.title.c_str());
-  window->AddRenderer(MakeCloudRenderer(poly, cloud, options));
+  window->AddRenderer(MakeCloudRenderer(poly, cloud, options, options.width,
+                                        options.height, 1.0));
   auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
   interactor->SetRenderWindow(window);
   auto style = vtkSmartPointer<vtkInteractorStyleTrackballCamera>::New();

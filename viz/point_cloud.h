@@ -8,6 +8,7 @@
 #include "core/geometry/image.h"
 #include "core/geometry/rigid3.h"
 #include "viz/color_map.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -51,9 +52,37 @@ void WritePly(const PointCloud& cloud, const std::string& path);
 // vertex properties). Throws regnet::Error naming the path for other files.
 PointCloud ReadPly(const std::string& path);
 
-// Where the cloud is looked at from. The reference viewpoint is v0's camera
-// (the cloud is in v0's frame: looking down +z, image y pointing down); azimuth
-// and elevation orbit it about the centre of the cloud.
+// The colours of the two clouds of a registered pair when they are drawn in
+// one colour each (as registration viewers show them): the source v0 in
+// Okabe-Ito orange, the target v1 in Okabe-Ito blue.
+inline constexpr Rgb8 kSourceCloudColor = {230, 159, 0};
+inline constexpr Rgb8 kTargetCloudColor = {0, 114, 178};
+
+// A camera drawn as a wireframe pyramid: its centre and the image corners at
+// camera-z `depth`, in the cloud's frame.
+struct CameraFrustum {
+  PinholeCamera camera;
+  // Image size of the camera in pixels.
+  int image_width = 0;
+  int image_height = 0;
+  Rigid3d out_from_cam;
+  // Distance of the image plane from the centre (cloud units), > 0.
+  double depth = 0.1;
+  Rgb8 color = {0, 0, 0};
+};
+
+// Where the cloud is looked at from.
+enum class CloudViewpoint {
+  // v0's camera (the cloud is in v0's frame: looking down +z, image y
+  // pointing down), orbited by azimuth and elevation about the centre of the
+  // cloud.
+  kReference,
+  // From behind and above v0 (orbited by azimuth and elevation), far enough
+  // back that the cloud and every frustum are in view (distance_scale does
+  // not apply).
+  kOverview,
+};
+
 struct PointCloudViewOptions {
   // Output size in pixels.
   int width = 640;
@@ -68,6 +97,11 @@ struct PointCloudViewOptions {
   double view_angle_deg = 50.0;
   // Rendered point size in pixels.
   double point_size = 2.0;
+  CloudViewpoint viewpoint = CloudViewpoint::kReference;
+  // Cameras drawn over the cloud.
+  std::vector<CameraFrustum> frusta;
+  // Line width of the frusta in pixels.
+  double frustum_line_width = 2.0;
   // Title drawn at the top (empty = none).
   std::string title;
   Rgb8 background = {255, 255, 255};
@@ -86,8 +120,17 @@ struct PointCloudRender {
 PointCloudRender RenderPointCloud(const PointCloud& cloud,
                                   const PointCloudViewOptions& options = {});
 
+// Writes the rendered cloud in every format of `output` (FigurePath(path,
+// format)), atomically; the vector pages hold the title as text over a raster
+// of the cloud.
+void WritePointCloudView(const PointCloud& cloud,
+                         const PointCloudViewOptions& options,
+                         const FigureOutputOptions& output,
+                         const std::string& path);
+
 // Opens an interactive window (trackball camera) on the cloud and returns when
-// it is closed. Throws regnet::Error without a display.
+// it is closed. Throws regnet::Error without a screen (DISPLAY unset: a
+// private Xvfb would show the window to nobody).
 void ShowPointCloud(const PointCloud& cloud,
                     const PointCloudViewOptions& options = {});
 

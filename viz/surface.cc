@@ -39,8 +39,18 @@ void SurfaceSpec::Check() const {
   REGNET_CHECK(width >= 64 && height >= 64) << "surface size must be >= 64x64";
 }
 
-SurfaceRender RenderSurface(const SurfaceSpec& spec) {
-  spec.Check();
+namespace {
+
+// The surface's window and what tests read back.
+struct SurfaceScene {
+  vtkSmartPointer<vtkRenderWindow> window;
+  vtkSmartPointer<vtkPolyDataMapper> mapper;
+  int num_cells = 0;
+};
+
+// The surface on a width x height canvas, text sizes times `scale`.
+SurfaceScene BuildSurface(const SurfaceSpec& spec, int width, int height,
+                          double scale) {
   double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
   for (double v : spec.values) {
     if (!std::isfinite(v)) continue;
@@ -106,8 +116,8 @@ SurfaceRender RenderSurface(const SurfaceSpec& spec) {
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
 
-  auto window = internal::MakeOffscreenWindow(spec.width, spec.height,
-                                              "rendering a surface");
+  auto window =
+      internal::MakeOffscreenWindow(width, height, "rendering a surface");
   auto renderer = vtkSmartPointer<vtkRenderer>::New();
   renderer->SetBackground(1.0, 1.0, 1.0);
   renderer->AddActor(actor);
@@ -123,6 +133,7 @@ SurfaceRender RenderSurface(const SurfaceSpec& spec) {
   axes->SetZTitle(spec.value_label.c_str());
   axes->SetCamera(renderer->GetActiveCamera());
   axes->SetFlyModeToOuterEdges();
+  if (scale != 1.0) axes->SetScreenSize(axes->GetScreenSize() * scale);
   for (int k = 0; k < 3; ++k) {
     axes->GetTitleTextProperty(k)->SetColor(0, 0, 0);
     axes->GetLabelTextProperty(k)->SetColor(0, 0, 0);
@@ -146,11 +157,13 @@ SurfaceRender RenderSurface(const SurfaceSpec& spec) {
   if (!spec.title.empty()) {
     auto text = vtkSmartPointer<vtkTextActor>::New();
     text->SetInput(spec.title.c_str());
-    text->GetTextProperty()->SetFontSize(16);
+    text->GetTextProperty()->SetFontSize(
+        static_cast<int>(std::lround(16 * scale)));
     text->GetTextProperty()->SetColor(0, 0, 0);
     text->GetTextProperty()->SetJustificationToCentered();
     text->GetTextProperty()->SetVerticalJustificationToTop();
-    text->SetDisplayPosition(spec.width / 2, spec.height - 6);
+    text->SetDisplayPosition(width / 2,
+                             height - static_cast<int>(std::lround(6 * scale)));
     renderer->AddActor2D(text);
   }
 
@@ -168,12 +181,33 @@ SurfaceRender RenderSurface(const SurfaceSpec& spec) {
   camera->Zoom(1.1);
   renderer->ResetCameraClippingRange();
 
+  return {window, mapper, num_cells};
+}
+
+}  // namespace
+
+SurfaceRender RenderSurface(const SurfaceSpec& spec) {
+  spec.Check();
+  const SurfaceScene scene = BuildSurface(spec, spec.width, spec.height, 1.0);
   SurfaceRender result;
-  result.image = internal::CaptureWindow(window);
-  const double* range = mapper->GetScalarRange();
+  result.image = internal::CaptureWindow(scene.window);
+  const double* range = scene.mapper->GetScalarRange();
   result.value_range = {range[0], range[1]};
-  result.num_cells = num_cells;
+  result.num_cells = scene.num_cells;
   return result;
+}
+
+void WriteSurface(const SurfaceSpec& spec, const FigureOutputOptions& output,
+                  const std::string& path) {
+  spec.Check();
+  internal::WriteFigureFiles(
+      output, spec.width, spec.height,
+      [&](const FigureCanvas& canvas) {
+        return BuildSurface(spec, canvas.width, canvas.height,
+                            canvas.pixels_per_point)
+            .window;
+      },
+      /*context_scene=*/false, path);
 }
 
 }  // namespace regnet

@@ -6,6 +6,7 @@
 
 #include "core/geometry/image.h"
 #include "viz/color_map.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -51,5 +52,10 @@ struct SurfaceRender {
 // Renders offscreen into memory; throws regnet::Error without a display or when
 // no value is finite.
 SurfaceRender RenderSurface(const SurfaceSpec& spec);
+
+// Writes the surface in every format of `output` (FigurePath(path, format)),
+// atomically; the vector pages hold the text as text.
+void WriteSurface(const SurfaceSpec& spec, const FigureOutputOptions& output,
+                  const std::string& path);
 
 }  // namespace regnet

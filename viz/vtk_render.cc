@@ -1,13 +1,29 @@
 #include "viz/vtk_render.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+#include <vtkCubeAxesActor.h>
+#include <vtkGL2PSExporter.h>
+#include <vtkPDFExporter.h>
 #include <vtkPNGReader.h>
 #include <vtkPNGWriter.h>
 #include <vtkPointData.h>
+#include <vtkProp.h>
+#include <vtkPropCollection.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
+#include <vtkSVGExporter.h>
+#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include "core/util/check.h"
 #include "core/util/file_util.h"
@@ -85,6 +101,216 @@ vtkSmartPointer<vtkLookupTable> MakeLookupTable(ColorMap map, double lo,
   }
   lut->SetTableRange(lo, hi);
   return lut;
+}
+
+namespace {
+
+// The text properties of the window's text actors, colour bars and cube axes.
+std::vector<vtkTextProperty*> TextProperties(vtkRenderWindow* window) {
+  std::vector<vtkTextProperty*> props;
+  vtkRendererCollection* renderers = window->GetRenderers();
+  renderers->InitTraversal();
+  while (vtkRenderer* r = renderers->GetNextItem()) {
+    vtkPropCollection* view_props = r->GetViewProps();
+    view_props->InitTraversal();
+    while (vtkProp* prop = view_props->GetNextProp()) {
+      if (auto* text = vtkTextActor::SafeDownCast(prop)) {
+        props.push_back(text->GetTextProperty());
+      } else if (auto* bar = vtkScalarBarActor::SafeDownCast(prop)) {
+        props.push_back(bar->GetLabelTextProperty());
+        props.push_back(bar->GetTitleTextProperty());
+      } else if (auto* axes = vtkCubeAxesActor::SafeDownCast(prop)) {
+        for (int k = 0; k < 3; ++k) {
+          props.push_back(axes->GetTitleTextProperty(k));
+          props.push_back(axes->GetLabelTextProperty(k));
+        }
+      }
+    }
+  }
+  return props;
+}
+
+// The window's colour buffer without its text (what GL2PS rasterizes).
+ImageRgb8 CaptureWithoutText(vtkRenderWindow* window) {
+  const std::vector<vtkTextProperty*> props = TextProperties(window);
+  std::vector<double> opacity(props.size());
+  for (size_t i = 0; i < props.size(); ++i) {
+    opacity[i] = props[i]->GetOpacity();
+    props[i]->SetOpacity(0.0);
+  }
+  const ImageRgb8 image = CaptureWindow(window);
+  for (size_t i = 0; i < props.size(); ++i) props[i]->SetOpacity(opacity[i]);
+  return image;
+}
+
+std::string Base64(const uint8_t* data, size_t size) {
+  static const char kDigits[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((size + 2) / 3 * 4);
+  for (size_t i = 0; i < size; i += 3) {
+    const uint32_t b0 = data[i];
+    const uint32_t b1 = i + 1 < size ? data[i + 1] : 0;
+    const uint32_t b2 = i + 2 < size ? data[i + 2] : 0;
+    const uint32_t v = (b0 << 16) | (b1 << 8) | b2;
+    out.push_back(kDigits[(v >> 18) & 63]);
+    out.push_back(kDigits[(v >> 12) & 63]);
+    out.push_back(i + 1 < size ? kDigits[(v >> 6) & 63] : '=');
+    out.push_back(i + 2 < size ? kDigits[v & 63] : '=');
+  }
+  return out;
+}
+
+std::string EncodePng(const ImageRgb8& image) {
+  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+  writer->SetInputData(ToVtkImage(image));
+  writer->WriteToMemoryOn();
+  writer->Write();
+  vtkUnsignedCharArray* bytes = writer->GetResult();
+  REGNET_CHECK(bytes != nullptr && bytes->GetNumberOfValues() > 0)
+      << "encoding a PNG in memory failed";
+  return Base64(bytes->GetPointer(0),
+                static_cast<size_t>(bytes->GetNumberOfValues()));
+}
+
+// GL2PS's SVG of a w x h window: the page set to (w, h) / pixels_per_point
+// points and the raster of the window embedded under the vector content.
+std::string CompleteGl2psSvg(std::string svg, const ImageRgb8& raster,
+                             double pixels_per_point) {
+  const int w = raster.width(), h = raster.height();
+  char page[128];
+  std::snprintf(page, sizeof(page), "width=\"%gpt\" height=\"%gpt\"",
+                w / pixels_per_point, h / pixels_per_point);
+  const std::string gl2ps_page = "width=\"" + std::to_string(w) +
+                                 "pt\" height=\"" + std::to_string(h) + "pt\"";
+  const size_t at = svg.find(gl2ps_page);
+  REGNET_CHECK(at != std::string::npos)
+      << "unexpected SVG from GL2PS (no page of " << w << "x" << h << ")";
+  svg.replace(at, gl2ps_page.size(), page);
+  const size_t group = svg.find("<g>");
+  REGNET_CHECK(group != std::string::npos) << "unexpected SVG from GL2PS";
+  const std::string image =
+      "<g>\n<image x=\"0\" y=\"0\" width=\"" + std::to_string(w) +
+      "\" height=\"" + std::to_string(h) +
+      "\" preserveAspectRatio=\"none\" xlink:href=\"data:image/png;base64," +
+      EncodePng(raster) + "\"/>\n";
+  svg.replace(group, 4, image);
+  return svg;
+}
+
+void CreateParent(const std::string& path) {
+  const auto parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+}
+
+// Runs vtkGL2PSExporter into `prefix`.pdf / .svg.
+void ExportGl2ps(vtkRenderWindow* window, FigureFormat format,
+                 const std::string& prefix) {
+  auto exporter = vtkSmartPointer<vtkGL2PSExporter>::New();
+  exporter->SetRenderWindow(window);
+  if (format == FigureFormat::kPdf) {
+    exporter->SetFileFormatToPDF();
+  } else {
+    exporter->SetFileFormatToSVG();
+  }
+  exporter->SetFilePrefix(prefix.c_str());
+  exporter->CompressOff();
+  exporter->SetTextAsPath(false);
+  exporter->SetTitle("regnet figure");
+  if (format == FigureFormat::kPdf) {
+    exporter->Write();
+    return;
+  }
+  // GL2PS prints on stderr that it cannot embed the raster in an SVG;
+  // CompleteGl2psSvg embeds it.
+  std::fflush(stderr);
+  const int saved = dup(STDERR_FILENO);
+  const int null = open("/dev/null", O_WRONLY);
+  if (null >= 0) dup2(null, STDERR_FILENO);
+  exporter->Write();
+  std::fflush(stderr);
+  if (saved >= 0) dup2(saved, STDERR_FILENO);
+  for (int fd : {saved, null})
+    if (fd >= 0) close(fd);
+}
+
+}  // namespace
+
+void WriteWindow(vtkRenderWindow* window, FigureFormat format,
+                 double pixels_per_point, const std::string& path) {
+  if (format == FigureFormat::kPng) {
+    WritePng(CaptureWindow(window), path);
+    return;
+  }
+  CreateParent(path);
+  AtomicOutput out(path);
+  // GL2PS appends the extension to its file prefix.
+  const std::string written = out.tmp_path() + "." + FigureFormatName(format);
+  ImageRgb8 raster;
+  if (format == FigureFormat::kSvg) raster = CaptureWithoutText(window);
+  window->Render();
+  ExportGl2ps(window, format, out.tmp_path());
+  REGNET_CHECK(std::filesystem::exists(written))
+      << path << ": the GL2PS export wrote nothing";
+  if (format == FigureFormat::kSvg) {
+    const std::string svg = ReadFile(written);
+    std::filesystem::remove(written);
+    WriteFileAtomic(path, CompleteGl2psSvg(svg, raster, pixels_per_point));
+    return;
+  }
+  std::filesystem::rename(written, out.tmp_path());
+  out.Commit();
+}
+
+void WriteContextWindow(vtkRenderWindow* window, FigureFormat format,
+                        const std::string& path) {
+  if (format == FigureFormat::kPng) {
+    WritePng(CaptureWindow(window), path);
+    return;
+  }
+  CreateParent(path);
+  AtomicOutput out(path);
+  window->Render();
+  if (format == FigureFormat::kPdf) {
+    auto exporter = vtkSmartPointer<vtkPDFExporter>::New();
+    exporter->SetRenderWindow(window);
+    exporter->SetFileName(out.tmp_path().c_str());
+    exporter->SetTitle("regnet chart");
+    exporter->Write();
+  } else {
+    auto exporter = vtkSmartPointer<vtkSVGExporter>::New();
+    exporter->SetRenderWindow(window);
+    exporter->SetFileName(out.tmp_path().c_str());
+    exporter->SetTitle("regnet chart");
+    exporter->SetTextAsPath(false);
+    exporter->SetDrawBackground(true);
+    exporter->Write();
+  }
+  REGNET_CHECK(std::filesystem::exists(out.tmp_path()))
+      << path << ": the " << FigureFormatName(format)
+      << " export wrote nothing";
+  out.Commit();
+}
+
+void WriteFigureFiles(const FigureOutputOptions& output, int own_width,
+                      int own_height, const WindowBuilder& build,
+                      bool context_scene, const std::string& path) {
+  output.Check();
+  for (const FigureFormat format : output.formats) {
+    FigureOutputOptions o = output;
+    // Pages whose size is the window's size in points.
+    const bool page_is_window = format == FigureFormat::kPdf ||
+                                (context_scene && format == FigureFormat::kSvg);
+    if (page_is_window) o.dpi = 72.0;
+    const FigureCanvas canvas = CanvasFor(o, own_width, own_height);
+    vtkSmartPointer<vtkRenderWindow> window = build(canvas);
+    const std::string file = FigurePath(path, format);
+    if (context_scene) {
+      WriteContextWindow(window, format, file);
+    } else {
+      WriteWindow(window, format, canvas.pixels_per_point, file);
+    }
+  }
 }
 
 }  // namespace internal

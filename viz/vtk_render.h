@@ -8,10 +8,12 @@
 #include <vtkRenderWindow.h>
 #include <vtkSmartPointer.h>
 
+#include <functional>
 #include <string>
 
 #include "core/geometry/image.h"
 #include "viz/color_map.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 namespace internal {
@@ -32,6 +34,32 @@ vtkSmartPointer<vtkImageData> ToVtkImage(const ImageRgb8& image);
 // A 256-entry lookup table of `map` over [lo, hi].
 vtkSmartPointer<vtkLookupTable> MakeLookupTable(ColorMap map, double lo,
                                                 double hi);
+
+// Writes what `window` shows to `path` in `format`, atomically. PNG: the
+// colour buffer. PDF and SVG: vtkGL2PSExporter, the text as text and the rest
+// as one raster image of the window; the PDF page is the window's size in
+// points, the SVG page the window's size / pixels_per_point (its raster at
+// that resolution: Debian's GL2PS cannot embed images in SVG, so the window,
+// captured with its text hidden, is embedded here).
+void WriteWindow(vtkRenderWindow* window, FigureFormat format,
+                 double pixels_per_point, const std::string& path);
+
+// The same for a window of a 2-D context scene (charts): PDF through
+// vtkPDFExporter, SVG through vtkSVGExporter, lines and text as vectors.
+void WriteContextWindow(vtkRenderWindow* window, FigureFormat format,
+                        const std::string& path);
+
+// Builds a window for a canvas (see CanvasFor).
+using WindowBuilder =
+    std::function<vtkSmartPointer<vtkRenderWindow>(const FigureCanvas&)>;
+
+// Writes one file per format of `output` (FigurePath(path, format)): builds
+// the window for that format's canvas of a figure of own size own_width x
+// own_height and writes it (WriteContextWindow for a context scene).
+// GL2PS PDF pages and context vector pages are built at one pixel per point.
+void WriteFigureFiles(const FigureOutputOptions& output, int own_width,
+                      int own_height, const WindowBuilder& build,
+                      bool context_scene, const std::string& path);
 
 }  // namespace internal
 }  // namespace regnet

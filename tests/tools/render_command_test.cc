@@ -54,7 +54,20 @@ TEST(RenderCommand, FigureCloudAndPly) {
   test::KeepForInspection(fig, "render_command_figure");
   EXPECT_GT(fig.width(), 4 * 300);
   EXPECT_GT(test::CountColors(fig), 200u);
-  EXPECT_GT(test::CountColors(ReadPng(dir + "/cloud.png")), 50u);
+  const ImageRgb8 cloud = ReadPng(dir + "/cloud.png");
+  EXPECT_GT(test::CountColors(cloud), 50u);
+  // v0 (source) and v1 (target) each in their own colour.
+  for (const Rgb8& c : {kSourceCloudColor, kTargetCloudColor}) {
+    int n = 0;
+    for (int y = 0; y < cloud.height(); ++y) {
+      for (int x = 0; x < cloud.width(); ++x) {
+        n += cloud.at(x, y, 0) == c[0] && cloud.at(x, y, 1) == c[1] &&
+             cloud.at(x, y, 2) == c[2];
+      }
+    }
+    EXPECT_GT(n, 100) << "no cloud point in colour " << int(c[0]) << ","
+                      << int(c[1]) << "," << int(c[2]);
+  }
   // Both views back-projected at stride 3 where they have depth.
   const ImagePair pair = OpenDataset(SyntheticData())->ReadPair(0);
   size_t expected = 0;
@@ -65,6 +78,44 @@ TEST(RenderCommand, FigureCloudAndPly) {
   }
   EXPECT_EQ(ReadPly(dir + "/cloud.ply").size(), expected);
   EXPECT_NE(out.find("conventional: rot"), std::string::npos) << out;
+}
+
+TEST(RenderCommand, VectorFiguresAtAPhysicalSize) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = test::MakeTempDir("render_vector");
+  std::string out;
+  ASSERT_EQ(RunTool({"render",        SyntheticData(),
+                     "--pair",        FirstPair(),
+                     "--method",      "conventional",
+                     "--out",         dir + "/fig.png",
+                     "--cloud",       dir + "/cloud.png",
+                     "--viewpoint",   "overview",
+                     "--stride",      "3",
+                     "--format",      "png,pdf,svg",
+                     "--figure-size", "17cm",
+                     "--dpi",         "150"},
+                    &out),
+            0)
+      << out;
+  // 17 cm at 150 dpi.
+  EXPECT_NEAR(ReadPng(dir + "/fig.png").width(), 17 / 2.54 * 150, 8);
+  for (const char* name : {"fig", "cloud"}) {
+    const std::string stem = dir + "/" + name;
+    EXPECT_NEAR(test::PdfPageSize(stem + ".pdf")[0], 17 / 2.54 * 72, 3) << name;
+    EXPECT_GT(test::CountColors(test::RenderPdfPage(stem + ".pdf")), 30u);
+    const std::string texts = test::SvgTexts(stem + ".svg");
+    EXPECT_NE(texts.find("conventional: rot"), std::string::npos) << name;
+    EXPECT_NE(out.find(stem + ".svg"), std::string::npos) << out;
+  }
+  EXPECT_NE(test::SvgTexts(dir + "/fig.svg").find("grey levels"),
+            std::string::npos)
+      << "the error colour bars are labelled with their unit";
+  EXPECT_NE(
+      RunTool({"render", SyntheticData(), "--pair", FirstPair(), "--method",
+               "conventional", "--out", dir + "/x.png", "--format", "png,eps"},
+              &out),
+      0);
+  EXPECT_NE(out.find("unknown figure format 'eps'"), std::string::npos) << out;
 }
 
 TEST(RenderCommand, ResultJsonAndErrors) {
@@ -191,6 +242,12 @@ TEST(RenderCommandOptions, CheckRefusesBadValues) {
   bad = options;
   bad.cloud.height = 0;
   test::ExpectRefused(bad, "--view-height");
+  bad = options;
+  bad.cloud.viewpoint = "top";
+  test::ExpectRefused(bad, "--viewpoint");
+  bad = options;
+  bad.output.dpi = 5.0;
+  test::ExpectRefused(bad, "--dpi");
 }
 
 TEST(ViewCommandOptions, CheckRefusesBadValues) {
@@ -214,16 +271,23 @@ TEST(LandscapeCommand, TwoAxesWritesGridsAndFigures) {
   REGNET_REQUIRE_DISPLAY();
   const std::string dir = test::MakeTempDir("landscape_out") + "/l";
   std::string out;
-  ASSERT_EQ(RunTool({"landscape", SyntheticData(), "--pair", FirstPair(),
-                     "--axes", "rx,tz", "--range", "4deg,0.05", "--grid", "9",
-                     "--iterations", "2", "--levels", "2", "--out", dir},
-                    &out),
-            0)
+  ASSERT_EQ(
+      RunTool({"landscape", SyntheticData(), "--pair", FirstPair(), "--axes",
+               "rx,tz", "--range", "4deg,0.05", "--grid", "9", "--iterations",
+               "2", "--levels", "2", "--out", dir, "--format", "png,svg"},
+              &out),
+      0)
       << out;
   for (const char* f :
-       {"landscape.csv", "cost_heatmap.png", "cost_surface.png", "basin.png"}) {
+       {"landscape.csv", "cost_heatmap.png", "cost_surface.png", "basin.png",
+        "cost_heatmap.svg", "cost_surface.svg", "basin.svg"}) {
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
   }
+  // Colour bars with units.
+  EXPECT_NE(test::SvgTexts(dir + "/cost_heatmap.svg").find("grey level"),
+            std::string::npos);
+  EXPECT_NE(test::SvgTexts(dir + "/basin.svg").find("% of width"),
+            std::string::npos);
   test::KeepForInspection(ReadPng(dir + "/cost_heatmap.png"),
                           "landscape_heatmap");
   test::KeepForInspection(ReadPng(dir + "/basin.png"), "landscape_basin");

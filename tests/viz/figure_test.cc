@@ -6,12 +6,15 @@
 #include <filesystem>
 
 #include "core/util/check.h"
+#include "core/util/file_util.h"
 #include "tests/test_util.h"
 #include "tests/viz/viz_test_util.h"
 #include "viz/png.h"
 
 namespace regnet {
 namespace {
+
+namespace fs = std::filesystem;
 
 ImageRgb8 Checkerboard(int w, int h) {
   ImageRgb8 image(w, h, 3);
@@ -102,6 +105,72 @@ TEST(FigureTest, WritesPngThatReadsBack) {
   EXPECT_EQ(back.width(), 64);
   EXPECT_EQ(back.height(), 64);
   EXPECT_EQ(back, RenderFigure(figure, options).image);
+}
+
+TEST(FigureTest, WritesPdfAndSvgWithTextAsTextAndTheImages) {
+  REGNET_REQUIRE_DISPLAY();
+  Figure figure;
+  figure.title = "vector figure";
+  figure.panels.push_back(ImagePanel::Rgb("checker", Checkerboard(64, 48)));
+  ImageF ramp(40, 30, 1);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) ramp.at(x, y) = x / 39.0f;
+  figure.panels.push_back(ImagePanel::Scalar("ramp", ramp, ColorMap::kCividis,
+                                             0.0, 1.0, "error (% of width)"));
+  FigureOutputOptions output;
+  output.formats = ParseFigureFormats("pdf,svg");
+  output.size = ParseFigureSize("17cm");
+  const std::string dir = test::MakeTempDir("regnet_figure_vector");
+  WriteFigure(figure, FigureOptions(), output, dir + "/fig.png");
+  EXPECT_FALSE(fs::exists(dir + "/fig.png")) << "PNG was not asked for";
+
+  // The PDF page is 17 cm wide (its panels scaled to fill it) and shows the
+  // checkerboard's red.
+  const auto page = test::PdfPageSize(dir + "/fig.pdf");
+  EXPECT_NEAR(page[0], 17.0 / 2.54 * 72.0, 3.0);
+  const ImageRgb8 rendered = test::RenderPdfPage(dir + "/fig.pdf");
+  ASSERT_FALSE(rendered.empty());
+  EXPECT_GT(test::CountColors(rendered), 30u) << "the PDF renders blank";
+  int red = 0;
+  for (int y = 0; y < rendered.height(); ++y) {
+    for (int x = 0; x < rendered.width(); ++x)
+      red += rendered.at(x, y, 0) > 200 && rendered.at(x, y, 1) < 80;
+  }
+  EXPECT_GT(red, 50) << "the PDF lacks the image panel";
+
+  // The SVG: text elements for the titles and the colour bar, and the raster
+  // of the panels as an embedded image.
+  const std::string svg = dir + "/fig.svg";
+  const std::string texts = test::SvgTexts(svg);
+  EXPECT_NE(texts.find("vector figure"), std::string::npos) << texts;
+  EXPECT_NE(texts.find("error (% of width)"), std::string::npos) << texts;
+  EXPECT_EQ(test::SvgCount(svg, "image"), 1);
+  EXPECT_NE(ReadFile(svg).find("data:image/png;base64,iVBOR"),
+            std::string::npos);
+}
+
+TEST(FigureTest, PhysicalSizeScalesTheWholeFigureToFit) {
+  REGNET_REQUIRE_DISPLAY();
+  Figure figure;
+  figure.panels.push_back(ImagePanel::Rgb("a", Checkerboard(64, 64)));
+  figure.panels.push_back(ImagePanel::Rgb("b", Checkerboard(64, 64)));
+  const FigureOptions options;
+  const ImageRgb8 own = RenderFigure(figure, options).image;
+  FigureOutputOptions output;
+  output.dpi = 72.0;
+  const std::string dir = test::MakeTempDir("regnet_figure_size");
+  // 10 cm at 72 dpi is 283 pixels; the height follows the figure's aspect.
+  output.size = ParseFigureSize("10cm");
+  WriteFigure(figure, options, output, dir + "/wide.png");
+  const ImageRgb8 wide = ReadPng(dir + "/wide.png");
+  EXPECT_NEAR(wide.width(), 283, 6);
+  EXPECT_NEAR(wide.height(), 283.0 * own.height() / own.width(), 6);
+  // 10 x 3 cm: the height (85 pixels) limits the scale.
+  output.size = ParseFigureSize("10cm x 3cm");
+  WriteFigure(figure, options, output, dir + "/flat.png");
+  const ImageRgb8 flat = ReadPng(dir + "/flat.png");
+  EXPECT_NEAR(flat.height(), 85, 4);
+  EXPECT_NEAR(flat.width(), 85.0 * own.width() / own.height(), 6);
 }
 
 TEST(FigureTest, RejectsMalformedPanels) {

@@ -80,5 +80,69 @@ TEST(PointCloudTest, RendersExpectedNumberOfPoints) {
   EXPECT_THROW(RenderPointCloud(PointCloud(), view), Error);
 }
 
+// The number of pixels within a few levels of `c`.
+int CountColor(const ImageRgb8& image, const Rgb8& c) {
+  int n = 0;
+  for (int y = 0; y < image.height(); ++y) {
+    for (int x = 0; x < image.width(); ++x) {
+      n += std::abs(image.at(x, y, 0) - c[0]) < 8 &&
+           std::abs(image.at(x, y, 1) - c[1]) < 8 &&
+           std::abs(image.at(x, y, 2) - c[2]) < 8;
+    }
+  }
+  return n;
+}
+
+TEST(PointCloudTest, OverviewShowsBothCloudsAndFrusta) {
+  REGNET_REQUIRE_DISPLAY();
+  const ImagePair pair = test::SyntheticPlanePair(80, 60);
+  BackProjectOptions source, target;
+  source.tint_weight = target.tint_weight = 1.0;
+  source.tint = kSourceCloudColor;
+  target.tint = kTargetCloudColor;
+  source.stride = target.stride = 4;
+  PointCloud cloud =
+      BackProjectView(pair.v0.image, pair.v0.depth, pair.v0.camera,
+                      Rigid3d::Identity(), source);
+  cloud.Append(BackProjectView(pair.v1.image, pair.v1.depth, pair.v1.camera,
+                               pair.cam1_from_cam0().Inverse(), target));
+  PointCloudViewOptions view;
+  view.width = 320;
+  view.height = 240;
+  view.viewpoint = CloudViewpoint::kOverview;
+  view.elevation_deg = 30.0;
+  // Frusta in black so they are told apart from the clouds.
+  const Rgb8 black = {0, 0, 0};
+  view.frusta = {
+      {pair.v0.camera, 80, 60, Rigid3d::Identity(), 0.3, black},
+      {pair.v1.camera, 80, 60, pair.cam1_from_cam0().Inverse(), 0.3, black}};
+  const ImageRgb8 image = RenderPointCloud(cloud, view).image;
+  test::KeepForInspection(image, "point_cloud_overview");
+  EXPECT_GT(CountColor(image, kSourceCloudColor), 30);
+  EXPECT_GT(CountColor(image, kTargetCloudColor), 30);
+  EXPECT_GT(CountColor(image, black), 30) << "no frustum is in view";
+  // Without frusta there is nothing black.
+  view.frusta.clear();
+  EXPECT_EQ(CountColor(RenderPointCloud(cloud, view).image, black), 0);
+}
+
+TEST(PointCloudTest, WritesPdfAndSvg) {
+  REGNET_REQUIRE_DISPLAY();
+  const ImagePair pair = test::SyntheticPlanePair(40, 30);
+  const PointCloud cloud = BackProjectView(pair.v0.image, pair.v0.depth,
+                                           pair.v0.camera, Rigid3d::Identity());
+  PointCloudViewOptions view;
+  view.width = 200;
+  view.height = 150;
+  view.title = "cloud title";
+  FigureOutputOptions output;
+  output.formats = ParseFigureFormats("pdf,svg");
+  const std::string dir = test::MakeTempDir("regnet_cloud_vector");
+  WritePointCloudView(cloud, view, output, dir + "/c.png");
+  EXPECT_GT(test::CountColors(test::RenderPdfPage(dir + "/c.pdf")), 10u);
+  EXPECT_NE(test::SvgTexts(dir + "/c.svg").find("cloud title"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace regnet

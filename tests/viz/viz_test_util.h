@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -51,6 +54,72 @@ inline void KeepForInspection(const ImageRgb8& image, const std::string& name) {
   const char* dir = std::getenv("REGNET_VIZ_KEEP");
   if (dir != nullptr && dir[0] != '\0')
     WritePng(image, std::string(dir) + "/" + name + ".png");
+}
+
+// Runs a shell command; returns its stdout, sets *status to its exit status.
+inline std::string RunShell(const std::string& command, int* status) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    *status = -1;
+    return out;
+  }
+  char buffer[4096];
+  size_t n;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0)
+    out.append(buffer, n);
+  *status = pclose(pipe);
+  return out;
+}
+
+// The first page of a PDF rendered by poppler's pdftoppm at `dpi` (fails the
+// test when pdftoppm cannot render it; scripts/install_deps.sh installs
+// poppler-utils).
+inline ImageRgb8 RenderPdfPage(const std::string& pdf, int dpi = 50) {
+  const std::string prefix = pdf + ".page";
+  int status = 0;
+  RunShell("pdftoppm -r " + std::to_string(dpi) + " -png -singlefile '" + pdf +
+               "' '" + prefix + "' 2>&1",
+           &status);
+  EXPECT_EQ(status, 0) << "pdftoppm cannot render " << pdf;
+  if (status != 0 || !std::filesystem::exists(prefix + ".png"))
+    return ImageRgb8();
+  return ReadPng(prefix + ".png");
+}
+
+// The page size of a PDF in points, from poppler's pdfinfo ("Page size: W x H
+// pts"); {0, 0} when it cannot be read.
+inline std::array<double, 2> PdfPageSize(const std::string& pdf) {
+  int status = 0;
+  const std::string info = RunShell("pdfinfo '" + pdf + "' 2>&1", &status);
+  std::array<double, 2> size = {0.0, 0.0};
+  const size_t at = info.find("Page size:");
+  if (status == 0 && at != std::string::npos) {
+    std::sscanf(info.c_str() + at, "Page size: %lf x %lf", &size[0], &size[1]);
+  }
+  return size;
+}
+
+// The <text> elements of an SVG serialised one after another, as libxml2's
+// xmllint selects them (fails the test when the file is not well-formed
+// XML).
+inline std::string SvgTexts(const std::string& svg) {
+  int status = 0;
+  RunShell("xmllint --noout '" + svg + "' 2>&1", &status);
+  EXPECT_EQ(status, 0) << svg << " is not well-formed XML";
+  return RunShell(
+      "xmllint --xpath \"//*[local-name()='text']\" '" + svg + "' 2>/dev/null",
+      &status);
+}
+
+// The number of elements named `name` in an SVG (xmllint's count()).
+inline int SvgCount(const std::string& svg, const std::string& name) {
+  int status = 0;
+  const std::string out =
+      RunShell("xmllint --xpath \"count(//*[local-name()='" + name + "'])\" '" +
+                   svg + "' 2>/dev/null",
+               &status);
+  return status == 0 ? std::atoi(out.c_str()) : -1;
 }
 
 }  // namespace test
