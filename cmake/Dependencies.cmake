@@ -9,7 +9,7 @@ find_package(VTK 9 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor FiltersGeneral FiltersSources RenderingCore
   RenderingOpenGL2 RenderingContext2D RenderingContextOpenGL2 RenderingFreeType
   RenderingAnnotation InteractionStyle ChartsCore ViewsContext2D IOImage ImagingCore
-  IOGeometry IOPLY IOExport IOExportGL2PS IOExportPDF RenderingGL2PSOpenGL2)
+  IOGeometry IOPLY IOExport IOExportGL2PS RenderingGL2PSOpenGL2)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 # OpenImageIO through pkg-config: its CMake config also demands the oiiotool
 # binaries (openimageio-tools), which the library does not need.

@@ -15,6 +15,8 @@
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/util/check.h"
@@ -65,10 +67,61 @@ void SetFontSize(vtkTextProperty* prop, int points, double scale) {
   prop->SetFontSize(static_cast<int>(std::lround(points * scale)));
 }
 
+// About five ticks at 1, 2 or 5 times a power of ten over [lo, hi] (VTK's own
+// choice counts pixels and crowds a chart rendered at a high DPI).
+void SetNiceTicks(vtkAxis* axis, double lo, double hi, bool fixed) {
+  if (!(hi > lo)) return;
+  const double rough = (hi - lo) / 5.0;
+  const double power = std::pow(10.0, std::floor(std::log10(rough)));
+  double step = 10.0 * power;
+  for (double m : {1.0, 2.0, 5.0}) {
+    if (m * power >= rough) {
+      step = m * power;
+      break;
+    }
+  }
+  if (!fixed) {
+    lo = std::floor(lo / step) * step;
+    hi = std::ceil(hi / step) * step;
+  }
+  auto positions = vtkSmartPointer<vtkDoubleArray>::New();
+  for (double t = std::ceil(lo / step - 1e-9) * step; t <= hi + 1e-9 * step;
+       t += step) {
+    positions->InsertNextValue(std::fabs(t) < 1e-12 * step ? 0.0 : t);
+  }
+  axis->SetBehavior(vtkAxis::FIXED);
+  axis->SetRange(lo, hi);
+  axis->SetCustomTickPositions(positions);
+}
+
+// The range of one coordinate of every series.
+std::array<double, 2> DataRange(const LineChartSpec& spec, bool y) {
+  std::array<double, 2> r = {INFINITY, -INFINITY};
+  for (const LineSeries& s : spec.series) {
+    for (double v : y ? s.y : s.x) {
+      r[0] = std::min(r[0], v);
+      r[1] = std::max(r[1], v);
+    }
+  }
+  return r;
+}
+
+// Font sizes of a chart: pixels at its own size, or points on a page of a
+// physical size (the sizes of paper figures).
+struct ChartFonts {
+  int title = 18;
+  int axis_title = 15;
+  int labels = 13;
+  int legend = 12;  // VTK's own legend font size
+};
+constexpr ChartFonts kPaperFonts = {10, 9, 8, 8};
+
 // The chart on a canvas of width x height pixels, font sizes and line widths
-// multiplied by `scale` (pixels per point).
+// multiplied by `scale` (pixels per point). A chart for a physical size gets
+// the paper fonts and ticks spaced for its labels (Wilkinson's algorithm)
+// rather than for its pixels.
 ChartScene BuildChart(const LineChartSpec& spec, int width, int height,
-                      double scale) {
+                      double scale, bool sized) {
   auto window =
       internal::MakeOffscreenWindow(width, height, "rendering a chart");
   ChartScene scene;
@@ -76,28 +129,30 @@ ChartScene BuildChart(const LineChartSpec& spec, int width, int height,
   scene.view->SetRenderWindow(window);
   scene.view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
 
+  const ChartFonts fonts = sized ? kPaperFonts : ChartFonts();
   auto chart = vtkSmartPointer<vtkChartXY>::New();
   scene.chart = chart;
   scene.view->GetScene()->AddItem(chart);
   chart->SetTitle(spec.title);
-  SetFontSize(chart->GetTitleProperties(), 18, scale);
+  SetFontSize(chart->GetTitleProperties(), fonts.title, scale);
   chart->GetTitleProperties()->SetColor(0, 0, 0);
   chart->SetShowLegend(spec.show_legend);
   if (spec.show_legend) {
     chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
     chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::BOTTOM);
-    // 12 is VTK's own legend font size.
-    if (scale != 1.0)
-      SetFontSize(chart->GetLegend()->GetLabelProperties(), 12, scale);
+    if (scale != 1.0 || sized) {
+      SetFontSize(chart->GetLegend()->GetLabelProperties(), fonts.legend,
+                  scale);
+    }
   }
   vtkAxis* x_axis = chart->GetAxis(vtkAxis::BOTTOM);
   vtkAxis* y_axis = chart->GetAxis(vtkAxis::LEFT);
   x_axis->SetTitle(spec.x_label);
   y_axis->SetTitle(spec.y_label);
-  SetFontSize(x_axis->GetTitleProperties(), 15, scale);
-  SetFontSize(y_axis->GetTitleProperties(), 15, scale);
-  SetFontSize(x_axis->GetLabelProperties(), 13, scale);
-  SetFontSize(y_axis->GetLabelProperties(), 13, scale);
+  for (vtkAxis* axis : {x_axis, y_axis}) {
+    SetFontSize(axis->GetTitleProperties(), fonts.axis_title, scale);
+    SetFontSize(axis->GetLabelProperties(), fonts.labels, scale);
+  }
 
   const auto& palette = ChartPalette();
   for (size_t i = 0; i < spec.series.size(); ++i) {
@@ -135,6 +190,16 @@ ChartScene BuildChart(const LineChartSpec& spec, int width, int height,
     y_axis->SetBehavior(vtkAxis::FIXED);
     y_axis->SetRange(spec.y_min, spec.y_max);
   }
+  if (scale != 1.0 || sized) {
+    const auto xr = std::isnan(spec.x_min)
+                        ? DataRange(spec, false)
+                        : std::array<double, 2>{spec.x_min, spec.x_max};
+    const auto yr = std::isnan(spec.y_min)
+                        ? DataRange(spec, true)
+                        : std::array<double, 2>{spec.y_min, spec.y_max};
+    SetNiceTicks(x_axis, xr[0], xr[1], !std::isnan(spec.x_min));
+    SetNiceTicks(y_axis, yr[0], yr[1], !std::isnan(spec.y_min));
+  }
   return scene;
 }
 
@@ -142,7 +207,8 @@ ChartScene BuildChart(const LineChartSpec& spec, int width, int height,
 
 ChartRender RenderLineChartImage(const LineChartSpec& spec) {
   spec.Check();
-  const ChartScene scene = BuildChart(spec, spec.width, spec.height, 1.0);
+  const ChartScene scene =
+      BuildChart(spec, spec.width, spec.height, 1.0, /*sized=*/false);
   vtkChartXY* chart = scene.chart;
   ChartRender result;
   result.image = internal::CaptureWindow(scene.view->GetRenderWindow());
@@ -167,11 +233,12 @@ void WriteLineChart(const LineChartSpec& spec,
       output, spec.width, spec.height,
       [&](const FigureCanvas& canvas) {
         keep.push_back(BuildChart(spec, canvas.width, canvas.height,
-                                  canvas.pixels_per_point));
+                                  canvas.pixels_per_point,
+                                  output.size.width_cm > 0.0));
         return vtkSmartPointer<vtkRenderWindow>(
             keep.back().view->GetRenderWindow());
       },
-      /*context_scene=*/true, path);
+      path);
 }
 
 }  // namespace regnet

@@ -70,9 +70,10 @@ ChartRender RenderLineChartImage(const LineChartSpec& spec);
 void RenderLineChart(const LineChartSpec& spec, const std::string& png_path);
 
 // Writes the chart in every format of `output` (FigurePath(path, format)),
-// atomically: PNG, and PDF / SVG through VTK's vector exporters (lines and
-// text as vectors). Font sizes are in points at the chart's own size
-// (width x height pixels = points); a physical size keeps them in points.
+// atomically: PNG, and PDF / SVG through vtkGL2PSExporter (text as text,
+// lines as vectors). Font sizes are points at the chart's own size (width x
+// height pixels = points); at a physical size the chart gets the font sizes
+// of paper figures (10 pt title, 8-9 pt axes).
 void WriteLineChart(const LineChartSpec& spec,
                     const FigureOutputOptions& output, const std::string& path);
 

@@ -479,7 +479,7 @@ void WriteFigure(const Figure& figure, const FigureOptions& options,
             OptionsForCanvas(figure, options, canvas, sized, fit_height),
             &unused, &bars);
       },
-      /*context_scene=*/false, path);
+      path);
 }
 
 void WriteFigurePng(const Figure& figure, const FigureOptions& options,

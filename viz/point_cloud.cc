@@ -380,7 +380,7 @@ void WritePointCloudView(const PointCloud& cloud,
                                               canvas.pixels_per_point));
         return window;
       },
-      /*context_scene=*/false, path);
+      path);
 }
 
 void ShowPointCloud(const PointCloud& cloud,

@@ -207,7 +207,7 @@ void WriteSurface(const SurfaceSpec& spec, const FigureOutputOptions& output,
                             canvas.pixels_per_point)
             .window;
       },
-      /*context_scene=*/false, path);
+      path);
 }
 
 }  // namespace regnet

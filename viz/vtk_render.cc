@@ -4,7 +4,6 @@
 #include <unistd.h>
 #include <vtkCubeAxesActor.h>
 #include <vtkGL2PSExporter.h>
-#include <vtkPDFExporter.h>
 #include <vtkPNGReader.h>
 #include <vtkPNGWriter.h>
 #include <vtkPointData.h>
@@ -12,7 +11,6 @@
 #include <vtkPropCollection.h>
 #include <vtkRenderer.h>
 #include <vtkRendererCollection.h>
-#include <vtkSVGExporter.h>
 #include <vtkScalarBarActor.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
@@ -262,54 +260,18 @@ void WriteWindow(vtkRenderWindow* window, FigureFormat format,
   out.Commit();
 }
 
-void WriteContextWindow(vtkRenderWindow* window, FigureFormat format,
-                        const std::string& path) {
-  if (format == FigureFormat::kPng) {
-    WritePng(CaptureWindow(window), path);
-    return;
-  }
-  CreateParent(path);
-  AtomicOutput out(path);
-  window->Render();
-  if (format == FigureFormat::kPdf) {
-    auto exporter = vtkSmartPointer<vtkPDFExporter>::New();
-    exporter->SetRenderWindow(window);
-    exporter->SetFileName(out.tmp_path().c_str());
-    exporter->SetTitle("regnet chart");
-    exporter->Write();
-  } else {
-    auto exporter = vtkSmartPointer<vtkSVGExporter>::New();
-    exporter->SetRenderWindow(window);
-    exporter->SetFileName(out.tmp_path().c_str());
-    exporter->SetTitle("regnet chart");
-    exporter->SetTextAsPath(false);
-    exporter->SetDrawBackground(true);
-    exporter->Write();
-  }
-  REGNET_CHECK(std::filesystem::exists(out.tmp_path()))
-      << path << ": the " << FigureFormatName(format)
-      << " export wrote nothing";
-  out.Commit();
-}
-
 void WriteFigureFiles(const FigureOutputOptions& output, int own_width,
                       int own_height, const WindowBuilder& build,
-                      bool context_scene, const std::string& path) {
+                      const std::string& path) {
   output.Check();
   for (const FigureFormat format : output.formats) {
     FigureOutputOptions o = output;
-    // Pages whose size is the window's size in points.
-    const bool page_is_window = format == FigureFormat::kPdf ||
-                                (context_scene && format == FigureFormat::kSvg);
-    if (page_is_window) o.dpi = 72.0;
+    // GL2PS makes the PDF page the window's size in points.
+    if (format == FigureFormat::kPdf) o.dpi = 72.0;
     const FigureCanvas canvas = CanvasFor(o, own_width, own_height);
     vtkSmartPointer<vtkRenderWindow> window = build(canvas);
     const std::string file = FigurePath(path, format);
-    if (context_scene) {
-      WriteContextWindow(window, format, file);
-    } else {
-      WriteWindow(window, format, canvas.pixels_per_point, file);
-    }
+    WriteWindow(window, format, canvas.pixels_per_point, file);
   }
 }
 

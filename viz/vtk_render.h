@@ -44,22 +44,17 @@ vtkSmartPointer<vtkLookupTable> MakeLookupTable(ColorMap map, double lo,
 void WriteWindow(vtkRenderWindow* window, FigureFormat format,
                  double pixels_per_point, const std::string& path);
 
-// The same for a window of a 2-D context scene (charts): PDF through
-// vtkPDFExporter, SVG through vtkSVGExporter, lines and text as vectors.
-void WriteContextWindow(vtkRenderWindow* window, FigureFormat format,
-                        const std::string& path);
-
 // Builds a window for a canvas (see CanvasFor).
 using WindowBuilder =
     std::function<vtkSmartPointer<vtkRenderWindow>(const FigureCanvas&)>;
 
 // Writes one file per format of `output` (FigurePath(path, format)): builds
 // the window for that format's canvas of a figure of own size own_width x
-// own_height and writes it (WriteContextWindow for a context scene).
-// GL2PS PDF pages and context vector pages are built at one pixel per point.
+// own_height and writes it with WriteWindow. PDF pages are built at one pixel
+// per point (GL2PS makes the page the window's size).
 void WriteFigureFiles(const FigureOutputOptions& output, int own_width,
                       int own_height, const WindowBuilder& build,
-                      bool context_scene, const std::string& path);
+                      const std::string& path);
 
 }  // namespace internal
 }  // namespace regnet
