@@ -20,7 +20,8 @@ unset DISPLAY
   --quiet --format pdf,svg --figure-size "8.5cm x 6cm" --out "$out/ev" >/dev/null
 
 check_pdf() {
-  pdftoppm -r 30 -gray -singlefile "$1" "$1.page"
+  log=$(pdftoppm -r 30 -gray -singlefile "$1" "$1.page" 2>&1)
+  [ -z "$log" ] || { echo "$1: pdftoppm reports: $log"; exit 1; }
   # A blank page has one or two grey levels.
   levels=$(od -An -v -tu1 "$1.page.pgm" | tr -s ' ' '\n' | sort -u | wc -l)
   [ "$levels" -gt 20 ] || { echo "$1 renders blank ($levels grey levels)"; exit 1; }

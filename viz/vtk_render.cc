@@ -17,6 +17,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -196,6 +197,60 @@ std::string CompleteGl2psSvg(std::string svg, const ImageRgb8& raster,
   return svg;
 }
 
+// GL2PS writes SVG text verbatim: escapes &, < and > inside <text>
+// elements so the file is well-formed XML.
+std::string EscapeSvgTexts(const std::string& svg) {
+  std::string out;
+  size_t at = 0;
+  while (true) {
+    const size_t open = svg.find("<text", at);
+    const size_t body = open == std::string::npos ? open : svg.find('>', open);
+    const size_t close =
+        body == std::string::npos ? body : svg.find("</text>", body);
+    if (close == std::string::npos) break;
+    out.append(svg, at, body + 1 - at);
+    for (size_t i = body + 1; i < close; ++i) {
+      const char c = svg[i];
+      out += c == '&'   ? "&amp;"
+             : c == '<' ? "&lt;"
+             : c == '>' ? "&gt;"
+                        : std::string(1, c);
+    }
+    at = close;
+  }
+  out.append(svg, at, std::string::npos);
+  return out;
+}
+
+// GL2PS's PDF sets the alpha of some paths with "/GS<n> gs" (a graphics
+// state it never defines) and "<a> ca" (not an operator); viewers report
+// syntax errors. Both are blanked in place, keeping every byte offset of the
+// uncompressed file (its cross-reference table) valid.
+void BlankUndefinedPdfStates(std::string* pdf) {
+  auto blank = [&](size_t from, size_t to) {
+    for (size_t i = from; i < to; ++i) (*pdf)[i] = ' ';
+  };
+  for (size_t at = pdf->find("\n/GS"); at != std::string::npos;
+       at = pdf->find("\n/GS", at + 1)) {
+    size_t end = at + 4;
+    while (end < pdf->size() &&
+           std::isdigit(static_cast<unsigned char>((*pdf)[end])))
+      ++end;
+    if (end > at + 4 && pdf->compare(end, 4, " gs\n") == 0)
+      blank(at + 1, end + 3);
+  }
+  for (size_t at = pdf->find(" ca\n"); at != std::string::npos;
+       at = pdf->find(" ca\n", at + 1)) {
+    size_t start = at;
+    while (start > 0 &&
+           (std::isdigit(static_cast<unsigned char>((*pdf)[start - 1])) ||
+            (*pdf)[start - 1] == '.'))
+      --start;
+    if (start < at && start > 0 && (*pdf)[start - 1] == '\n')
+      blank(start, at + 3);
+  }
+}
+
 void CreateParent(const std::string& path) {
   const auto parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
@@ -253,11 +308,14 @@ void WriteWindow(vtkRenderWindow* window, FigureFormat format,
   if (format == FigureFormat::kSvg) {
     const std::string svg = ReadFile(written);
     std::filesystem::remove(written);
-    WriteFileAtomic(path, CompleteGl2psSvg(svg, raster, pixels_per_point));
+    WriteFileAtomic(
+        path, EscapeSvgTexts(CompleteGl2psSvg(svg, raster, pixels_per_point)));
     return;
   }
-  std::filesystem::rename(written, out.tmp_path());
-  out.Commit();
+  std::string pdf = ReadFile(written);
+  std::filesystem::remove(written);
+  BlankUndefinedPdfStates(&pdf);
+  WriteFileAtomic(path, pdf);
 }
 
 void WriteFigureFiles(const FigureOutputOptions& output, int own_width,

@@ -110,7 +110,7 @@ TEST(FigureTest, WritesPngThatReadsBack) {
 TEST(FigureTest, WritesPdfAndSvgWithTextAsTextAndTheImages) {
   REGNET_REQUIRE_DISPLAY();
   Figure figure;
-  figure.title = "vector figure";
+  figure.title = "vector figure (a < b & c)";
   figure.panels.push_back(ImagePanel::Rgb("checker", Checkerboard(64, 48)));
   ImageF ramp(40, 30, 1);
   for (int y = 0; y < 30; ++y)
@@ -142,7 +142,8 @@ TEST(FigureTest, WritesPdfAndSvgWithTextAsTextAndTheImages) {
   // of the panels as an embedded image.
   const std::string svg = dir + "/fig.svg";
   const std::string texts = test::SvgTexts(svg);
-  EXPECT_NE(texts.find("vector figure"), std::string::npos) << texts;
+  EXPECT_NE(texts.find("vector figure (a &lt; b &amp; c)"), std::string::npos)
+      << texts;
   EXPECT_NE(texts.find("error (% of width)"), std::string::npos) << texts;
   EXPECT_EQ(test::SvgCount(svg, "image"), 1);
   EXPECT_NE(ReadFile(svg).find("data:image/png;base64,iVBOR"),

@@ -78,10 +78,12 @@ inline std::string RunShell(const std::string& command, int* status) {
 inline ImageRgb8 RenderPdfPage(const std::string& pdf, int dpi = 50) {
   const std::string prefix = pdf + ".page";
   int status = 0;
-  RunShell("pdftoppm -r " + std::to_string(dpi) + " -png -singlefile '" + pdf +
-               "' '" + prefix + "' 2>&1",
-           &status);
+  const std::string log =
+      RunShell("pdftoppm -r " + std::to_string(dpi) + " -png -singlefile '" +
+                   pdf + "' '" + prefix + "' 2>&1",
+               &status);
   EXPECT_EQ(status, 0) << "pdftoppm cannot render " << pdf;
+  EXPECT_EQ(log.find("Error"), std::string::npos) << pdf << ": " << log;
   if (status != 0 || !std::filesystem::exists(prefix + ".png"))
     return ImageRgb8();
   return ReadPng(prefix + ".png");
