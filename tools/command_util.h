@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "loaders/io/dataset.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -106,6 +107,23 @@ void CheckDatasetOptions(const DatasetOptions& options);
 // True when `method` (a name or a composition "A+B") has a learned stage,
 // which registers at its model's input size whatever --size says.
 bool UsesModelInputSize(const std::string& method);
+
+// The figure flags as typed: --format, --figure-size, --dpi.
+struct FigureOutputFlags {
+  // Comma list of png, pdf, svg.
+  std::string formats = "png";
+  // "17cm x 9cm", "6.5in" or "" (the figures' own pixel sizes).
+  std::string size;
+  // PNG resolution; 0 = 72 without --figure-size, 300 with it.
+  double dpi = 0.0;
+
+  // The options they describe; throws regnet::Error naming the flag.
+  FigureOutputOptions Parse() const;
+};
+
+// Adds --format, --figure-size and --dpi to `app`. Every command that writes
+// figures declares them through here.
+void AddFigureOutputOptions(CLI::App& app, FigureOutputFlags* flags);
 
 // Indices of the pairs named in `names`, in that order, or of every pair when
 // `names` is empty (--pair NAME). Throws regnet::Error naming a missing pair.

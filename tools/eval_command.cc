@@ -67,13 +67,14 @@ void PrintBrief(const EvaluationReport& report) {
 // Draws the charts unless `charts` is false; false (with a note) when none
 // were drawn.
 bool ChartsOrNote(const EvaluationReport& report, const std::string& out,
-                  bool charts, std::vector<std::string>* notes) {
+                  bool charts, const FigureOutputOptions& output,
+                  std::vector<std::string>* notes) {
   if (!charts) {
     notes->push_back("Charts and figures were not drawn (--no-charts).");
     return false;
   }
   std::string why;
-  if (!WriteEvaluationCharts(report, out, &why)) {
+  if (!WriteEvaluationCharts(report, out, &why, output)) {
     std::fprintf(stderr, "charts skipped: %s (CSV files are written)\n",
                  why.c_str());
     notes->push_back("Charts and figures skipped: " + why + ".");
@@ -103,10 +104,10 @@ std::map<std::string, std::vector<ReportImage>> ChartImages(
 // Charts, figures and report.html; returns the page's path.
 std::string WriteHtmlReport(const EvaluationReport& report,
                             const std::string& out, bool charts,
-                            int report_pairs,
+                            const FigureOutputOptions& output, int report_pairs,
                             const ReportPairReader& read_pair) {
   HtmlReportContent content;
-  if (ChartsOrNote(report, out, charts, &content.notes)) {
+  if (ChartsOrNote(report, out, charts, output, &content.notes)) {
     content.charts = ChartImages(report, out);
     content.figures = WriteReportFigures(report, out, report_pairs, read_pair,
                                          &content.notes);
@@ -354,20 +355,21 @@ std::map<std::string, std::vector<ReportImage>> WriteReportFigures(
 }
 
 bool WriteEvaluationCharts(const EvaluationReport& report,
-                           const std::string& out_dir, std::string* why) {
+                           const std::string& out_dir, std::string* why,
+                           const FigureOutputOptions& output) {
   if (!HasDisplay()) {
-    if (why) *why = "no X display (run under xvfb-run for PNG charts)";
+    if (why) *why = NoDisplayReason();
     return false;
   }
   for (const auto& file : report.summary.files) {
     const std::string name = EvaluationFileName(file) + ".png";
     const LineChartSpec cdf = CdfChart(report, file);
     if (cdf.series.empty()) continue;
-    RenderLineChart(cdf, (fs::path(out_dir) / ("cdf_" + name)).string());
+    WriteLineChart(cdf, output, (fs::path(out_dir) / ("cdf_" + name)).string());
     const LineChartSpec bins = SuccessByBinChart(report.summary, file);
     if (!bins.series.empty()) {
-      RenderLineChart(
-          bins, (fs::path(out_dir) / ("success_by_bin_" + name)).string());
+      WriteLineChart(bins, output,
+                     (fs::path(out_dir) / ("success_by_bin_" + name)).string());
     }
   }
   return true;
@@ -405,7 +407,8 @@ EvaluationReport EvalCommand(const EvalCommandOptions& options) {
   const EvaluationReport report =
       RunEvaluation(EvaluationOptionsFor(options), inputs, options.out);
   const std::string html = WriteHtmlReport(
-      report, options.out, !options.no_charts, options.report_pairs,
+      report, options.out, !options.no_charts, options.output,
+      options.report_pairs,
       [&](const std::string& label, const std::string& pair) {
         for (const auto& in : inputs) {
           if (in.label != label) continue;
@@ -444,17 +447,18 @@ EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options) {
   options.Check();
   PrepareOutput(options.out, options.force, /*resume=*/false);
   const EvaluationReport report = MergeEvaluations(options.dirs, options.out);
-  const std::string html = WriteHtmlReport(
-      report, options.out, !options.no_charts, options.report_pairs,
-      [&](const std::string& label, const std::string& pair) {
-        for (const auto& f : report.files) {
-          if (f.label != label) continue;
-          const auto dataset = OpenDataset(f.path);
-          return dataset->ReadPair(dataset->IndexOf(pair));
-        }
-        REGNET_THROW() << "no data file labelled '" << label
-                       << "' in the merged report";
-      });
+  const std::string html =
+      WriteHtmlReport(report, options.out, !options.no_charts, options.output,
+                      options.report_pairs,
+                      [&](const std::string& label, const std::string& pair) {
+                        for (const auto& f : report.files) {
+                          if (f.label != label) continue;
+                          const auto dataset = OpenDataset(f.path);
+                          return dataset->ReadPair(dataset->IndexOf(pair));
+                        }
+                        REGNET_THROW() << "no data file labelled '" << label
+                                       << "' in the merged report";
+                      });
   std::printf("merged %zu directories: %zu trials\n", options.dirs.size(),
               report.records.size());
   PrintBrief(report);
@@ -470,9 +474,9 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
       "from the identity start and the convergence study from N distorted "
       "starts per pair, every method on the same trials. Writes report.json, "
       "summary.json, summary.md, trials.csv, cdf.csv, success_by_bin.csv, "
-      "PNG charts (with an X display) and report.html (one self-contained "
-      "page with the tables, charts and qualitative figures) into --out; "
-      "per-pair results go to "
+      "the charts (PNG, PDF or SVG: --format; without DISPLAY on a private "
+      "Xvfb) and report.html (one self-contained page with the tables, charts "
+      "and qualitative figures) into --out; per-pair results go to "
       "OUT/pairs/<file>/<pair>.json, so an interrupted run resumes and "
       "--shard k/n outputs combine with `regnet eval-merge`.",
       "regnet eval");
@@ -529,7 +533,10 @@ int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory) {
                  "method) report.html shows")
       ->capture_default_str();
   AddForceOption(app, &options.force);
+  FigureOutputFlags figure_flags;
+  AddFigureOutputOptions(app, &figure_flags);
   return RunCommand(app, argc, argv, [&]() {
+    options.output = figure_flags.Parse();
     EvalCommand(options);
     return 0;
   });
@@ -560,7 +567,10 @@ int RunEvalMerge(int argc, char** argv) {
                  "recorded paths")
       ->capture_default_str();
   AddForceOption(app, &options.force);
+  FigureOutputFlags figure_flags;
+  AddFigureOutputOptions(app, &figure_flags);
   return RunCommand(app, argc, argv, [&]() {
+    options.output = figure_flags.Parse();
     EvalMergeCommand(options);
     return 0;
   });

@@ -7,6 +7,7 @@
 
 #include "core/eval/evaluation.h"
 #include "loaders/io/dataset.h"
+#include "viz/figure_output.h"
 
 namespace regnet {
 
@@ -37,6 +38,8 @@ struct EvalCommandOptions {
   int report_pairs = 2;
   // Discard an evaluation already in --out and start over (--force).
   bool force = false;
+  // Formats, size and DPI of the charts (--format, --figure-size, --dpi).
+  FigureOutputOptions output;
   // The evaluation's other settings: --trials, --iters, --max-points, --seed,
   // --model, --jobs, --threads and --quiet set them one to one. Its method
   // list, mode, preset, size, shard and glob come from the fields above. Tests
@@ -67,6 +70,8 @@ struct EvalMergeCommandOptions {
   int report_pairs = 2;
   // Replace an evaluation already in --out (--force).
   bool force = false;
+  // Formats, size and DPI of the charts (--format, --figure-size, --dpi).
+  FigureOutputOptions output;
 
   void Check() const;
 };
@@ -80,11 +85,14 @@ EvaluationReport EvalMergeCommand(const EvalMergeCommandOptions& options);
 // tests inject test-local methods.
 int RunEvalWithFactory(int argc, char** argv, const MethodFactory& factory);
 
-// Draws DIR/cdf_<file>.png and DIR/success_by_bin_<file>.png through
-// viz/chart.h for every data file of the report. Returns false (and draws
-// nothing) without an X display; `why` then says so.
+// Draws DIR/cdf_<file>.png and DIR/success_by_bin_<file>.png (and .pdf /
+// .svg per `output`) through viz/chart.h for every data file of the report.
+// Without DISPLAY they render on a private Xvfb (viz/display.h); returns
+// false (and draws nothing) where there is no display even so, and `why`
+// then says why.
 bool WriteEvaluationCharts(const EvaluationReport& report,
-                           const std::string& out_dir, std::string* why);
+                           const std::string& out_dir, std::string* why,
+                           const FigureOutputOptions& output = {});
 
 // Reads pair `pair` of the data file labelled `label`; throws regnet::Error
 // when it cannot.

@@ -35,8 +35,8 @@ ImagePanel DepthPanel(const ImageF& depth) {
     hi = valid[std::min(valid.size() - 1, valid.size() * 98 / 100)];
     if (!(hi > lo)) hi = lo + 1e-3;
   }
-  return ImagePanel::Scalar("D0 (v0 depth)", shown, ColorMap::kTurbo, lo, hi,
-                            "depth");
+  return ImagePanel::Scalar("D0 (v0 depth)", shown, ColorMap::kViridis, lo, hi,
+                            "depth (data units)");
 }
 
 }  // namespace
@@ -87,14 +87,15 @@ Figure QualitativeFigure(const ImagePair& pair, const PoseEstimate& primary,
       WarpTargetIntoSource(pair, second.cam1_from_cam0, second.depth0);
   const WarpedTarget w_initial =
       WarpTargetIntoSource(pair, initial.cam1_from_cam0);
+  // abs(), not |x|: VTK exports text with a "|" as glyph paths, not text.
   auto error_panel = [&](const std::string& label, const WarpedTarget& w) {
     return ImagePanel::Scalar(
-        "|I1 - I2w| " + label + ", mean " + Fmt("%.3f", w.mean_error), w.error,
-        ColorMap::kInferno, 0.0, error_max, "error");
+        "abs(I1 - I2w) " + label + ", mean " + Fmt("%.3f", w.mean_error),
+        w.error, ColorMap::kInferno, 0.0, error_max, "grey levels (0-1)");
   };
   Figure figure;
   figure.title =
-      pair.name + "   " + ErrorText(primary) + "   |   " + ErrorText(second);
+      pair.name + "   " + ErrorText(primary) + "   vs   " + ErrorText(second);
   figure.panels = {
       ImagePanel::Rgb("I1 (v0)", pair.v0.image),
       ImagePanel::Rgb("I2 (v1)", pair.v1.image),
