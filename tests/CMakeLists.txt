@@ -84,7 +84,7 @@ regnet_add_test(NAME core_eval_folder_fuzz_test
   LABELS fuzz)
 regnet_add_test(NAME core_nn_model_fuzz_test
   SOURCES core/nn/regnet_model_fuzz_test.cc
-  LIBS regnet_nn ${TORCH_LIBRARIES}
+  LIBS regnet_learned regnet_nn ${TORCH_LIBRARIES}
   LABELS fuzz)
 
 regnet_add_test(NAME loaders_io_test

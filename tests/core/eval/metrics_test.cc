@@ -247,6 +247,8 @@ TEST(RelativePoseErrorTest, TooFewFramesAndMismatchedTrajectories) {
   EXPECT_TRUE(std::isnan(e.rotation_rmse_deg));
   EXPECT_THROW(ComputeRelativePoseError(t.gt, {t.gt[0]}, 1), Error);
   EXPECT_THROW(ComputeRelativePoseError(t.gt, t.gt, 0), Error);
+}
+
 // A 64x48 pair with varied depth (some pixels invalid: 0, NaN, or behind v1
 // under the ground truth), a skewed camera and a general ground-truth motion.
 ImagePair VariedPair() {
