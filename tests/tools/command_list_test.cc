@@ -29,14 +29,16 @@ TEST(CommandList, EveryListedCommandRuns) {
               std::string::npos)
         << run.out;
   }
-  EXPECT_EQ(listed, 10);
+  EXPECT_EQ(listed, 11);
 }
 
-TEST(CommandList, HelpVersionAndUnknownNeedNoCommand) {
+TEST(CommandList, HelpAndUnknownNeedNoCommand) {
   EXPECT_EQ(Answer({}), 2);
   EXPECT_EQ(Answer({"help"}), 0);
   EXPECT_EQ(Answer({"--help"}), 0);
-  EXPECT_EQ(Answer({"version"}), 0);
+  // `version` runs in the data commands' library (its build information).
+  EXPECT_EQ(Answer({"version"}), -1);
+  EXPECT_EQ(Answer({"--version"}), -1);
   EXPECT_EQ(Answer({"no-such-command"}), 2);
   const test::CommandOutput help = test::RunCommand({"help"});
   EXPECT_EQ(help.exit_code, 0);

@@ -103,7 +103,7 @@ TEST(RegNetModel, TruncatedAndNonRegularFilesAreRefused) {
   const std::string fifo = dir + "/fifo.pt";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_NE(LoadError(fifo).find("not a regular file"), std::string::npos);
-  EXPECT_NE(LoadError(dir).find("not a regular file"), std::string::npos);
+  EXPECT_NE(LoadError(dir).find("is a directory"), std::string::npos);
   EXPECT_NE(LoadError(dir + "/missing.pt").find("no such file"),
             std::string::npos);
 }
