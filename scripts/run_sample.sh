@@ -27,14 +27,8 @@ pair=synth_00000000
 rm -rf "$out"
 mkdir -p "$out"
 
-# Rendering needs an X display (Debian's VTK is GLX-only): start Xvfb if none.
-if [ -z "${DISPLAY:-}" ] && command -v Xvfb >/dev/null; then
-  export DISPLAY=:$((90 + RANDOM % 100))
-  Xvfb "$DISPLAY" -screen 0 1280x1024x24 -nolisten tcp >/dev/null 2>&1 &
-  xvfb_pid=$!
-  trap 'kill $xvfb_pid 2>/dev/null || true' EXIT
-  sleep 1
-fi
+# Rendering needs an X display (Debian's VTK is GLX-only); without DISPLAY the
+# rendering commands start a private Xvfb themselves.
 
 $regnet info "$sample"
 $regnet info "$sample" --json >"$out/info.json"
