@@ -31,5 +31,11 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREGNET_SANITIZE=ON 
 cmake --build build-asan -j"$(nproc)" --target "${sanitized[@]}"
 for t in "${sanitized[@]}"; do
   echo "== $t (AddressSanitizer, UndefinedBehaviorSanitizer)"
-  build-asan/tests/"$t" --gtest_brief=1
+  options=""
+  # This binary maps the registration methods' libraries (OpenCV, Open3D), and
+  # LeakSanitizer's exit-time tracer has been seen to crash in it ("Tracer
+  # caught signal 11") once in two runs: addresses and undefined behaviour are
+  # still checked, leaks are not.
+  [ "$t" = core_eval_folder_fuzz_test ] && options="detect_leaks=0"
+  ASAN_OPTIONS="$options" build-asan/tests/"$t" --gtest_brief=1
 done
