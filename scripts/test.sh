@@ -32,10 +32,9 @@ cmake --build build-asan -j"$(nproc)" --target "${sanitized[@]}"
 for t in "${sanitized[@]}"; do
   echo "== $t (AddressSanitizer, UndefinedBehaviorSanitizer)"
   options=""
-  # This binary maps the registration methods' libraries (OpenCV, Open3D), and
-  # LeakSanitizer's exit-time tracer has been seen to crash in it ("Tracer
-  # caught signal 11") once in two runs: addresses and undefined behaviour are
-  # still checked, leaks are not.
-  [ "$t" = core_eval_folder_fuzz_test ] && options="detect_leaks=0"
+  # LeakSanitizer's exit-time tracer crashes in this binary ("Tracer caught
+  # signal 11", after every test has passed): addresses and undefined
+  # behaviour are still checked, leaks are not.
+  [ "$t" = loaders_text_fuzz_test ] && options="detect_leaks=0"
   ASAN_OPTIONS="$options" build-asan/tests/"$t" --gtest_brief=1
 done
