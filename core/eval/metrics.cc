@@ -131,16 +131,18 @@ ReprojectionError FromSum(int num_valid, int num_behind, double sum,
 
 }  // namespace
 
-ReprojectionError ComputeReprojectionError(const ImagePair& pair,
-                                           const Rigid3d& cam1_from_cam0,
-                                           const ImageF& depth0) {
+namespace {
+
+// Calls fn(xp, pg) for every pixel PROTOCOL 3 scores, in row order: both
+// depths valid and the ground-truth point in front of v1 (points behind it
+// are not seen by v1). xp is the pixel back-projected with the method's depth
+// in cam0, pg the ground truth's point in cam1.
+template <typename Fn>
+void ForEachScoredPixel(const ImagePair& pair, const ImageF& depth0, Fn&& fn) {
   const ImageF& d0 = pair.v0.depth;
   const ImageF& d = MethodDepth(pair, depth0);
   const Rigid3d gt = pair.cam1_from_cam0();
   const PinholeCamera& c0 = pair.v0.camera;
-  const PinholeCamera& c1 = pair.v1.camera;
-  double sum = 0.0;
-  int n = 0, behind = 0;
   for (int y = 0; y < d0.height(); ++y) {
     for (int x = 0; x < d0.width(); ++x) {
       const float zg = d0.at(x, y);
@@ -150,48 +152,47 @@ ReprojectionError ComputeReprojectionError(const ImagePair& pair,
       const Eigen::Vector3d ray = c0.Unproject(uv, 1.0);
       const Eigen::Vector3d pg = gt * (ray * static_cast<double>(zg));
       if (!(pg.z() > 0.0)) continue;
-      ++n;
-      const Eigen::Vector3d pp =
-          cam1_from_cam0 * (ray * static_cast<double>(zp));
-      if (!(pp.z() > 0.0)) {
-        ++behind;
-        continue;
-      }
-      sum += (c1.Project(pp) - c1.Project(pg)).norm();
+      fn(Eigen::Vector3d(ray * static_cast<double>(zp)), pg);
     }
   }
-  return FromSum(n, behind, sum, d0.width());
+}
+
+}  // namespace
+
+ReprojectionError ComputeReprojectionError(const ImagePair& pair,
+                                           const Rigid3d& cam1_from_cam0,
+                                           const ImageF& depth0) {
+  const PinholeCamera& c1 = pair.v1.camera;
+  double sum = 0.0;
+  int n = 0, behind = 0;
+  ForEachScoredPixel(pair, depth0,
+                     [&](const Eigen::Vector3d& xp, const Eigen::Vector3d& pg) {
+                       ++n;
+                       const Eigen::Vector3d pp = cam1_from_cam0 * xp;
+                       if (!(pp.z() > 0.0)) {
+                         ++behind;
+                         return;
+                       }
+                       sum += (c1.Project(pp) - c1.Project(pg)).norm();
+                     });
+  return FromSum(n, behind, sum, pair.v0.depth.width());
 }
 
 ReprojectionErrorEvaluator::ReprojectionErrorEvaluator(const ImagePair& pair,
                                                        const ImageF& depth0) {
-  const ImageF& d0 = pair.v0.depth;
-  const ImageF& d = MethodDepth(pair, depth0);
-  const Rigid3d gt = pair.cam1_from_cam0();
-  const PinholeCamera& c0 = pair.v0.camera;
   camera1_ = pair.v1.camera;
-  width0_ = d0.width();
+  width0_ = pair.v0.depth.width();
   for (std::vector<double>* v : {&x_, &y_, &z_, &u_, &v_})
-    v->reserve(d0.size());
-  for (int y = 0; y < d0.height(); ++y) {
-    for (int x = 0; x < d0.width(); ++x) {
-      const float zg = d0.at(x, y);
-      const float zp = d.at(x, y);
-      if (!ValidDepth(zg) || !ValidDepth(zp)) continue;
-      const Eigen::Vector2d uv(x + 0.5, y + 0.5);
-      const Eigen::Vector3d ray = c0.Unproject(uv, 1.0);
-      const Eigen::Vector3d pg = gt * (ray * static_cast<double>(zg));
-      // Points behind v1 under the ground truth are not seen by it.
-      if (!(pg.z() > 0.0)) continue;
-      const Eigen::Vector3d xp = ray * static_cast<double>(zp);
-      const Eigen::Vector2d uv_gt = camera1_.Project(pg);
-      x_.push_back(xp.x());
-      y_.push_back(xp.y());
-      z_.push_back(xp.z());
-      u_.push_back(uv_gt.x());
-      v_.push_back(uv_gt.y());
-    }
-  }
+    v->reserve(pair.v0.depth.size());
+  ForEachScoredPixel(pair, depth0,
+                     [&](const Eigen::Vector3d& xp, const Eigen::Vector3d& pg) {
+                       const Eigen::Vector2d uv_gt = camera1_.Project(pg);
+                       x_.push_back(xp.x());
+                       y_.push_back(xp.y());
+                       z_.push_back(xp.z());
+                       u_.push_back(uv_gt.x());
+                       v_.push_back(uv_gt.y());
+                     });
 }
 
 namespace {
