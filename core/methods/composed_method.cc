@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/methods/registration_verdict.h"
 #include "core/solver/photometric_host_solver.h"
 #include "core/solver/photometric_pyramid.h"
 #include "core/util/check.h"
@@ -38,9 +39,7 @@ class PhotometricCheck {
     with_depth.v0.depth = depth0;
     RegistrationOptions o;
     o.num_levels = 1;
-    o.width = std::min(check_width, w);
-    o.height = std::max(
-        1, static_cast<int>(std::lround(static_cast<double>(h) * o.width / w)));
+    CheckSize(w, h, check_width, &o.width, &o.height);
     try {
       solver_ = std::make_unique<PhotometricHostSolver>(
           BuildPhotometricPyramid(with_depth, 1, o.width, o.height), o);

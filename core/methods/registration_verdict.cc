@@ -41,14 +41,6 @@ int CountValidDepth(const ImageF& depth) {
   return n;
 }
 
-// The working size of the checks: check_width wide (never enlarged).
-void CheckSize(const ImageRgb8& image, int check_width, int* w, int* h) {
-  *w = std::min(check_width, image.width());
-  *h = std::max(
-      1, static_cast<int>(std::lround(static_cast<double>(image.height()) * *w /
-                                      std::max(1, image.width()))));
-}
-
 // Overlap and photometric checks at the result's pose with depth0.
 // The check at `pose`; for a translation known only up to scale, at the scale
 // (from 0.2 % to 100 % of v0's mean depth, geometric steps) whose cost is
@@ -84,7 +76,8 @@ void CheckPose(const ImagePair& pair, const ImageF& depth0, const Rigid3d& pose,
                bool up_to_scale, const VerdictOptions& o,
                RegistrationVerdict* v) {
   int w = 0, h = 0;
-  CheckSize(pair.v0.image, o.check_width, &w, &h);
+  CheckSize(pair.v0.image.width(), pair.v0.image.height(), o.check_width, &w,
+            &h);
   ImagePair p = pair;
   p.v0.depth = depth0;
   RegistrationOptions ro;
@@ -204,7 +197,8 @@ std::string DegenerateInputReason(const ImagePair& pair, DepthMode mode,
   }
   for (int i = 0; i < 2; ++i) {
     int w = 0, h = 0;
-    CheckSize(views[i]->image, o.check_width, &w, &h);
+    CheckSize(views[i]->image.width(), views[i]->image.height(), o.check_width,
+              &w, &h);
     double mean, variance;
     MeanAndVariance(GreyImage(views[i]->image, w, h), nullptr, &mean,
                     &variance);
@@ -252,6 +246,12 @@ std::unique_ptr<RegistrationMethod> WithVerdict(
     std::unique_ptr<RegistrationMethod> method, DepthMode mode,
     const VerdictOptions& options) {
   return std::make_unique<VerdictMethod>(std::move(method), mode, options);
+}
+
+void CheckSize(int width, int height, int check_width, int* w, int* h) {
+  *w = std::min(check_width, width);
+  *h = std::max(1, static_cast<int>(std::lround(static_cast<double>(height) *
+                                                *w / std::max(1, width))));
 }
 
 }  // namespace regnet

@@ -28,6 +28,11 @@ struct VerdictOptions {
   void Check() const;
 };
 
+// The working size of a photometric check of a width x height view: at most
+// check_width wide (never enlarged), the height in proportion and >= 1. The
+// verdict's and the composed methods' checks share it.
+void CheckSize(int width, int height, int check_width, int* w, int* h);
+
 // "" when the pair can be registered in `mode`, else why not (too small, no
 // texture, no valid depth in RGB-D mode). Runs before any method.
 std::string DegenerateInputReason(const ImagePair& pair, DepthMode mode,
