@@ -317,6 +317,10 @@ int RunTrain(int argc, char** argv) {
   app.add_flag("--no-detach", options.no_detach,
                "let the loss of a finer level train the coarser levels "
                "through the pose it starts from");
+  app.add_flag("--joint-depth-stage", o.depth_stage_trains_features,
+               "stage 3's monocular cost (Eq. 9) also trains the features "
+               "and the JPN, as in the paper (default: only the depth "
+               "network; an RGB-D pass over all levels trains the features)");
   app.add_option("--max-error", o.max_pixel_error_percent,
                  "loss: reprojection error (% of width) beyond which it grows "
                  "linearly instead of quadratically")

@@ -196,8 +196,14 @@ class TrainerImpl {
     return ro;
   }
 
-  // Runs the pipeline of `stage` on pairs and returns the loss terms.
-  StepResult Forward(const std::vector<ImagePair>& pairs, int stage,
+  // Whether stage 3 has its own RGB-D pass for the features and the JPN.
+  bool SplitDepthStage(int stage) const {
+    return stage == 3 && !options_.depth_stage_trains_features;
+  }
+
+  // Runs the levels 0..stage on pairs, monocular (depth from the depth
+  // network, the cost of Eq. 9) or RGB-D, and returns the loss terms.
+  StepResult Forward(const std::vector<ImagePair>& pairs, int stage, bool mono,
                      bool bootstrap, bool train, int64_t trial) {
     std::vector<const ImagePair*> ptrs;
     for (const auto& p : pairs) ptrs.push_back(&p);
@@ -217,7 +223,7 @@ class TrainerImpl {
     }
     const torch::Tensor init_t =
         tg::PosesToTensor(init, batch.pose_gt.options());
-    const bool depth_stage = stage == 3;
+    const bool depth_stage = mono;
     PipelineOptions po;
     po.num_levels = stage + 1;
     po.mono = depth_stage;
@@ -292,7 +298,9 @@ class TrainerImpl {
         pairs.push_back(data_.Read(mine[j]));
       }
       // Fixed distortions (trial -1) so that validations compare.
-      const StepResult r = Forward(pairs, stage, false, false, -1);
+      const StepResult r =
+          Forward(pairs, stage, stage == 3 && !SplitDepthStage(stage), false,
+                  false, -1);
       const auto fin = r.final_percent.to(torch::kCPU).to(torch::kFloat64);
       const auto ini = r.initial_percent.to(torch::kCPU).to(torch::kFloat64);
       for (int64_t k = 0; k < fin.size(0); ++k) {
@@ -352,6 +360,8 @@ std::string Metadata(const TrainOptions& o, int64_t step, double wall,
     << "lm_adaptive_fine_levels=" << (o.adaptive_fine_levels ? 1 : 0) << "\n"
     << "detach_between_levels=" << (o.detach_between_levels ? 1 : 0) << "\n"
     << "max_pixel_error_percent=" << o.max_pixel_error_percent << "\n"
+    << "depth_stage_trains_features=" << (o.depth_stage_trains_features ? 1 : 0)
+    << "\n"
     << "distortion=" << o.max_rotation_deg << "deg," << o.max_translation_ratio
     << "\n"
     << "wall_seconds=" << wall << "\n";
@@ -507,9 +517,22 @@ bool AverageOverRanks(DataParallelGroup* group,
   return sum[n] > 0;
 }
 
-// One batch of `stage`: reads the step's pairs, runs the pipeline, averages
-// the gradients over the ranks (a group is given), takes one Adam step and
-// checks the loss.
+// Forgets the gradients the monocular pass of a split stage 3 left on the
+// features and the JPN (undefined, not zero, so that Adam leaves them alone
+// unless the RGB-D pass gives them new ones).
+void DropFeatureGradients(RegNetModel& model) {
+  std::vector<torch::Tensor> params = model->fln()->parameters();
+  if (model->jpn()) {
+    for (const torch::Tensor& p : model->jpn()->parameters())
+      params.push_back(p);
+  }
+  for (torch::Tensor& p : params) p.mutable_grad() = torch::Tensor();
+}
+
+// One batch of `stage`: reads the step's pairs, runs the pipeline (stage 3:
+// monocular; split, then also RGB-D for the features), averages the gradients
+// over the ranks (a group is given), takes one Adam step and checks the loss.
+// The stats' errors are those of the pass that trains the features.
 StepStats TrainStep(const PairSource& data, const TrainOptions& options,
                     int64_t step, int stage, bool bootstrap,
                     TrainerImpl* trainer, DataParallelGroup* group,
@@ -519,16 +542,27 @@ StepStats TrainStep(const PairSource& data, const TrainOptions& options,
     pairs.push_back(data.Read(trainer->TrainPair(step, j)));
   }
   const int64_t trial = options.vary_distortion ? step : 0;
-  StepResult r = trainer->Forward(pairs, stage, bootstrap, true, trial);
+  StepResult r =
+      trainer->Forward(pairs, stage, stage == 3, bootstrap, true, trial);
   trainer->optimizer().zero_grad();
   // No graph when every pair of the batch stopped before its first step (too
   // few valid pixels): nothing to learn from this batch.
   bool learn = r.loss.requires_grad();
   if (learn) r.loss.backward();
+  double loss = r.loss.item<double>();
+  if (trainer->SplitDepthStage(stage)) {
+    DropFeatureGradients(trainer->model());
+    r = trainer->Forward(pairs, stage, false, bootstrap, true, trial);
+    if (r.loss.requires_grad()) {
+      r.loss.backward();
+      learn = true;
+    }
+    loss += r.loss.item<double>();
+  }
   StepStats stats;
   stats.stage = stage;
   stats.bootstrap = bootstrap;
-  stats.loss = r.loss.item<double>();
+  stats.loss = loss;
   stats.initial_percent = r.initial_percent.mean().item<double>();
   stats.final_percent = r.final_percent.mean().item<double>();
   if (group) {

@@ -10,7 +10,9 @@
 //   stages 1, 2: levels 0..s, numerical Jacobian at levels >= 1;
 //   stage 3: levels 0..3 in monocular mode: depth from the depth-basis network,
 //            its weights refined jointly with the pose at level 3, and the cost
-//            of Eq. 9.
+//            of Eq. 9 (for the depth network only unless
+//            depth_stage_trains_features; then an RGB-D pass over levels 0..3
+//            trains the features and the JPN, and validates the stage).
 // Every batch: features of both images (FLN), LM with fixed lambda and
 // lm_iterations per level (the same solver as inference, differentiable), then
 // the loss on the poses after the stage's levels.
@@ -100,6 +102,12 @@ struct TrainOptions {
   double bootstrap_fraction = 0.5;
   // lambda of Eq. 9 (weight of the reprojection loss at stage 3).
   double depth_stage_lambda = 0.1;
+  // Stage 3 as the paper writes it: the monocular cost of Eq. 9 updates every
+  // network. False: it updates only the depth-basis network, and the features
+  // and the JPN learn from an RGB-D pass over levels 0..3 of the same pairs
+  // (the levels the RGB-D methods run), so that the depth network's early,
+  // poor depth cannot undo what stages 0-2 taught the shared features.
+  bool depth_stage_trains_features = false;
   // e_max of the loss: quadratic below, linear above (in % of the width).
   double max_pixel_error_percent = 100.0;
   // Initial-pose distortion bounds (pose_distortion.h); the paper preset by

@@ -228,6 +228,53 @@ TEST(Trainer, AllStagesCheckpointResumeAndLearnedMethods) {
   EXPECT_THROW(CreateRegistrationMethod("learned-feature", mo), Error);
 }
 
+// Stage 3 alone, twice from the same seed with different weights of the
+// reprojection term of Eq. 9; returns the two models.
+std::pair<RegNetModel, RegNetModel> DepthStageWithTwoLambdas(bool joint) {
+  const std::string dir = test::MakeTempDir("regnet_train");
+  VectorPairSource data(TinyPairs(2, 21));
+  TrainOptions o;
+  o.config = "tiny";
+  o.stage_steps = {0, 0, 0, 2};
+  o.batch_size = 2;
+  o.lm_iterations = 2;
+  o.val_fraction = 0;
+  o.checkpoint_every = 0;
+  o.vary_distortion = false;
+  o.quiet = true;
+  o.seed = 4;
+  o.depth_stage_trains_features = joint;
+  o.depth_stage_lambda = 0.1;
+  Train(data, o, dir + "/a.pt");
+  o.depth_stage_lambda = 10.0;
+  Train(data, o, dir + "/b.pt");
+  ModelInfo info;
+  return {LoadModel(dir + "/a.pt", torch::kCPU, &info),
+          LoadModel(dir + "/b.pt", torch::kCPU, &info)};
+}
+
+// The largest absolute difference between two modules' parameters.
+double MaxParameterDifference(const torch::nn::Module& a,
+                              const torch::nn::Module& b) {
+  const auto pa = a.parameters(), pb = b.parameters();
+  double d = 0;
+  for (size_t i = 0; i < pa.size(); ++i)
+    d = std::max(d, (pa[i] - pb[i]).abs().max().item<double>());
+  return d;
+}
+
+TEST(Trainer, SplitDepthStageKeepsTheMonocularCostOffTheFeatures) {
+  // The monocular cost trains only the depth network: its weight changes the
+  // depth network and leaves the features and the JPN exactly as they are.
+  auto [a, b] = DepthStageWithTwoLambdas(false);
+  EXPECT_EQ(MaxParameterDifference(*a->fln(), *b->fln()), 0.0);
+  EXPECT_EQ(MaxParameterDifference(*a->jpn(), *b->jpn()), 0.0);
+  EXPECT_GT(MaxParameterDifference(*a->depth(), *b->depth()), 0.0);
+  // As in the paper, the same cost moves the features too.
+  auto [c, d] = DepthStageWithTwoLambdas(true);
+  EXPECT_GT(MaxParameterDifference(*c->fln(), *d->fln()), 0.0);
+}
+
 // RunPipeline on two tiny pairs with an untrained model, from a distorted
 // start.
 struct TinyPipeline {
