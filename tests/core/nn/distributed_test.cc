@@ -311,6 +311,26 @@ TEST(DistributedTraining, TwoRanksOfBatchBMatchOneRankOfBatchTwoB) {
   EXPECT_GT(control, 0.05);
 }
 
+TEST(DistributedTraining, FiveStepsOfTwoRanksStayWithOneRankOfTwiceTheBatch) {
+  // Five steps of level 0 (fixed damping, so no step is accepted or refused).
+  // Adam turns the rounding of a gradient near zero into a move of about the
+  // learning rate either way, and each step spreads it a little: after five
+  // steps 0.6 % of the weights are more than 2 lr apart, where the same run on
+  // two threads instead of one parts in 18 % and rank 0's pairs alone in 18 %.
+  const std::string dir = test::MakeTempDir("regnet_dist");
+  TrainOptions base = TinyOptions();
+  base.stage_steps = {5, 0, 0, 0};
+  base.val_fraction = 0;
+  TrainOptions twice = base;
+  twice.batch_size = 2 * base.batch_size;
+  const RegNetModel one = Load(TrainInChildren(twice, 0, dir, "one_rank"));
+  const RegNetModel two = Load(TrainInChildren(base, 2, dir, "two_ranks"));
+  const RegNetModel rank0 = Load(TrainInChildren(base, 0, dir, "rank0"));
+  const double lr = base.learning_rate;
+  EXPECT_LT(FractionApart(one, two, 2 * lr), 0.03);
+  EXPECT_GT(FractionApart(one, rank0, 2 * lr), 0.1);
+}
+
 TEST(DistributedTraining, ValidationIsSplitOverTheRanksAndSummed) {
   const std::string dir = test::MakeTempDir("regnet_dist");
   TrainOptions base = TinyOptions();
