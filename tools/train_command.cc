@@ -236,6 +236,7 @@ void TrainCommandOptions::Check() const {
   TrainerOptions(*this).Check();
   CheckDatasetOptions(dataset);
   CheckInputFile(t.resume_path, "--resume");
+  CheckInputFile(t.init_path, "--init");
   CheckOutputPath(out, "--out", force);
   // A resumed run continues its own checkpoint and appends to its log.
   if (t.resume_path.empty()) {
@@ -343,6 +344,9 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--checkpoint", o.checkpoint_path,
                  "checkpoint path (default OUT.ckpt)");
   app.add_option("--resume", o.resume_path, "continue from a checkpoint");
+  app.add_option("--init", o.init_path,
+                 "start from this model's weights with a fresh optimiser and "
+                 "the whole schedule (fine-tuning)");
   AddSeedOption(app, &o.seed,
                 "seed of weights, data order, split, distortions");
   AddIntOption(app, "--threads", &o.num_threads, "LibTorch threads",

@@ -48,6 +48,8 @@ void TrainOptions::Check() const {
       << "val fraction must be in [0, 1), got " << val_fraction;
   REGNET_CHECK(max_val_pairs >= 0 && val_every >= 0 && checkpoint_every >= 0)
       << "val / checkpoint intervals must be >= 0";
+  REGNET_CHECK(init_path.empty() || resume_path.empty())
+      << "a run either resumes a checkpoint or starts from a model, not both";
   REGNET_CHECK(num_threads >= 1) << "threads must be >= 1";
   distributed.Check();
 }

@@ -346,8 +346,12 @@ std::string Metadata(const TrainOptions& o, int64_t step, double wall,
   s << "trainer=regnet train\n"
     << "config=" << o.config << "\n"
     << "jacobian=" << JacobianModeName(o.jacobian_mode) << "\n"
-    << "data=" << o.data_description << "\n"
-    << "seed=" << o.seed << "\n"
+    << "data=" << o.data_description << "\n";
+  if (!o.init_path.empty()) {
+    s << "init=" << o.init_path << " (" << ReadModelInfo(o.init_path).hash
+      << ")\n";
+  }
+  s << "seed=" << o.seed << "\n"
     << "step=" << step << "\n"
     << "stage_steps=" << o.stage_steps[0] << "," << o.stage_steps[1] << ","
     << o.stage_steps[2] << "," << o.stage_steps[3] << "\n"
@@ -380,23 +384,28 @@ struct ResumePoint {
   double wall_seconds = 0.0;
 };
 
-// Loads options.resume_path's weights and optimiser state into the trainer.
-ResumePoint Resume(const TrainOptions& options, TrainerImpl* trainer) {
+// Loads the weights of the model file `path` into the trainer's model; it must
+// have been trained with the run's config and Jacobian mode.
+ModelInfo LoadWeights(const std::string& path, const TrainOptions& options,
+                      TrainerImpl* trainer) {
   ModelInfo info;
-  RegNetModel loaded =
-      LoadModel(options.resume_path, torch::Device(options.device), &info);
+  RegNetModel loaded = LoadModel(path, torch::Device(options.device), &info);
   REGNET_CHECK(info.config.jacobian_mode == options.jacobian_mode &&
                info.config.name == options.config)
-      << options.resume_path << ": checkpoint was trained with config '"
-      << info.config.name << "', jacobian "
-      << JacobianModeName(info.config.jacobian_mode) << "; this run asks for '"
-      << options.config << "', " << JacobianModeName(options.jacobian_mode);
-  {
-    torch::NoGradGuard no_grad;
-    auto dst = trainer->model()->named_parameters(true);
-    for (auto& item : loaded->named_parameters(true))
-      dst[item.key()].copy_(item.value());
-  }
+      << path << ": model was trained with config '" << info.config.name
+      << "', jacobian " << JacobianModeName(info.config.jacobian_mode)
+      << "; this run asks for '" << options.config << "', "
+      << JacobianModeName(options.jacobian_mode);
+  torch::NoGradGuard no_grad;
+  auto dst = trainer->model()->named_parameters(true);
+  for (auto& item : loaded->named_parameters(true))
+    dst[item.key()].copy_(item.value());
+  return info;
+}
+
+// Loads options.resume_path's weights and optimiser state into the trainer.
+ResumePoint Resume(const TrainOptions& options, TrainerImpl* trainer) {
+  const ModelInfo info = LoadWeights(options.resume_path, options, trainer);
   CheckRegularFile(options.resume_path + ".adam");
   torch::load(trainer->optimizer(), options.resume_path + ".adam");
   ResumePoint resume;
@@ -624,6 +633,12 @@ class TrainingRun {
                              ? out_path + ".ckpt"
                              : options.checkpoint_path) {
     if (!options.resume_path.empty()) resume_ = Resume(options, &trainer_);
+    if (!options.init_path.empty()) {
+      const ModelInfo init = LoadWeights(options.init_path, options, &trainer_);
+      if (!options.quiet) {
+        std::fprintf(stderr, "starting from %s\n", init.Brief().c_str());
+      }
+    }
     // Every rank starts from rank 0's weights (the seeded initialisation or
     // the checkpoint), whatever its LibTorch's random numbers.
     if (group_) {

@@ -130,6 +130,10 @@ struct TrainOptions {
   std::string checkpoint_path;
   // Continue from a checkpoint written by a run with the same options.
   std::string resume_path;
+  // Start from this model's weights (same config and Jacobian mode) with a
+  // fresh optimiser and the whole schedule: fine-tuning ("" = the seeded
+  // initialisation). Its hash is recorded in the new model's metadata.
+  std::string init_path;
   // Seeds the weights, the data order, the split and the distortions.
   uint64_t seed = 0;
   // LibTorch intra-op threads.

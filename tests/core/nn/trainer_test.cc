@@ -275,6 +275,47 @@ TEST(Trainer, SplitDepthStageKeepsTheMonocularCostOffTheFeatures) {
   EXPECT_GT(MaxParameterDifference(*c->fln(), *d->fln()), 0.0);
 }
 
+TEST(Trainer, InitStartsFromAModelsWeights) {
+  const std::string dir = test::MakeTempDir("regnet_train");
+  VectorPairSource data(TinyPairs(2, 23));
+  TrainOptions o;
+  o.config = "tiny";
+  o.stage_steps = {1, 0, 0, 0};
+  o.batch_size = 2;
+  o.lm_iterations = 2;
+  o.val_fraction = 0;
+  o.checkpoint_every = 0;
+  o.quiet = true;
+  o.seed = 1;
+  Train(data, o, dir + "/a.pt");
+  // A step too small to matter from a's weights, against a fresh start.
+  TrainOptions fine = o;
+  fine.seed = 2;
+  fine.learning_rate = 1e-12;
+  fine.init_path = dir + "/a.pt";
+  Train(data, fine, dir + "/b.pt");
+  fine.init_path.clear();
+  Train(data, fine, dir + "/c.pt");
+  ModelInfo info;
+  const RegNetModel a = LoadModel(dir + "/a.pt", torch::kCPU, &info);
+  const RegNetModel b = LoadModel(dir + "/b.pt", torch::kCPU, &info);
+  EXPECT_NE(info.MetadataValue("init").find(ReadModelInfo(dir + "/a.pt").hash),
+            std::string::npos)
+      << info.MetadataValue("init");
+  const RegNetModel c = LoadModel(dir + "/c.pt", torch::kCPU, &info);
+  EXPECT_LT(MaxParameterDifference(*a, *b), 1e-9);
+  EXPECT_GT(MaxParameterDifference(*a, *c), 1e-2);
+  // Another Jacobian mode's model is refused, naming the file.
+  fine.init_path = dir + "/a.pt";
+  fine.jacobian_mode = JacobianMode::kNumerical;
+  try {
+    Train(data, fine, dir + "/d.pt");
+    ADD_FAILURE() << "a learned-pose model initialised a numerical run";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("a.pt"), std::string::npos);
+  }
+}
+
 // RunPipeline on two tiny pairs with an untrained model, from a distorted
 // start.
 struct TinyPipeline {
