@@ -42,6 +42,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
+include(RegNetInstall)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Executables load only the shared libraries they use: a test of Eigen-only code
@@ -52,6 +53,8 @@ add_subdirectory(core)
 add_subdirectory(loaders)
 add_subdirectory(viz)
 add_subdirectory(tools)
+regnet_install_package()
+include(Packaging)
 
 if(REGNET_BUILD_TESTS)
   enable_testing()

@@ -54,6 +54,7 @@ target_compile_definitions(regnet PRIVATE
 # the libraries with the executable, but link none of them.
 add_dependencies(regnet regnet_data_commands regnet_commands regnet_learned
   regnet_exr)
-install(TARGETS regnet RUNTIME DESTINATION ${REGNET_BIN_INSTALL_DIR})
+install(TARGETS regnet
+  RUNTIME DESTINATION ${REGNET_BIN_INSTALL_DIR} COMPONENT runtime)
 install(TARGETS regnet_data_commands regnet_commands
-  LIBRARY DESTINATION ${REGNET_LIBRARY_INSTALL_DIR})
+  LIBRARY DESTINATION ${REGNET_LIBRARY_INSTALL_DIR} COMPONENT runtime)

@@ -18,3 +18,5 @@ target_link_libraries(regnet_viz
   PRIVATE ${VTK_LIBRARIES} X11::X11
 )
 vtk_module_autoinit(TARGETS regnet_viz MODULES ${VTK_LIBRARIES})
+# vtk_render.h speaks VTK's types: internal to viz.
+regnet_install_library(regnet_viz viz EXCLUDE vtk_render.h)

@@ -17,3 +17,4 @@ add_library(regnet_eval
 # nlohmann_json is public: eval_json.h speaks its types.
 target_link_libraries(regnet_eval
   PUBLIC regnet_methods nlohmann_json::nlohmann_json)
+regnet_install_library(regnet_eval eval)

@@ -11,3 +11,4 @@ add_library(regnet_geometry
 target_link_libraries(regnet_geometry
   PUBLIC regnet_util Eigen3::Eigen
   PRIVATE opencv_core opencv_imgproc)
+regnet_install_library(regnet_geometry geometry)

@@ -15,6 +15,9 @@ add_library(regnet_methods
 target_link_libraries(regnet_methods
   PUBLIC regnet_solver regnet_nn
   PRIVATE ${OpenCV_LIBS} Open3D::Open3D)
+# learned_methods.h declares code of libregnet_learned.so only: reach it
+# through CreateRegistrationMethod.
+regnet_install_library(regnet_methods methods EXCLUDE learned_methods.h)
 
 # libregnet_learned.so: the learned methods, core/nn's LibTorch code and the
 # entry point LearnedLibrary is opened through. It is written beside the
@@ -36,4 +39,4 @@ target_compile_definitions(regnet_methods PRIVATE
   REGNET_LEARNED_LIBRARY_NAME="$<TARGET_FILE_NAME:regnet_learned>"
   REGNET_LEARNED_LIBRARY_DIR="${REGNET_LIBRARY_RELATIVE_DIR}")
 install(TARGETS regnet_learned
-  LIBRARY DESTINATION ${REGNET_LIBRARY_INSTALL_DIR})
+  LIBRARY DESTINATION ${REGNET_LIBRARY_INSTALL_DIR} COMPONENT runtime)

@@ -9,6 +9,13 @@ add_library(regnet_nn
   train_options.cc
 )
 target_link_libraries(regnet_nn PUBLIC regnet_solver)
+# Installed: regnet_nn and the headers of the torch-free interfaces that
+# core/methods/learned_library.h speaks (model_problem.h, regnet_model.h,
+# trainer.h); not the engine's internal headers.
+regnet_install_library(regnet_nn nn EXCLUDE
+  depth_network.h distributed_torch.h feature_network.h jacobian_network.h
+  jacobian_source.h regnet_model_torch.h torch_geometry.h torch_lm_solver.h
+  torch_photometric_problem.h)
 
 # regnet_nn_torch: the networks (U-Net features, Jacobian prediction, depth
 # basis), the batched LibTorch LM solver, model files, the model problem and

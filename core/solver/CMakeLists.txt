@@ -12,6 +12,7 @@ add_library(regnet_solver
 target_link_libraries(regnet_solver
   PUBLIC regnet_geometry
   PRIVATE ${OpenCV_LIBS})
+regnet_install_library(regnet_solver solver)
 # The host solver's per-pixel loops select with ternaries; without
 # FP-exception semantics (which nothing here uses) GCC if-converts and
 # vectorises them. Results are unchanged (no reassociation, no contraction).

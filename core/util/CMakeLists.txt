@@ -14,3 +14,4 @@ add_library(regnet_util
 target_include_directories(regnet_util PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(regnet_util PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
+regnet_install_library(regnet_util util)

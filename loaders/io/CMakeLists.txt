@@ -19,6 +19,9 @@ target_link_libraries(regnet_io
 target_compile_definitions(regnet_io PRIVATE
   REGNET_EXR_LIBRARY_NAME="$<TARGET_FILE_NAME:regnet_exr>"
   REGNET_EXR_LIBRARY_DIR="${REGNET_LIBRARY_RELATIVE_DIR}")
+# demon_h5_util.h speaks HDF5's C types: internal to the DeMoN reader and
+# writer.
+regnet_install_library(regnet_io io EXCLUDE demon_h5_util.h)
 
 # libregnet_exr.so: the EXR depth codec on OpenImageIO, written beside the
 # `regnet` executable and installed with the other on-demand libraries.
@@ -28,4 +31,5 @@ target_link_options(regnet_exr PRIVATE
   LINKER:--exclude-libs,ALL LINKER:--no-undefined)
 set_target_properties(regnet_exr PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
-install(TARGETS regnet_exr LIBRARY DESTINATION ${REGNET_LIBRARY_INSTALL_DIR})
+install(TARGETS regnet_exr
+  LIBRARY DESTINATION ${REGNET_LIBRARY_INSTALL_DIR} COMPONENT runtime)

@@ -21,3 +21,6 @@ endif()
 target_link_libraries(regnet_synth
   PUBLIC regnet_geometry
   PRIVATE ${OpenCV_LIBS})
+# The SIMD lanes and kernels are internal to the renderer.
+regnet_install_library(regnet_synth synth EXCLUDE
+  simd_lanes.h synth_kernels.h texture_lanes.h)
