@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libopencv-dev libopencv-contrib-dev libvtk9-dev libhdf5-dev
   libopenimageio-dev libtorch-dev libgloo-dev libwebp-dev liblz4-dev libcli11-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libopen3d-dev
-  xvfb xauth chromium python3 poppler-utils libxml2-utils
+  xvfb xauth chromium python3 poppler-utils libxml2-utils dpkg-dev
 )
 missing=()
 for p in "${packages[@]}"; do

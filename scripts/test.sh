@@ -17,6 +17,8 @@ fi
 cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
 cd ..
+# The install tree, the samples built against it and the Debian packages.
+scripts/check_install.sh build
 # The suites of the libraries that do not link LibTorch (util, geometry, io)
 # and the fuzz tests that do not link it (DeMoN files, text, eval folders)
 # again under AddressSanitizer and UndefinedBehaviorSanitizer, in a second
