@@ -22,6 +22,8 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_ENABLE_COMPONENT_DEPENDS ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME regnet)
+# Without DISPLAY, rendering starts a private Xvfb (viz/display.h).
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS xvfb)
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME regnet-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 # What RegNetConfig.cmake finds: the -dev packages of the libraries the static

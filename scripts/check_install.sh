@@ -78,7 +78,7 @@ cmp -s "$headers/all_headers.cc.new" "$headers/all_headers.cc" ||
   mv "$headers/all_headers.cc.new" "$headers/all_headers.cc"
 cat >"$headers/CMakeLists.txt" <<'EOF'
 cmake_minimum_required(VERSION 3.22)
-project(regnet_all_headers LANGUAGES C CXX)
+project(regnet_all_headers LANGUAGES CXX)
 find_package(RegNet 0.1 CONFIG REQUIRED)
 add_executable(all_headers all_headers.cc)
 target_compile_features(all_headers PRIVATE cxx_std_17)

@@ -2,8 +2,7 @@
 #   cmake -S samples/programs/figure_and_slice -B build-figure_and_slice \
 #     -DCMAKE_PREFIX_PATH=<prefix>
 cmake_minimum_required(VERSION 3.22)
-# C: RegNet's dependencies HDF5 and VTK are found with it.
-project(figure_and_slice LANGUAGES C CXX)
+project(figure_and_slice LANGUAGES CXX)
 
 find_package(RegNet CONFIG REQUIRED)
 

@@ -2,8 +2,7 @@
 #   cmake -S samples/programs/register_pair -B build-register_pair \
 #     -DCMAKE_PREFIX_PATH=<prefix>
 cmake_minimum_required(VERSION 3.22)
-# C: RegNet's dependencies HDF5 and VTK are found with it.
-project(register_pair LANGUAGES C CXX)
+project(register_pair LANGUAGES CXX)
 
 find_package(RegNet CONFIG REQUIRED)
 
