@@ -110,6 +110,11 @@ std::string ReportHtml(const EvaluationReport& report,
     SectionImages(content.figures, file,
                   "Qualitative figures (identity start, warped with D0)", html);
   }
+  const SummaryTable pooled = PooledDepthTable(report);
+  if (!pooled.rows.empty()) {
+    html << "<h2>" << kPooledSection << "</h2>\n";
+    TableHtml(pooled, html);
+  }
   html << "<footer>The same numbers as summary.md; every trial is in "
           "<a href=\"trials.csv\">trials.csv</a> and "
           "<a href=\"report.json\">report.json</a>.</footer>\n";

@@ -129,6 +129,51 @@ std::string JsonString(const json& j, const char* key) {
   return v.get<std::string>();
 }
 
+namespace {
+
+// A trial's DeMoN depth errors under `key`, unless all three are undefined.
+void AddTrialDepthJson(const char* key, double l1_inv, double sc_inv,
+                       double l1_rel, json* j) {
+  if (!std::isfinite(l1_inv) && !std::isfinite(sc_inv) &&
+      !std::isfinite(l1_rel))
+    return;
+  (*j)[key] = {{"l1_inv", JsonNumber(l1_inv)},
+               {"sc_inv", JsonNumber(sc_inv)},
+               {"l1_rel", JsonNumber(l1_rel)}};
+}
+
+// Reads AddTrialDepthJson's errors back when `key` is present.
+void ReadTrialDepthJson(const json& j, const char* key, double* l1_inv,
+                        double* sc_inv, double* l1_rel) {
+  if (!j.contains(key)) return;
+  const json& d = j.at(key);
+  *l1_inv = JsonNumberAt(d, "l1_inv", kNaN);
+  *sc_inv = JsonNumberAt(d, "sc_inv", kNaN);
+  *l1_rel = JsonNumberAt(d, "l1_rel", kNaN);
+}
+
+// A summary's mean depth errors over `num_pairs` pairs under `key` (none
+// without pairs).
+void AddSummaryDepthJson(const char* key, int num_pairs, double l1_inv,
+                         double sc_inv, double l1_rel, json* e) {
+  if (num_pairs <= 0) return;
+  (*e)[key] = {{"l1_inv", JsonNumber(l1_inv)},
+               {"sc_inv", JsonNumber(sc_inv)},
+               {"l1_rel", JsonNumber(l1_rel)},
+               {"num_pairs", num_pairs}};
+}
+
+// The refined and the initial depth errors of a summary.
+void AddSummaryDepthErrors(const MethodFileSummary& s, json* e) {
+  AddSummaryDepthJson("depth_errors", s.depth_pairs, s.depth_l1_inv,
+                      s.depth_sc_inv, s.depth_l1_rel, e);
+  AddSummaryDepthJson("initial_depth_errors", s.initial_depth_pairs,
+                      s.initial_depth_l1_inv, s.initial_depth_sc_inv,
+                      s.initial_depth_l1_rel, e);
+}
+
+}  // namespace
+
 json TrialToJson(const TrialRecord& r) {
   json j;
   j["method"] = r.method;
@@ -142,12 +187,10 @@ json TrialToJson(const TrialRecord& r) {
   j["time_ms"] = JsonNumber(r.time_ms);
   j["termination"] = r.termination;
   if (!r.kept_stage.empty()) j["kept_stage"] = r.kept_stage;
-  if (std::isfinite(r.depth_l1_inv) || std::isfinite(r.depth_sc_inv) ||
-      std::isfinite(r.depth_l1_rel)) {
-    j["depth_errors"] = {{"l1_inv", JsonNumber(r.depth_l1_inv)},
-                         {"sc_inv", JsonNumber(r.depth_sc_inv)},
-                         {"l1_rel", JsonNumber(r.depth_l1_rel)}};
-  }
+  AddTrialDepthJson("depth_errors", r.depth_l1_inv, r.depth_sc_inv,
+                    r.depth_l1_rel, &j);
+  AddTrialDepthJson("initial_depth_errors", r.initial_depth_l1_inv,
+                    r.initial_depth_sc_inv, r.initial_depth_l1_rel, &j);
   AddPoseJson(r.cam1_from_cam0, &j);
   if (r.gt_cam1_from_cam0) {
     json gt;
@@ -170,12 +213,10 @@ TrialRecord TrialFromJson(const json& j) {
   r.time_ms = JsonNumberAt(j, "time_ms", kNaN);
   r.termination = JsonString(j, "termination");
   if (j.contains("kept_stage")) r.kept_stage = JsonString(j, "kept_stage");
-  if (j.contains("depth_errors")) {
-    const json& d = j.at("depth_errors");
-    r.depth_l1_inv = JsonNumberAt(d, "l1_inv", kNaN);
-    r.depth_sc_inv = JsonNumberAt(d, "sc_inv", kNaN);
-    r.depth_l1_rel = JsonNumberAt(d, "l1_rel", kNaN);
-  }
+  ReadTrialDepthJson(j, "depth_errors", &r.depth_l1_inv, &r.depth_sc_inv,
+                     &r.depth_l1_rel);
+  ReadTrialDepthJson(j, "initial_depth_errors", &r.initial_depth_l1_inv,
+                     &r.initial_depth_sc_inv, &r.initial_depth_l1_rel);
   r.cam1_from_cam0 = PoseFromJson(j);
   if (j.contains("gt")) r.gt_cam1_from_cam0 = PoseFromJson(j["gt"]);
   return r;
@@ -206,12 +247,7 @@ json SummaryToJson(const MethodFileSummary& s) {
   e["num_pairs"] = s.num_pairs;
   e["num_trials"] = s.num_trials;
   e["initial_above_100"] = s.initial_above_100;
-  if (s.depth_pairs > 0) {
-    e["depth_errors"] = {{"l1_inv", JsonNumber(s.depth_l1_inv)},
-                         {"sc_inv", JsonNumber(s.depth_sc_inv)},
-                         {"l1_rel", JsonNumber(s.depth_l1_rel)},
-                         {"num_pairs", s.depth_pairs}};
-  }
+  AddSummaryDepthErrors(s, &e);
   if (s.trajectory_frames > 0) {
     const RelativePoseError& rpe = s.trajectory_rpe;
     e["trajectory"] = {
@@ -278,6 +314,15 @@ std::string SummaryJson(const EvaluationReport& report) {
     }
   }
   j["results"] = results;
+  // The depth errors over every file's pairs together, for the methods that
+  // returned depth.
+  json pooled = json::object();
+  for (const auto& [m, p] : report.summary.pooled) {
+    json e = json::object();
+    AddSummaryDepthErrors(p, &e);
+    if (!e.empty()) pooled[m] = e;
+  }
+  if (!pooled.empty()) j["pooled_depth_errors"] = pooled;
   return j.dump(2);
 }
 

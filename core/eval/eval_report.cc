@@ -135,19 +135,36 @@ SummaryTable BinsTable(const EvaluationSummary& s, const std::string& file) {
   return t;
 }
 
-// DeMoN depth errors of the methods that returned depth on one data file (no
-// rows when none did).
-SummaryTable DepthTable(const EvaluationSummary& s, const std::string& file) {
+// DeMoN depth errors of the methods that returned depth, one row per
+// (method, summary) in `rows` (methods without depth are left out): the
+// refined depth and the depth that entered the refinement.
+SummaryTable DepthErrorTable(
+    const std::vector<std::pair<std::string, const MethodFileSummary*>>& rows,
+    const std::string& caption) {
   SummaryTable t =
-      TableWithHeader({"method", "pairs", "L1-inv", "sc-inv", "L1-rel"}, 1);
-  t.caption = "DeMoN depth errors (identity start, methods that return depth)";
-  for (const auto& [m, e] : FileSummaries(s, file)) {
+      TableWithHeader({"method", "pairs", "L1-inv", "sc-inv", "L1-rel",
+                       "initial L1-inv", "initial sc-inv", "initial L1-rel"},
+                      1);
+  t.caption = caption;
+  for (const auto& [m, e] : rows) {
     if (e->depth_pairs == 0) continue;
-    t.rows.push_back({m, std::to_string(e->depth_pairs),
-                      Fixed(e->depth_l1_inv, 4), Fixed(e->depth_sc_inv, 4),
-                      Fixed(e->depth_l1_rel, 4)});
+    t.rows.push_back(
+        {m, std::to_string(e->depth_pairs), Fixed(e->depth_l1_inv, 4),
+         Fixed(e->depth_sc_inv, 4), Fixed(e->depth_l1_rel, 4),
+         Fixed(e->initial_depth_l1_inv, 4), Fixed(e->initial_depth_sc_inv, 4),
+         Fixed(e->initial_depth_l1_rel, 4)});
   }
   return t;
+}
+
+constexpr char kDepthCaption[] =
+    "DeMoN depth errors (identity start, methods that return depth) of the "
+    "refined depth and of the depth that entered the refinement (initial; "
+    "both at the scale of the final translation)";
+
+// The depth errors on one data file (no rows when no method returned depth).
+SummaryTable DepthTable(const EvaluationSummary& s, const std::string& file) {
+  return DepthErrorTable(FileSummaries(s, file), kDepthCaption);
 }
 
 // The relative pose error of the methods' chained trajectories on one data
@@ -255,6 +272,18 @@ std::vector<SummaryTable> FileTables(const EvaluationReport& report,
   return tables;
 }
 
+SummaryTable PooledDepthTable(const EvaluationReport& report) {
+  std::vector<std::pair<std::string, const MethodFileSummary*>> rows;
+  for (const auto& m : report.summary.methods) {
+    const auto it = report.summary.pooled.find(m);
+    if (it != report.summary.pooled.end()) rows.emplace_back(m, &it->second);
+  }
+  return DepthErrorTable(
+      rows, std::string(kDepthCaption) +
+                ", pooled over the pairs of every data file (each pair "
+                "weighs the same)");
+}
+
 std::string SummaryProtocolText(const EvaluationReport& report) {
   return "Protocol: the suite's docs/PROTOCOL.md. Motion errors (DeMoN) from "
          "the identity start; convergence study from distorted starts, "
@@ -288,6 +317,10 @@ std::string SummaryMarkdown(const EvaluationReport& report) {
     for (const SummaryTable& t : FileTables(report, file))
       md << MarkdownTable(t);
     md << "\n";
+  }
+  const SummaryTable pooled = PooledDepthTable(report);
+  if (!pooled.rows.empty()) {
+    md << "## " << kPooledSection << "\n\n" << MarkdownTable(pooled) << "\n";
   }
   return md.str();
 }

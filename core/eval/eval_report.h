@@ -57,10 +57,16 @@ SummaryTable RunTable(const EvaluationReport& report);
 // trajectories (these two only when they have rows).
 std::vector<SummaryTable> FileTables(const EvaluationReport& report,
                                      const std::string& file);
+// The depth errors of the methods that return depth pooled over every data
+// file's pairs (EvaluationSummary::pooled; no rows when none did), under the
+// heading kPooledSection in summary.md and report.html.
+SummaryTable PooledDepthTable(const EvaluationReport& report);
+inline constexpr char kPooledSection[] = "All files";
 // A table as Markdown, its caption in a paragraph before it.
 std::string MarkdownTable(const SummaryTable& table);
 
-// summary.md: the run's configuration, then per data file the FileTables.
+// summary.md: the run's configuration, then per data file the FileTables,
+// then the PooledDepthTable when it has rows.
 std::string SummaryMarkdown(const EvaluationReport& report);
 // trials.csv: one line per trial.
 std::string TrialsCsv(const EvaluationReport& report);

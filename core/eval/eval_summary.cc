@@ -22,8 +22,25 @@ double Ratio(int num, int den) {
 }
 
 // The values one method's trials on one file contribute to its summary.
+// The DeMoN depth errors of identity trials.
+struct DepthTotals {
+  std::vector<double> l1_inv, sc_inv, l1_rel;
+
+  // Adds a trial's errors unless all three are undefined (no depth).
+  void Add(double l1_inv_value, double sc_inv_value, double l1_rel_value) {
+    if (!std::isfinite(l1_inv_value) && !std::isfinite(sc_inv_value) &&
+        !std::isfinite(l1_rel_value))
+      return;
+    l1_inv.push_back(l1_inv_value);
+    sc_inv.push_back(sc_inv_value);
+    l1_rel.push_back(l1_rel_value);
+  }
+  int Count() const { return static_cast<int>(l1_inv.size()); }
+};
+
 struct TrialTotals {
-  std::vector<double> rot, trans, time, l1_inv, sc_inv, l1_rel;
+  std::vector<double> rot, trans, time;
+  DepthTotals depth, initial_depth;
   // The identity trials (pair name, estimate, ground truth) for the
   // trajectory.
   std::vector<const TrialRecord*> identity;
@@ -40,12 +57,9 @@ void AddTrial(const TrialRecord& r, double success_threshold_pct,
     a->identity.push_back(&r);
     a->rot.push_back(r.rotation_error_deg);
     a->trans.push_back(r.translation_error_deg);
-    if (std::isfinite(r.depth_l1_inv) || std::isfinite(r.depth_sc_inv) ||
-        std::isfinite(r.depth_l1_rel)) {
-      a->l1_inv.push_back(r.depth_l1_inv);
-      a->sc_inv.push_back(r.depth_sc_inv);
-      a->l1_rel.push_back(r.depth_l1_rel);
-    }
+    a->depth.Add(r.depth_l1_inv, r.depth_sc_inv, r.depth_l1_rel);
+    a->initial_depth.Add(r.initial_depth_l1_inv, r.initial_depth_sc_inv,
+                         r.initial_depth_l1_rel);
     return;
   }
   ++a->trials;
@@ -88,7 +102,7 @@ void AddTrajectoryError(const std::vector<const TrialRecord*>& identity,
       ChainPairMotions(Rigid3d::Identity(), estimated), 1);
 }
 
-MethodFileSummary SummaryOf(const TrialTotals& a) {
+MethodFileSummary SummaryOf(const TrialTotals& a, bool with_trajectory) {
   MethodFileSummary out;
   out.rotation_error_deg = ComputeMeanMedian(a.rot);
   out.translation_error_deg = ComputeMeanMedian(a.trans);
@@ -107,12 +121,16 @@ MethodFileSummary SummaryOf(const TrialTotals& a) {
     out.bins[b].success_ratio = Ratio(a.bin_success[b], a.bin_count[b]);
   }
   out.initial_above_100 = a.above_100;
-  out.depth_pairs = static_cast<int>(a.l1_inv.size());
-  out.depth_l1_inv = ComputeMeanMedian(a.l1_inv).mean;
-  out.depth_sc_inv = ComputeMeanMedian(a.sc_inv).mean;
-  out.depth_l1_rel = ComputeMeanMedian(a.l1_rel).mean;
+  out.depth_pairs = a.depth.Count();
+  out.depth_l1_inv = ComputeMeanMedian(a.depth.l1_inv).mean;
+  out.depth_sc_inv = ComputeMeanMedian(a.depth.sc_inv).mean;
+  out.depth_l1_rel = ComputeMeanMedian(a.depth.l1_rel).mean;
+  out.initial_depth_pairs = a.initial_depth.Count();
+  out.initial_depth_l1_inv = ComputeMeanMedian(a.initial_depth.l1_inv).mean;
+  out.initial_depth_sc_inv = ComputeMeanMedian(a.initial_depth.sc_inv).mean;
+  out.initial_depth_l1_rel = ComputeMeanMedian(a.initial_depth.l1_rel).mean;
   out.time_ms = ComputeMeanMedian(a.time);
-  AddTrajectoryError(a.identity, &out);
+  if (with_trajectory) AddTrajectoryError(a.identity, &out);
   return out;
 }
 
@@ -167,15 +185,19 @@ EvaluationSummary Summarize(const std::vector<TrialRecord>& records,
   s.files.assign(files.begin(), files.end());
 
   std::map<std::string, std::map<std::string, TrialTotals>> totals;
+  std::map<std::string, TrialTotals> pooled;
   for (const auto& r : records) {
     AddTrial(r, success_threshold_pct, &totals[r.method][r.file]);
+    AddTrial(r, success_threshold_pct, &pooled[r.method]);
   }
   for (const auto& m : s.methods) {
+    const auto mit = totals.find(m);
+    if (mit == totals.end()) continue;
     for (const auto& f : s.files) {
-      const auto mit = totals.find(m);
-      if (mit == totals.end() || !mit->second.count(f)) continue;
-      s.summaries[m][f] = SummaryOf(mit->second.at(f));
+      if (!mit->second.count(f)) continue;
+      s.summaries[m][f] = SummaryOf(mit->second.at(f), true);
     }
+    s.pooled[m] = SummaryOf(pooled.at(m), false);
   }
   return s;
 }

@@ -64,6 +64,13 @@ struct MethodFileSummary {
   double depth_l1_inv = 0.0;
   double depth_sc_inv = 0.0;
   double depth_l1_rel = 0.0;
+  // The same means of the depth that entered the methods' joint refinement
+  // of depth and pose (TrialRecord::initial_depth_*), over the identity trials
+  // that have it.
+  int initial_depth_pairs = 0;
+  double initial_depth_l1_inv = 0.0;
+  double initial_depth_sc_inv = 0.0;
+  double initial_depth_l1_rel = 0.0;
   // On a sequence, whose pairs chain consecutive frames (a TUM sequence paired
   // with stride 1): the trajectory chained from the identity trials' poses,
   // its number of frames and its relative pose error against the chained
@@ -83,6 +90,9 @@ struct EvaluationSummary {
   std::vector<std::string> files;
   // summaries[method][file]
   std::map<std::string, std::map<std::string, MethodFileSummary>> summaries;
+  // pooled[method]: the method's trials of every file as one set (every pair
+  // weighs the same, whatever its file), without a trajectory.
+  std::map<std::string, MethodFileSummary> pooled;
 };
 
 // Aggregates trial records into per-method, per-file summaries. `methods` fixes

@@ -87,6 +87,16 @@ void ScoreTrial(const ImagePair& pair, const RegistrationResult& result,
       r->depth_l1_inv = d.l1_inv;
       r->depth_sc_inv = d.sc_inv;
       r->depth_l1_rel = d.l1_rel;
+      // The depth before the refinement at the same pose scale, so that the
+      // difference of the two is the refinement's (Eq. 9) alone.
+      if (result.initial_depth0.width() == pair.v0.depth.width() &&
+          result.initial_depth0.height() == pair.v0.depth.height()) {
+        const DepthErrors i = ComputeDepthErrors(
+            pair.v0.depth, result.initial_depth0, tn_gt, tn_pred);
+        r->initial_depth_l1_inv = i.l1_inv;
+        r->initial_depth_sc_inv = i.sc_inv;
+        r->initial_depth_l1_rel = i.l1_rel;
+      }
     }
   }
 }

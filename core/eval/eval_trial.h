@@ -51,6 +51,13 @@ struct TrialRecord {
   double depth_l1_inv = std::numeric_limits<double>::quiet_NaN();
   double depth_sc_inv = std::numeric_limits<double>::quiet_NaN();
   double depth_l1_rel = std::numeric_limits<double>::quiet_NaN();
+  // The same errors of the depth that entered the method's joint refinement
+  // of depth and pose (RegistrationResult::initial_depth0, at the scale of the
+  // final pose's translation like the refined depth; NaN when the method
+  // refined no depth).
+  double initial_depth_l1_inv = std::numeric_limits<double>::quiet_NaN();
+  double initial_depth_sc_inv = std::numeric_limits<double>::quiet_NaN();
+  double initial_depth_l1_rel = std::numeric_limits<double>::quiet_NaN();
   // The final pose (cam1_from_cam0), so a trial can be replayed or drawn.
   Rigid3d cam1_from_cam0;
   // The pair's ground-truth motion (cam1_from_cam0), kept with the identity

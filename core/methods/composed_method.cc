@@ -204,13 +204,18 @@ RegistrationResult ComposedMethod::Register(const ImagePair& pair,
   if (b_kept) {
     out.kept_stage = 1;
     out.cam1_from_cam0 = b.cam1_from_cam0;
-    out.depth0 = b.depth0.empty() ? a.depth0 : b.depth0;
+    // The depth and the initial depth of one stage, so that both depth
+    // errors describe the same refinement.
+    const RegistrationResult& with_depth = b.depth0.empty() ? a : b;
+    out.depth0 = with_depth.depth0;
+    out.initial_depth0 = with_depth.initial_depth0;
     out.summary = b.summary;
     why << "kept " << second_->Name();
   } else if (a_trusted) {
     out.kept_stage = 0;
     out.cam1_from_cam0 = a.cam1_from_cam0;
     out.depth0 = a.depth0;
+    out.initial_depth0 = a.initial_depth0;
     out.summary = a.summary;
     why << "kept " << first_->Name() << ": " << second_->Name()
         << (b.summary.usable() ? " raised the photometric cost" : " failed");

@@ -48,7 +48,9 @@ struct ComposedMethodOptions {
 // warped into v1 on the pixels valid at both poses compared (the conventional
 // problem, one level at check_width), never the ground truth. The result's
 // stages record both stages' poses, summaries and checks, and kept_stage says
-// whose pose it is (-1: the initial pose).
+// whose pose it is (-1: the initial pose). The result's depth0 and
+// initial_depth0 come from one stage: the kept stage B when it returned a
+// depth, else A.
 class ComposedMethod : public RegistrationMethod {
  public:
   ComposedMethod(std::unique_ptr<RegistrationMethod> first,

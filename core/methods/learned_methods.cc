@@ -14,6 +14,18 @@
 namespace regnet {
 namespace {
 
+// A [1,1,h,w] depth of the pipeline at v0's stored resolution.
+ImageF StoredDepth(const torch::Tensor& depth, const ImagePair& pair) {
+  const torch::Tensor d =
+      ResizeMap(depth, pair.v0.image.height(), pair.v0.image.width(), false)
+          .contiguous()
+          .to(torch::kFloat32);
+  ImageF stored(pair.v0.image.width(), pair.v0.image.height(), 1);
+  std::memcpy(stored.data(), d.data_ptr<float>(),
+              stored.size() * sizeof(float));
+  return stored;
+}
+
 class LearnedMethod : public RegistrationMethod {
  public:
   LearnedMethod(const std::string& name, const MethodOptions& options)
@@ -101,15 +113,8 @@ class LearnedMethod : public RegistrationMethod {
           tg::TensorToPoses(out.lm.cam1_from_cam0.to(torch::kFloat64))[0];
       if (!out.lm.summaries.empty()) result.summary = out.lm.summaries[0];
       if (mono) {
-        const torch::Tensor d =
-            ResizeMap(out.depth_final, pair.v0.image.height(),
-                      pair.v0.image.width(), false)
-                .contiguous()
-                .to(torch::kFloat32);
-        ImageF depth(pair.v0.image.width(), pair.v0.image.height(), 1);
-        std::memcpy(depth.data(), d.data_ptr<float>(),
-                    depth.size() * sizeof(float));
-        result.depth0 = std::move(depth);
+        result.depth0 = StoredDepth(out.depth_final, pair);
+        result.initial_depth0 = StoredDepth(out.depth_init, pair);
       } else {
         result.depth0 = pair.v0.depth;
       }

@@ -86,6 +86,12 @@ struct RegistrationResult {
   // The depth of v0 the method used or refined, at the stored resolution of v0
   // (camera z, 0 = invalid). Empty when the method uses no dense depth.
   ImageF depth0;
+  // The depth of v0 that entered a joint refinement of depth and pose (the
+  // learned methods in mono mode: the depth-basis network's initial depth
+  // ReLU(w0^T B), paper Eq. 6, before the LM refines w with the pose, Eq. 9),
+  // at v0's stored resolution. Empty when the method refines no depth (then
+  // depth0 is the depth it used throughout).
+  ImageF initial_depth0;
   RegistrationSummary summary;
   // True when the translation is only a direction (|t| = 1, e.g. `sift`'s
   // essential matrix): its scale is unknown.

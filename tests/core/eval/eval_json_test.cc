@@ -30,6 +30,8 @@ TrialRecord SomeTrial() {
   r.time_ms = 3.25;
   r.termination = "max_iterations";
   r.depth_l1_inv = 0.5;
+  r.initial_depth_l1_inv = 0.75;
+  r.initial_depth_l1_rel = 0.25;
   r.cam1_from_cam0 =
       Rigid3d(Eigen::AngleAxisd(0.2, Eigen::Vector3d(1, 2, 3).normalized())
                   .toRotationMatrix(),
@@ -55,15 +57,21 @@ TEST(TrialJson, RoundTripsWithNonFiniteValues) {
   EXPECT_TRUE(std::isnan(back.translation_error_deg));
   EXPECT_EQ(back.depth_l1_inv, 0.5);
   EXPECT_TRUE(std::isnan(back.depth_sc_inv));
+  EXPECT_TRUE(j["initial_depth_errors"]["sc_inv"].is_null());
+  EXPECT_EQ(back.initial_depth_l1_inv, 0.75);
+  EXPECT_TRUE(std::isnan(back.initial_depth_sc_inv));
+  EXPECT_EQ(back.initial_depth_l1_rel, 0.25);
   EXPECT_TRUE(back.cam1_from_cam0.ToMatrix().isApprox(
       r.cam1_from_cam0.ToMatrix(), 0.0));
 
   TrialRecord identity = r;
   identity.trial = kIdentityTrial;
   identity.depth_l1_inv = kNaN;
+  identity.initial_depth_l1_inv = identity.initial_depth_l1_rel = kNaN;
   const nlohmann::json ij = TrialToJson(identity);
   EXPECT_EQ(ij["trial"], "identity");
   EXPECT_FALSE(ij.contains("depth_errors"));
+  EXPECT_FALSE(ij.contains("initial_depth_errors"));
   EXPECT_EQ(TrialFromJson(ij).trial, kIdentityTrial);
   nlohmann::json bad = ij;
   bad["trial"] = "first";

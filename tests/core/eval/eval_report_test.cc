@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "core/eval/eval_json.h"
 #include "core/eval/eval_run.h"
 #include "core/util/file_util.h"
 #include "tests/core/eval/eval_test_util.h"
@@ -145,6 +146,50 @@ TEST(SummaryMarkdown, ReportsTheRelativePoseErrorOfASequence) {
   const std::string other = test::MakeTempDir("eval_no_sequence");
   RunEvaluation(FakeOptions({"keep"}, 1), test::TwoFiles(), other);
   EXPECT_EQ(ReadFile(other + "/summary.md").find("RPE"), std::string::npos);
+}
+
+// Mono mode: each file's depth table and the pooled one hold the refined and
+// the initial depth's errors of the methods that return depth.
+TEST(SummaryMarkdown, ReportsRefinedAndInitialDepthPerFileAndPooled) {
+  const std::string dir = test::MakeTempDir("eval_depth");
+  EvaluationOptions o = FakeOptions({"depth2", "keep"}, 1);
+  o.mode = DepthMode::kMono;
+  const EvaluationReport r = RunEvaluation(o, TwoFiles(), dir);
+  const std::string md = ReadFile(dir + "/summary.md");
+  EXPECT_NE(md.find("| method | pairs | L1-inv | sc-inv | L1-rel | initial "
+                    "L1-inv | initial sc-inv | initial L1-rel |"),
+            std::string::npos)
+      << md;
+  // sc-inv and L1-rel do not depend on the pair's translation: the fake's
+  // initial depth (1 and 4 against 2) gives log 2 and 0.75 on every pair.
+  const size_t pooled = md.find("## " + std::string(kPooledSection));
+  ASSERT_NE(pooled, std::string::npos) << md;
+  const size_t row = md.find("| depth2 | 8 | ", pooled);
+  ASSERT_NE(row, std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.0000 | 1.0000 | ", row), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.6931 | 0.7500 |", row), std::string::npos) << md;
+  EXPECT_EQ(md.find("| keep |", pooled), std::string::npos) << md;
+
+  const auto summary = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
+  const auto& p = summary.at("pooled_depth_errors").at("depth2");
+  EXPECT_EQ(p.at("depth_errors").at("num_pairs"), 8);
+  EXPECT_EQ(p.at("initial_depth_errors").at("num_pairs"), 8);
+  EXPECT_NEAR(p.at("initial_depth_errors").at("sc_inv").get<double>(),
+              std::log(2.0), 1e-6);
+  EXPECT_FALSE(summary.at("pooled_depth_errors").contains("keep"));
+  const std::string file = r.summary.files.front();  // alpha, 5 pairs
+  EXPECT_EQ(summary.at("results")
+                .at("depth2")
+                .at(file)
+                .at("initial_depth_errors")
+                .at("num_pairs"),
+            5);
+
+  // RGB-D mode reports no depth errors at all.
+  const std::string rgbd = test::MakeTempDir("eval_depth_rgbd");
+  o.mode = DepthMode::kRgbd;
+  RunEvaluation(o, TwoFiles(), rgbd);
+  EXPECT_EQ(ReadFile(rgbd + "/summary.md").find("L1-inv"), std::string::npos);
 }
 
 }  // namespace

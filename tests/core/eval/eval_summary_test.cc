@@ -157,6 +157,47 @@ TEST(Summarize, DepthErrorsAndMethodOrder) {
   EXPECT_TRUE(std::isnan(s.summaries.at("b").at("f").depth_l1_inv));
 }
 
+// The initial depth's errors are means over the identity trials that have
+// them; the pooled summary weighs every pair of every file the same.
+TEST(Summarize, InitialDepthErrorsPerFileAndPooled) {
+  std::vector<TrialRecord> records;
+  // File f: two pairs with both depths; file g: one pair with the refined
+  // depth only, one with both.
+  const struct {
+    const char* file;
+    double refined, initial;
+  } pairs[] = {
+      {"f", 0.1, 0.4}, {"f", 0.3, 0.8}, {"g", 0.5, kNaN}, {"g", 0.7, 1.2}};
+  for (const auto& p : pairs) {
+    TrialRecord r = Rec("m", p.file, kIdentityTrial, 1.0, 1.0);
+    r.depth_l1_inv = r.depth_sc_inv = r.depth_l1_rel = p.refined;
+    r.initial_depth_l1_inv = p.initial;
+    r.initial_depth_sc_inv = 2 * p.initial;
+    r.initial_depth_l1_rel = 3 * p.initial;
+    records.push_back(r);
+  }
+  records.push_back(Rec("m", "g", 0, 1.0, 1.0));  // distorted: no depth
+  const auto s = Summarize(records, {"m"});
+  const MethodFileSummary& f = s.summaries.at("m").at("f");
+  EXPECT_EQ(f.initial_depth_pairs, 2);
+  EXPECT_DOUBLE_EQ(f.initial_depth_l1_inv, 0.6);
+  EXPECT_DOUBLE_EQ(f.initial_depth_sc_inv, 1.2);
+  EXPECT_DOUBLE_EQ(f.initial_depth_l1_rel, 1.8);
+  const MethodFileSummary& g = s.summaries.at("m").at("g");
+  EXPECT_EQ(g.depth_pairs, 2);
+  EXPECT_EQ(g.initial_depth_pairs, 1);
+  EXPECT_DOUBLE_EQ(g.initial_depth_l1_inv, 1.2);
+  const MethodFileSummary& all = s.pooled.at("m");
+  EXPECT_EQ(all.num_pairs, 4);
+  EXPECT_EQ(all.num_trials, 1);
+  EXPECT_EQ(all.depth_pairs, 4);
+  EXPECT_DOUBLE_EQ(all.depth_l1_inv, 0.4);
+  EXPECT_EQ(all.initial_depth_pairs, 3);
+  EXPECT_DOUBLE_EQ(all.initial_depth_l1_inv, 0.8);
+  EXPECT_DOUBLE_EQ(all.initial_depth_l1_rel, 2.4);
+  EXPECT_EQ(all.trajectory_frames, 0);
+}
+
 TEST(Summarize, MeanMedian) {
   EXPECT_TRUE(std::isnan(ComputeMeanMedian({}).mean));
   EXPECT_DOUBLE_EQ(ComputeMeanMedian({4, 1, 3, 2}).median, 2.5);

@@ -83,6 +83,11 @@ class FakeMethod : public RegistrationMethod {
     } else if (name_ == "depth2") {
       r.cam1_from_cam0 = gt;
       r.depth0 = ImageF(40, 30, 1, 4.0f);
+      // The depth the refinement started from: 1 in the left half, 4 in the
+      // right half.
+      r.initial_depth0 = ImageF(40, 30, 1, 4.0f);
+      for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 20; ++x) r.initial_depth0.at(x, y) = 1.0f;
     } else {
       throw std::runtime_error("fake failure");
     }

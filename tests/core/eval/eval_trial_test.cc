@@ -139,6 +139,14 @@ TEST(EvaluatePair, MonoModeUsesTheMethodsDepth) {
   EXPECT_NEAR(records[0].depth_sc_inv, 0.0, 1e-6);
   EXPECT_NEAR(records[0].depth_l1_rel, 1.0, 1e-6);
   EXPECT_TRUE(std::isnan(records[1].depth_l1_inv));  // distorted trial
+  // The initial depth, 1 or 4 against 2 at the final pose's scale |t|:
+  // |1/z - 1/2| |t| is 0.5 |t| or 0.25 |t|, log(z / 2) is -log 2 or log 2
+  // (mean 0, so sc-inv = log 2), |z - 2| / 2 is 0.5 or 1.
+  const double t = std::hypot(0.1, 0.01);
+  EXPECT_NEAR(records[0].initial_depth_l1_inv, 0.375 * t, 1e-6);
+  EXPECT_NEAR(records[0].initial_depth_sc_inv, std::log(2.0), 1e-6);
+  EXPECT_NEAR(records[0].initial_depth_l1_rel, 0.75, 1e-6);
+  EXPECT_TRUE(std::isnan(records[1].initial_depth_l1_inv));
 
   // RGB-D: the method gets D0 and the error uses D0.
   o.mode = DepthMode::kRgbd;
@@ -146,6 +154,8 @@ TEST(EvaluatePair, MonoModeUsesTheMethodsDepth) {
   const auto rgbd = EvaluatePair(pair, "f", o, Raw(methods));
   EXPECT_EQ(with_depth.load(), 3);
   EXPECT_NEAR(rgbd[0].final_error_pct, 0.0, 1e-9);
+  EXPECT_TRUE(std::isnan(rgbd[0].depth_l1_inv));
+  EXPECT_TRUE(std::isnan(rgbd[0].initial_depth_l1_inv));
 }
 
 TEST(EvaluatePair, AThrowingMethodIsRecordedAsAFailure) {

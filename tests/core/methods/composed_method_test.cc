@@ -166,6 +166,51 @@ TEST_F(ComposedMethodTest, MonocularWithoutDepthTrustsTheStages) {
   EXPECT_FALSE(r.stages[1].check_valid);
 }
 
+// A FixedMethod that also returns the depth it refined and the depth its
+// refinement started from, as the learned methods do in mono mode.
+class DepthMethod : public FixedMethod {
+ public:
+  DepthMethod(std::string name, const Rigid3d& pose, ImageF depth,
+              ImageF initial_depth)
+      : FixedMethod(std::move(name), pose, false, nullptr),
+        depth_(std::move(depth)),
+        initial_depth_(std::move(initial_depth)) {}
+  RegistrationResult Register(const ImagePair& pair,
+                              const Rigid3d& init) override {
+    RegistrationResult r = FixedMethod::Register(pair, init);
+    r.depth0 = depth_;
+    r.initial_depth0 = initial_depth_;
+    return r;
+  }
+
+ private:
+  ImageF depth_, initial_depth_;
+};
+
+// Mono mode: both depths come from the stage whose depth the result uses, so
+// that they describe one refinement.
+TEST_F(ComposedMethodTest, DepthAndInitialDepthComeFromOneStage) {
+  ComposedMethodOptions o;
+  o.mode = DepthMode::kMono;
+  const ImageF initial(pair.v0.depth.width(), pair.v0.depth.height(), 1, 1.0f);
+  ComposedMethod kept_b(
+      std::make_unique<FixedMethod>("a", Off(gt), false, nullptr),
+      std::make_unique<DepthMethod>("b", gt, pair.v0.depth, initial), o);
+  const RegistrationResult r = kept_b.Register(pair, init);
+  EXPECT_EQ(r.kept_stage, 1);
+  EXPECT_EQ(r.depth0, pair.v0.depth);
+  EXPECT_EQ(r.initial_depth0, initial);
+
+  // B raises the photometric cost: A's pose is kept, and A returned no depth.
+  ComposedMethod kept_a(
+      std::make_unique<FixedMethod>("a", gt, false, nullptr),
+      std::make_unique<DepthMethod>("b", Off(gt), pair.v0.depth, initial), o);
+  const RegistrationResult ra = kept_a.Register(pair, init);
+  EXPECT_EQ(ra.kept_stage, 0);
+  EXPECT_TRUE(ra.depth0.empty());
+  EXPECT_TRUE(ra.initial_depth0.empty());
+}
+
 TEST(ComposedMethod, RegistryBuildsCompositionsAndRefusesBadNames) {
   MethodOptions o;
   std::unique_ptr<RegistrationMethod> m =

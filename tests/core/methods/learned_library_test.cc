@@ -83,6 +83,20 @@ TEST_F(LearnedLibraryTest, LearnedMethodLoadsLibTorchOnDemandAndRegisters) {
       << r.summary.message;
   EXPECT_GT(r.summary.num_iterations, 0);
   EXPECT_EQ(r.depth0.width(), pair.v0.depth.width());  // RGB-D: D0 kept
+  EXPECT_TRUE(r.initial_depth0.empty());               // no depth refined
+
+  // Mono: the refined depth and the network's depth it started from, both at
+  // v0's stored size.
+  MethodOptions mono = options;
+  mono.mode = DepthMode::kMono;
+  ImagePair without_depth = pair;
+  without_depth.v0.depth = ImageF();
+  const RegistrationResult m = CreateRegistrationMethod("regnet", mono)
+                                   ->Register(without_depth, Rigid3d());
+  EXPECT_EQ(m.depth0.width(), pair.v0.image.width());
+  EXPECT_EQ(m.depth0.height(), pair.v0.image.height());
+  EXPECT_EQ(m.initial_depth0.width(), pair.v0.image.width());
+  EXPECT_EQ(m.initial_depth0.height(), pair.v0.image.height());
 
   // A learned stage of a composition runs from the classical stage's pose.
   const RegistrationResult c =
