@@ -12,6 +12,7 @@
 #   figure_sift-pnp+regnet.png  and by the composed method sift-pnp+regnet
 #   landscape/              the photometric energy-landscape slice (rx, tz) of that pair
 #   landscape_model/        the model's feature-metric slice, learned vs numerical Jacobian
+#   landscape_composed/     the slice sift-pnp+regnet hands to regnet, its poses marked
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
@@ -77,4 +78,11 @@ $regnet landscape "$sample" --pair "$pair" --axes rx,tz --range 10deg,0.2 --grid
 [ -f "$model" ] && $regnet landscape "$sample" --pair "$pair" --axes rx,tz \
   --range 10deg,0.2 --grid 15 --iterations 3 --model "$model" \
   --jacobian learned,numerical --level 0 --threads 2 --out "$out/landscape_model"
+# The composed method's landscape: regnet's problem around the ground truth, with
+# sift-pnp's pose (regnet's start) and the final pose marked, registered from the
+# start of figure_sift-pnp+regnet.png.
+[ -f "$model" ] && $regnet landscape "$sample" --pair "$pair" --axes rx,tz \
+  --range 10deg,0.2 --grid 15 --iterations 3 --method sift-pnp+regnet \
+  --model "$model" --init distorted:paper,1 --threads 2 \
+  --out "$out/landscape_composed"
 echo "run_sample: outputs in $out (summary: $out/eval/summary.md)"

@@ -13,15 +13,21 @@
 #include <vector>
 
 #include "core/eval/metrics.h"
+#include "core/geometry/se3.h"
+#include "core/methods/composed_method.h"
 #include "core/methods/learned_library.h"
+#include "core/methods/learned_methods.h"
+#include "core/methods/registration_method.h"
 #include "core/nn/model_problem.h"
 #include "core/nn/regnet_model.h"
 #include "core/solver/photometric_problem.h"
 #include "core/util/check.h"
+#include "core/util/file_util.h"
 #include "core/util/string_util.h"
 #include "loaders/io/dataset.h"
 #include "tools/command_util.h"
 #include "tools/commands.h"
+#include "tools/register_command.h"
 #include "viz/chart.h"
 #include "viz/display.h"
 #include "viz/figure.h"
@@ -160,15 +166,34 @@ struct LandscapeCli {
   std::string data, pair_name, axes = "rx,tz", range = "10deg,0.2",
                                jacobians = "numerical", model, out, size,
                                device = "cpu";
+  // The method whose refining stage's problem is sliced and whose poses are
+  // marked ("" = none), where it starts and its LM iterations per level.
+  std::string method, init = "identity";
+  int method_iters = 5;
   int grid = 41, level = 0, num_levels = 4, iterations = 5, threads = 2,
       batch = 256;
   double lambda = 1e-3, basin_max = 10.0;
   bool no_basin = false, fixed_lambda = false, adaptive_lambda = false,
        force = false, quiet = false;
-  // Whether --lambda / --levels / --batch were given (the model's defaults
-  // differ).
-  bool lambda_given = false, levels_given = false, batch_given = false;
+  // Whether --lambda / --levels / --batch / --jacobian / --init / --iters were
+  // given (the model's and the method's defaults differ).
+  bool lambda_given = false, levels_given = false, batch_given = false,
+       jacobian_given = false, init_given = false, iters_given = false;
 };
+
+// The stage of --method whose problem the landscape slices: B of "A+B", or
+// the method itself.
+std::string RefiningMethod(const std::string& method) {
+  const size_t plus = method.find('+');
+  return plus == std::string::npos ? method : method.substr(plus + 1);
+}
+
+// Whether the slice is a model's feature-metric cost: --model without
+// --method, or a learned refining stage of --method.
+bool SlicesModelCost(const LandscapeCli& c) {
+  if (c.method.empty()) return !c.model.empty();
+  return IsLearnedMethodName(RefiningMethod(c.method));
+}
 
 void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
   app->add_option("DATA", c->data,
@@ -185,12 +210,15 @@ void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
   AddGridOption(*app, &c->grid,
                 "cells per axis (odd: the ground truth is a cell)");
   app->add_option("--jacobian", c->jacobians,
-                  "comma list of numerical, learned")
+                  "comma list of numerical, learned (default with --method "
+                  "and a learned refining stage: that stage's own)")
       ->capture_default_str();
   app->add_option("--model", c->model,
                   "RegNet model file: the cost is the model's feature-metric "
                   "cost at --level (its 4 levels, 0 = coarsest = the JPN's "
-                  "level); enables --jacobian learned");
+                  "level); enables --jacobian learned. With --method: the "
+                  "model of its learned stages, whose cost is the slice only "
+                  "when the refining stage is learned");
   app->add_option("--device", c->device,
                   "with --model: LibTorch device (cpu, cuda, cuda:N)")
       ->capture_default_str();
@@ -228,6 +256,29 @@ void AddLandscapeOptions(CLI::App* app, LandscapeCli* c) {
                   "poses per batched evaluation or solver call (bounds memory; "
                   "default with --model at level 0: all cells, up to 2048)")
       ->capture_default_str();
+  app->add_option(
+      "--method", c->method,
+      "inspect a registration method: a direct method (conventional, regnet, "
+      "regnet-nj, learned-feature) or a composition A+B whose refining stage "
+      "B is one. The slice is then B's problem (conventional: the photometric "
+      "cost; a learned B: the --model's feature-metric cost with B's own "
+      "Jacobian, learned for regnet at level 0, else numerical, unless "
+      "--jacobian says otherwise) and the basin is B's solver; the method "
+      "runs once on the pair in RGB-D mode from --init, and the figures and "
+      "poses.csv mark where B started (A's pose, or the initial pose when the "
+      "composition did not trust A; an x) and the method's final pose (a "
+      "square) beside the ground truth (+), each at its perturbation's "
+      "components on the sliced axes (at the edge when outside the range); "
+      "poses.csv also lists every stage's pose, the size of its perturbation "
+      "off the slice and its reprojection error");
+  app->add_option("--init", c->init,
+                  "with --method: its initial pose, as `regnet register "
+                  "--init` takes it (identity, distorted:A_DEG,B,SEED, "
+                  "distorted:paper[,SEED], distorted:wide[,SEED])")
+      ->capture_default_str();
+  AddIntOption(*app, "--iters", &c->method_iters,
+               "with --method: its LM iterations per pyramid level",
+               kItersRange);
   app->add_option("--out", c->out, "output directory")->required();
 }
 
@@ -263,7 +314,7 @@ std::vector<std::string> ParseJacobianKinds(const LandscapeCli& c) {
         << "' (expected numerical, learned)";
     want_learned = want_learned || k == "learned";
   }
-  const bool with_model = !c.model.empty();
+  const bool with_model = SlicesModelCost(c);
   REGNET_CHECK(with_model || !want_learned)
       << "--jacobian learned needs --model (a RegNet model with a Jacobian "
          "Prediction Network): the learned Jacobian belongs to the model's "
@@ -276,10 +327,36 @@ std::vector<std::string> ParseJacobianKinds(const LandscapeCli& c) {
       << "--size does not apply with --model (pairs are resized to the "
          "model's input size)";
   REGNET_CHECK(with_model || c.device == "cpu")
-      << "--device applies to --model only";
+      << "--device applies to a model's cost only (--model without --method, "
+         "or a learned refining stage of --method)";
   REGNET_CHECK(!(c.fixed_lambda && c.adaptive_lambda))
       << "--fixed-lambda and --adaptive-lambda exclude each other";
   return kinds;
+}
+
+// Checks --method, --init and --iters and, with a learned refining stage and
+// no --jacobian, picks that stage's own Jacobian.
+void CheckMethodOptions(LandscapeCli* c) {
+  REGNET_CHECK(!c->method.empty() || (!c->init_given && !c->iters_given))
+      << "--init and --iters apply to --method only";
+  if (c->method.empty()) return;
+  const std::string b = RefiningMethod(c->method);
+  const bool composed = IsComposedMethodName(c->method);
+  REGNET_CHECK(b == "conventional" || IsLearnedMethodName(b))
+      << "--method " << c->method << ": the landscape slices the problem of "
+      << (composed ? "its refining stage B" : "the method")
+      << ", which must be a direct method (conventional, regnet, regnet-nj, "
+         "learned-feature), not '"
+      << b << "'";
+  REGNET_CHECK(!IsLearnedMethodName(b) || !c->model.empty())
+      << "--method " << c->method << ": " << b
+      << " needs --model (its feature-metric cost is the slice)";
+  ParseInit(c->init);
+  if (IsLearnedMethodName(b) && !c->jacobian_given) {
+    c->jacobians = b == "regnet" && c->level == ModelProblem::kLearnedLevel
+                       ? "learned"
+                       : "numerical";
+  }
 }
 
 // Poses per model call: --batch, or at the model's level 0 (8 x 6 pixels, about
@@ -416,23 +493,198 @@ void PrintBasins(const LandscapeResult& result, int iterations) {
   }
 }
 
+// A pose of --method's run, placed on the slice.
+struct PoseMarker {
+  enum Shape { kNoShape, kDiagonalCross, kSquare };
+  // Row name in poses.csv ("initial", a stage's method, "final"), what the
+  // pose is, in words, and for drawn markers the figures' short legend.
+  std::string name;
+  std::string what;
+  std::string legend;
+  Rigid3d cam1_from_cam0;
+  // How the figures draw it (kNoShape: poses.csv only).
+  Shape shape = kNoShape;
+  // delta = log(T T_gt^-1), the slice's parametrisation (T = exp(delta) T_gt):
+  // its values on the sliced axes, and the norms of its translation and
+  // rotation (radians) parts off them.
+  std::array<double, 2> value = {0.0, 0.0};
+  double off_translation = 0.0;
+  double off_rotation = 0.0;
+  // Whether the sliced values lie inside the slice's ranges (the figures
+  // draw it at the edge otherwise).
+  bool inside = true;
+  // Reprojection error with D0, % of the width.
+  double reprojection_pct = 0.0;
+};
+
+// The poses of a run of --method from `init`: for A+B the initial pose, A's
+// and B's poses and the final one, B's start drawn as a diagonal cross;
+// for a single method the initial (its start) and the final pose. The final
+// pose is drawn as a square.
+std::vector<PoseMarker> MethodMarkers(const std::string& method,
+                                      const Rigid3d& init,
+                                      const RegistrationResult& result) {
+  std::vector<PoseMarker> markers;
+  auto add = [&](std::string name, std::string what, const Rigid3d& pose,
+                 PoseMarker::Shape shape, std::string legend = "") {
+    PoseMarker m;
+    m.name = std::move(name);
+    m.what = std::move(what);
+    m.legend = std::move(legend);
+    m.cam1_from_cam0 = pose;
+    m.shape = shape;
+    markers.push_back(m);
+  };
+  std::string kept;
+  if (result.stages.size() == 2) {
+    const StageResult& a = result.stages[0];
+    const StageResult& b = result.stages[1];
+    const bool b_from_a = b.start != "init";
+    add("initial",
+        b_from_a ? "the initial pose"
+                 : "the initial pose, " + b.method + "'s start (" + a.method +
+                       " not trusted)",
+        init, b_from_a ? PoseMarker::kNoShape : PoseMarker::kDiagonalCross,
+        b.method + "'s start (the initial pose)");
+    add(a.method,
+        b_from_a ? a.method + "'s pose, " + b.method + "'s start"
+                 : a.method + "'s pose",
+        a.cam1_from_cam0,
+        b_from_a ? PoseMarker::kDiagonalCross : PoseMarker::kNoShape,
+        b.method + "'s start (" + a.method + "'s pose)");
+    add(b.method, b.method + "'s pose", b.cam1_from_cam0, PoseMarker::kNoShape);
+    kept = result.kept_stage < 0
+               ? std::string("the initial pose kept")
+               : result.stages[result.kept_stage].method + "'s pose kept";
+  } else {
+    add("initial", "the initial pose, " + method + "'s start", init,
+        PoseMarker::kDiagonalCross, "the start");
+    kept = TerminationTypeName(result.summary.termination);
+  }
+  add("final", method + "'s final pose (" + kept + ")", result.cam1_from_cam0,
+      PoseMarker::kSquare, "the final pose");
+  return markers;
+}
+
+// Places `m` on the slice around `gt`.
+void PlaceOnSlice(const LandscapeGridSpec& s, const Rigid3d& gt,
+                  PoseMarker* m) {
+  Vector6d delta = SE3Log(m->cam1_from_cam0 * gt.Inverse());
+  m->inside = true;
+  for (size_t k = 0; k < s.axes.size(); ++k) {
+    m->value[k] = delta[s.axes[k]];
+    m->inside = m->inside && std::abs(m->value[k]) <= s.half_ranges[k];
+    delta[s.axes[k]] = 0.0;
+  }
+  m->off_translation = delta.head<3>().norm();
+  m->off_rotation = delta.tail<3>().norm();
+}
+
+// The marker's centre in the heat maps' cell coordinates (x right, y down;
+// the ground truth's cell centre is (grid / 2, grid / 2)), clamped to the
+// slice.
+std::array<double, 2> MarkerCentre(const LandscapeGridSpec& s,
+                                   const PoseMarker& m) {
+  std::array<double, 2> c = {s.grid / 2.0, s.grid / 2.0};
+  for (size_t k = 0; k < s.axes.size(); ++k) {
+    const double r = s.half_ranges[k];
+    const double index =
+        std::clamp((m.value[k] + r) / (2.0 * r), 0.0, 1.0) * (s.grid - 1);
+    c[k] = k == 0 ? index + 0.5 : s.grid - 0.5 - index;
+  }
+  return c;
+}
+
+// The drawn markers over a heat-map panel: a diagonal cross (B's start) or a
+// square (the final pose), the size of the ground truth's cross.
+void AddPoseMarkers(const LandscapeGridSpec& s,
+                    const std::vector<PoseMarker>& markers, ImagePanel* p) {
+  const double r = std::max(0.8, s.grid / 40.0);
+  for (const PoseMarker& m : markers) {
+    const auto [u, v] = MarkerCentre(s, m);
+    if (m.shape == PoseMarker::kDiagonalCross) {
+      p->overlay.push_back({u - r, v - r, u + r, v + r});
+      p->overlay.push_back({u - r, v + r, u + r, v - r});
+    } else if (m.shape == PoseMarker::kSquare) {
+      p->overlay.push_back({u - r, v - r, u + r, v - r});
+      p->overlay.push_back({u + r, v - r, u + r, v + r});
+      p->overlay.push_back({u + r, v + r, u - r, v + r});
+      p->overlay.push_back({u - r, v + r, u - r, v - r});
+    }
+  }
+}
+
+// What the drawn shapes mean, for the figures' titles ("" without markers).
+std::string MarkerLegend(const std::vector<PoseMarker>& markers) {
+  std::string legend;
+  for (const PoseMarker& m : markers) {
+    if (m.shape == PoseMarker::kNoShape) continue;
+    legend += std::string(legend.empty() ? "" : ", ") +
+              (m.shape == PoseMarker::kSquare ? "square " : "x ") + m.legend;
+  }
+  return legend.empty() ? legend : legend + ", + ground truth";
+}
+
+// poses.csv: one row per marker with its place on the slice (rotations in
+// degrees) and its reprojection error.
+void WritePosesCsv(const std::string& path, const LandscapeGridSpec& s,
+                   const std::vector<PoseMarker>& markers) {
+  std::ostringstream csv;
+  csv.precision(9);
+  csv << "pose";
+  for (int axis : s.axes) csv << "," << PoseAxisName(axis);
+  csv << ",inside_slice,off_slice_translation,off_slice_rotation_deg,"
+         "reprojection_error_pct,marker,description\n";
+  for (const PoseMarker& m : markers) {
+    csv << m.name;
+    for (size_t k = 0; k < s.axes.size(); ++k)
+      csv << "," << Shown(s.axes[k], m.value[k]);
+    csv << "," << (m.inside ? 1 : 0) << "," << m.off_translation << ","
+        << m.off_rotation * 180.0 / M_PI << "," << m.reprojection_pct << ","
+        << (m.shape == PoseMarker::kSquare          ? "square"
+            : m.shape == PoseMarker::kDiagonalCross ? "cross"
+                                                    : "")
+        << ",\"" << m.what << "\"\n";
+  }
+  WriteFileAtomic(path, csv.str());
+}
+
+void PrintMarkers(const LandscapeGridSpec& s,
+                  const std::vector<PoseMarker>& markers) {
+  for (const PoseMarker& m : markers) {
+    std::printf("%s:", m.what.c_str());
+    for (size_t k = 0; k < s.axes.size(); ++k) {
+      std::printf(" %s = %.4g", PoseAxisName(s.axes[k]),
+                  Shown(s.axes[k], m.value[k]));
+    }
+    std::printf(
+        "%s; off the slice %.4g (translation), %.3g deg (rotation); "
+        "reprojection error %.3g %%\n",
+        m.inside ? "" : " (outside the slice)", m.off_translation,
+        m.off_rotation * 180.0 / M_PI, m.reprojection_pct);
+  }
+}
+
 // Heat map of the cost with one step-field panel per Jacobian kind, the 3-D
 // surface and the basin panels.
 void WriteTwoAxisFigures(const LandscapeResult& result,
-                         const std::string& where, const std::string& cost_name,
-                         double cmin, double cmax,
+                         const std::string& where,
+                         const std::string& heat_title,
+                         const std::string& cost_name, double cmin, double cmax,
                          const std::string& basin_title, double basin_max,
+                         const std::vector<PoseMarker>& markers,
                          const FigureOutputOptions& output,
                          const fs::path& out) {
   const LandscapeGridSpec& spec = result.spec;
   const LandscapeSlice& cost = result.cost();
   Figure heat;
-  heat.title = where;
+  heat.title = heat_title;
   ImagePanel cp =
       ImagePanel::Scalar(cost_name, GridImage(spec, cost.cost),
                          ColorMap::kViridis, cmin, cmax, CostUnit(cost_name));
   SetAxes(spec, &cp);
   AddGroundTruthMarker(spec, &cp);
+  AddPoseMarkers(spec, markers, &cp);
   heat.panels.push_back(cp);
   for (const LandscapeRun& r : result.runs) {
     ImagePanel sp = cp;
@@ -440,6 +692,7 @@ void WriteTwoAxisFigures(const LandscapeResult& result,
     sp.overlay.clear();
     AddStepArrows(r.slice, &sp);
     AddGroundTruthMarker(spec, &sp);
+    AddPoseMarkers(spec, markers, &sp);
     heat.panels.push_back(sp);
   }
   FigureOptions fo;
@@ -465,10 +718,13 @@ void WriteTwoAxisFigures(const LandscapeResult& result,
   bf.title = basin_title;
   for (const LandscapeRun& r : result.runs) {
     ImagePanel bp = ImagePanel::Scalar(
-        r.name + " Jacobian", GridImage(spec, r.basin.final_error_pct),
-        ColorMap::kCividis, 0.0, basin_max, "% of width");
+        r.name + " Jacobian" +
+            (markers.empty() ? "" : "; x start, square final pose"),
+        GridImage(spec, r.basin.final_error_pct), ColorMap::kCividis, 0.0,
+        basin_max, "% of width");
     SetAxes(spec, &bp);
     AddGroundTruthMarker(spec, &bp);
+    AddPoseMarkers(spec, markers, &bp);
     bf.panels.push_back(bp);
   }
   FigureOptions fo2;
@@ -491,11 +747,34 @@ LineSeries ValidSeries(const std::string& name, const std::vector<double>& xs,
   return s;
 }
 
+// The drawn markers as dashed vertical lines over the range of `values`.
+void AddMarkerLines(int axis, const std::vector<double>& values,
+                    const std::vector<PoseMarker>& markers,
+                    LineChartSpec* chart) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  if (!(hi >= lo)) return;
+  for (const PoseMarker& m : markers) {
+    if (m.shape == PoseMarker::kNoShape || !m.inside) continue;
+    LineSeries line;
+    line.name = m.legend;
+    line.x = {Shown(axis, m.value[0]), Shown(axis, m.value[0])};
+    line.y = {lo, hi};
+    line.dashed = true;
+    chart->series.push_back(line);
+  }
+}
+
 // 1-D slices as line charts: the cost, the step of each Jacobian kind and the
 // basin.
 void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
                         const std::string& cost_name,
                         const std::string& pair_name, int iterations,
+                        const std::vector<PoseMarker>& markers,
                         const FigureOutputOptions& output,
                         const fs::path& out) {
   const LandscapeGridSpec& spec = result.spec;
@@ -507,6 +786,7 @@ void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
   cc.x_label = AxisLabel(axis);
   cc.y_label = CostLabel(cost_name);
   cc.series.push_back(ValidSeries(cost_name, xs, result.cost().cost));
+  AddMarkerLines(axis, result.cost().cost, markers, &cc);
   WriteLineChart(cc, output, (out / "cost.png").string());
   LineChartSpec sc;
   sc.title = pair_name + ": LM step along " + PoseAxisName(axis);
@@ -539,21 +819,25 @@ void WriteOneAxisCharts(const LandscapeResult& result, const std::string& where,
 // landscape.csv and the figures of a 2-D or 1-D slice.
 void WriteLandscapeOutputs(const LandscapeResult& result,
                            const LandscapeSetup& setup, const LandscapeCli& c,
-                           const std::string& pair_name) {
+                           const std::string& pair_name,
+                           const std::vector<PoseMarker>& markers) {
   const fs::path out(c.out);
   fs::create_directories(out);
   const bool with_model = setup.model != nullptr;
   WriteLandscapeCsv((out / "landscape.csv").string(), result,
                     with_model ? "feature_metric_cost" : "photometric_cost");
+  if (!markers.empty())
+    WritePosesCsv((out / "poses.csv").string(), result.spec, markers);
   REGNET_CHECK(result.cost().MinCostCell() >= 0)
       << "pair '" << pair_name
       << "': no cell of the slice has enough valid pixels";
-  const std::string where = pair_name + ", " + setup.cost_name + ", level " +
-                            std::to_string(c.level) +
-                            (with_model ? " of the model" : "");
+  const std::string where =
+      pair_name + ", " + setup.cost_name + ", level " +
+      std::to_string(c.level) + (with_model ? " of the model" : "") +
+      (c.method.empty() ? "" : " (" + RefiningMethod(c.method) + "'s problem)");
   if (result.spec.axes.size() == 1) {
     WriteOneAxisCharts(result, where, setup.cost_name, pair_name, c.iterations,
-                       c.output, out);
+                       markers, c.output, out);
     return;
   }
   double cmin = INFINITY, cmax = -INFINITY;
@@ -566,8 +850,46 @@ void WriteLandscapeOutputs(const LandscapeResult& result,
   const std::string basin_title =
       pair_name + ", " + setup.cost_name + ": final reprojection error after " +
       std::to_string(c.iterations) + " LM iterations (% of width)";
-  WriteTwoAxisFigures(result, where, setup.cost_name, cmin, cmax, basin_title,
-                      c.basin_max, c.output, out);
+  // With --method the heat map's title says what its markers are (the level
+  // is in the surface's title).
+  const std::string heat_title =
+      markers.empty()
+          ? where
+          : pair_name + ", " + c.method + ": " + MarkerLegend(markers);
+  WriteTwoAxisFigures(result, where, heat_title, setup.cost_name, cmin, cmax,
+                      basin_title, c.basin_max, markers, c.output, out);
+}
+
+// Runs --method once on the pair from --init (RGB-D mode) and places its
+// poses on the slice.
+std::vector<PoseMarker> RunMethodOnPair(
+    const LandscapeCli& c, const ImagePair& pair, const LandscapeGridSpec& spec,
+    const ReprojectionErrorEvaluator& reprojection) {
+  MethodOptions mo;
+  mo.mode = DepthMode::kRgbd;
+  mo.iterations_per_level = c.method_iters;
+  mo.model_path = c.model;
+  mo.num_threads = c.threads;
+  if (!c.size.empty()) ParseSize(c.size, &mo.width, &mo.height);
+  const auto method = CreateRegistrationMethod(c.method, mo);
+  const Rigid3d init = InitialPose(pair, ParseInit(c.init));
+  const RegistrationResult result = method->Register(pair, init);
+  std::string outcome = TerminationTypeName(result.summary.termination);
+  if (!result.summary.message.empty())
+    outcome += " (" + result.summary.message + ")";
+  std::printf("%s from %s: %s\n", c.method.c_str(), c.init.c_str(),
+              outcome.c_str());
+  std::vector<PoseMarker> markers = MethodMarkers(c.method, init, result);
+  std::vector<Rigid3d> poses;
+  for (PoseMarker& m : markers) {
+    PlaceOnSlice(spec, pair.cam1_from_cam0(), &m);
+    poses.push_back(m.cam1_from_cam0);
+  }
+  const std::vector<double> pct = reprojection.Percent(poses, 1);
+  for (size_t i = 0; i < markers.size(); ++i)
+    markers[i].reprojection_pct = pct[i];
+  PrintMarkers(spec, markers);
+  return markers;
 }
 
 }  // namespace
@@ -582,9 +904,11 @@ int RunLandscape(int argc, char** argv) {
       "learned = the model's JPN at level 0) as arrows over the cost, and the "
       "convergence basin (the registration's own LM solver, K iterations at "
       "the sliced level from every cell, coloured by the final reprojection "
-      "error, all kinds on one colour scale). Writes the figures (PNG, PDF or "
-      "SVG: --format) and landscape.csv to DIR; without DISPLAY it renders on "
-      "a private Xvfb.",
+      "error, all kinds on one colour scale). With --method A+B the slice is "
+      "the refining stage B's problem and the figures mark where B started "
+      "(A's pose) and the composed method's final pose (also in poses.csv). "
+      "Writes the figures (PNG, PDF or SVG: --format) and landscape.csv to "
+      "DIR; without DISPLAY it renders on a private Xvfb.",
       "regnet landscape"};
   LandscapeCli c;
   AddLandscapeOptions(&app, &c);
@@ -601,12 +925,16 @@ int RunLandscape(int argc, char** argv) {
     c.lambda_given = app.count("--lambda") > 0;
     c.levels_given = app.count("--levels") > 0;
     c.batch_given = app.count("--batch") > 0;
+    c.jacobian_given = app.count("--jacobian") > 0;
+    c.init_given = app.count("--init") > 0;
+    c.iters_given = app.count("--iters") > 0;
+    CheckMethodOptions(&c);
     RequireDisplay("regnet landscape");
     LandscapeOptions options;
     options.spec = ParseGridSpec(c);
     options.basin = !c.no_basin;
     options.batch_size =
-        c.model.empty() ? c.batch : ModelBatch(c, options.spec.NumCells());
+        SlicesModelCost(c) ? ModelBatch(c, options.spec.NumCells()) : c.batch;
     const std::vector<std::string> kinds = ParseJacobianKinds(c);
 
     auto dataset = OpenDataset(c.data, c.dataset);
@@ -614,10 +942,10 @@ int RunLandscape(int argc, char** argv) {
     REGNET_CHECK(!pair.v0.depth.empty())
         << "pair '" << pair.name << "': the landscape needs v0's depth";
     LandscapeSetup setup;
-    if (c.model.empty()) {
-      SetUpPhotometric(pair, c, options.spec.NumCells(), &setup);
-    } else {
+    if (SlicesModelCost(c)) {
       SetUpModel(pair, c, kinds, options.spec.NumCells(), &setup);
+    } else {
+      SetUpPhotometric(pair, c, options.spec.NumCells(), &setup);
     }
     std::fflush(stdout);
     setup.problem.cam1_from_cam0_gt = pair.cam1_from_cam0();
@@ -625,6 +953,9 @@ int RunLandscape(int argc, char** argv) {
     setup.problem.reprojection_pct = [&](const std::vector<Rigid3d>& poses) {
       return reprojection.Percent(poses, c.threads);
     };
+    const std::vector<PoseMarker> markers =
+        c.method.empty() ? std::vector<PoseMarker>()
+                         : RunMethodOnPair(c, pair, options.spec, reprojection);
     options.lambda = setup.lambda;
     options.show_progress = !c.quiet && isatty(fileno(stderr)) != 0;
 
@@ -634,7 +965,7 @@ int RunLandscape(int argc, char** argv) {
     std::printf("%s minimum at cell %d (ground truth cell %d)\n",
                 setup.cost_name.c_str(), min_cell,
                 options.spec.GroundTruthCell());
-    WriteLandscapeOutputs(result, setup, c, pair.name);
+    WriteLandscapeOutputs(result, setup, c, pair.name, markers);
     std::printf("wrote %s\n", c.out.c_str());
     return 0;
   });

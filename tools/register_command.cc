@@ -46,37 +46,6 @@ struct PairOutcome {
   int kept_stage = -1;
 };
 
-// The starting pose of `pair` under --init.
-struct InitSpec {
-  bool distorted = false;
-  DistortionOptions distortion;
-};
-
-InitSpec ParseInit(const std::string& text) {
-  InitSpec spec;
-  if (text == "identity") return spec;
-  const std::string prefix = "distorted:";
-  REGNET_CHECK(text.compare(0, prefix.size(), prefix) == 0)
-      << "--init must be 'identity' or 'distorted:A_DEG,B,SEED' (or "
-         "distorted:paper[,SEED], distorted:wide[,SEED]), got '"
-      << text << "'";
-  spec.distorted = true;
-  try {
-    spec.distortion = DistortionOptions::Parse(text.substr(prefix.size()));
-  } catch (const Error& e) {
-    REGNET_THROW() << "--init " << text << ": " << e.what();
-  }
-  return spec;
-}
-
-Rigid3d InitialPose(const ImagePair& pair, const InitSpec& spec) {
-  if (!spec.distorted) return Rigid3d::Identity();
-  // Trial 0 of the convergence study's trials for this pair (same seeds as
-  // eval).
-  return DistortedPose(pair.cam1_from_cam0(), MeanValidDepth(pair.v0.depth),
-                       spec.distortion, pair.name, 0);
-}
-
 double SafeReprojection(const ImagePair& pair, const Rigid3d& pose,
                         const ImageF& depth0) {
   if (pair.v0.depth.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -305,6 +274,31 @@ MethodOptions MethodOptionsFor(const RegisterCommandOptions& options) {
 }
 
 }  // namespace
+
+InitSpec ParseInit(const std::string& text) {
+  InitSpec spec;
+  if (text == "identity") return spec;
+  const std::string prefix = "distorted:";
+  REGNET_CHECK(text.compare(0, prefix.size(), prefix) == 0)
+      << "--init must be 'identity' or 'distorted:A_DEG,B,SEED' (or "
+         "distorted:paper[,SEED], distorted:wide[,SEED]), got '"
+      << text << "'";
+  spec.distorted = true;
+  try {
+    spec.distortion = DistortionOptions::Parse(text.substr(prefix.size()));
+  } catch (const Error& e) {
+    REGNET_THROW() << "--init " << text << ": " << e.what();
+  }
+  return spec;
+}
+
+Rigid3d InitialPose(const ImagePair& pair, const InitSpec& spec) {
+  if (!spec.distorted) return Rigid3d::Identity();
+  // Trial 0 of the convergence study's trials for this pair (same seeds as
+  // eval).
+  return DistortedPose(pair.cam1_from_cam0(), MeanValidDepth(pair.v0.depth),
+                       spec.distortion, pair.name, 0);
+}
 
 std::vector<TumPose> ChainedTrajectory(
     const std::vector<SequencePairEstimate>& pairs) {

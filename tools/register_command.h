@@ -3,11 +3,28 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/pose_distortion.h"
 #include "core/methods/registration_method.h"
 #include "loaders/io/dataset.h"
 #include "loaders/io/tum_dataset.h"
 
 namespace regnet {
+
+// A starting pose as --init names it (`regnet register`, `regnet landscape`).
+struct InitSpec {
+  // False: the identity.
+  bool distorted = false;
+  // The distortion of the ground truth when `distorted`.
+  DistortionOptions distortion;
+};
+
+// "identity" or "distorted:A_DEG,B,SEED" (also distorted:paper[,SEED] and
+// distorted:wide[,SEED]); throws regnet::Error for anything else.
+InitSpec ParseInit(const std::string& text);
+
+// The starting pose of `pair` under `spec`: the identity, or trial 0 of
+// `regnet eval`'s distorted starts of the pair.
+Rigid3d InitialPose(const ImagePair& pair, const InitSpec& spec);
 
 // `regnet register DATA --method M`: one method on the pairs of a dataset.
 struct RegisterCommandOptions {

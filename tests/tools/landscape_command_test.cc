@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,7 +23,9 @@
 #include "tests/tools/command_test_util.h"
 #include "tests/tools/synthetic_file.h"
 #include "tests/viz/viz_test_util.h"
+#include "tools/register_command.h"
 #include "viz/landscape.h"
+#include "viz/png.h"
 
 namespace regnet {
 namespace {
@@ -286,6 +290,148 @@ TEST(LandscapeCommandModel, ClearRefusals) {
     EXPECT_NE(out.find(c.message), std::string::npos)
         << "expected '" << c.message << "' in: " << out;
   }
+}
+
+// Refused while parsing, before the display or the data is needed.
+TEST(LandscapeCommand, MethodRefusals) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--method", "sift"}, "must be a direct method"},
+      {{"--method", "conventional+sift-pnp"}, "its refining stage B"},
+      {{"--method", "sift-pnp+regnet"}, "regnet needs --model"},
+      {{"--init", "distorted:paper,1"}, "apply to --method only"},
+      {{"--method", "conventional", "--init", "far"}, "--init must be"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {
+        "landscape", "absent.h5",
+        "--pair",    "p",
+        "--out",     Dir() + "/method_refused" + std::to_string(k++)};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    std::string out;
+    EXPECT_EQ(RunTool(args, &out), 1) << c.message;
+    EXPECT_NE(out.find(c.message), std::string::npos)
+        << "expected '" << c.message << "' in: " << out;
+  }
+}
+
+// poses.csv rows by their first cell.
+std::map<std::string, std::vector<std::string>> ReadPoses(
+    const std::string& path, std::string* header) {
+  std::ifstream csv(path);
+  std::getline(csv, *header);
+  std::map<std::string, std::vector<std::string>> rows;
+  for (std::string line; std::getline(csv, line);) {
+    const std::vector<std::string> cells = SplitCsv(line);
+    rows[cells.at(0)] = cells;
+  }
+  return rows;
+}
+
+// A composed method's landscape: the slice is B's (regnet: the model's cost
+// with its learned Jacobian), and poses.csv places the initial pose and the
+// final pose that `regnet register` gives for the same start.
+TEST(LandscapeCommandMethod, ComposedMethodMarksBsStartAndTheFinalPose) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string model = TinyModel(JacobianMode::kLearnedPose);
+  const std::string dir = Dir() + "/composed";
+  const std::string init = "distorted:paper,1";
+  std::string out;
+  ASSERT_EQ(RunTool({"landscape",    SyntheticData(),
+                     "--pair",       FirstPair(),
+                     "--axes",       "rx,tz",
+                     "--range",      "10deg,0.2",
+                     "--grid",       "5",
+                     "--iterations", "1",
+                     "--method",     "sift-pnp+regnet",
+                     "--model",      model,
+                     "--init",       init,
+                     "--threads",    "1",
+                     "--out",        dir},
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("feature-metric cost of model level 0"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("basin learned"), std::string::npos) << out;
+  EXPECT_EQ(out.find("basin numerical"), std::string::npos) << out;
+  for (const char* f :
+       {"landscape.csv", "poses.csv", "cost_heatmap.png", "basin.png"}) {
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  }
+  test::KeepForInspection(ReadPng(dir + "/cost_heatmap.png"),
+                          "landscape_composed_heatmap");
+
+  std::string header;
+  const auto rows = ReadPoses(dir + "/poses.csv", &header);
+  EXPECT_EQ(header,
+            "pose,rx,tz,inside_slice,off_slice_translation,"
+            "off_slice_rotation_deg,reprojection_error_pct,marker,"
+            "description");
+  ASSERT_EQ(rows.size(), 4u);
+  for (const char* name : {"initial", "sift-pnp", "regnet", "final"})
+    ASSERT_TRUE(rows.count(name)) << name;
+  EXPECT_EQ(rows.at("final")[7], "square");
+  // Exactly one of the initial pose and A's pose is drawn as B's start.
+  EXPECT_NE(rows.at("initial")[7] == "cross",
+            rows.at("sift-pnp")[7] == "cross");
+
+  // The slice's coordinates of a pose: delta = log(T T_gt^-1), rx in deg.
+  const ImagePair pair = OpenDataset(SyntheticData())->ReadPair(0);
+  auto expect_at = [&](const std::vector<std::string>& row, const Rigid3d& t) {
+    const Vector6d d = SE3Log(t * pair.cam1_from_cam0().Inverse());
+    EXPECT_NEAR(std::stod(row[1]), d[kRx] * 180.0 / M_PI, 1e-6) << row[0];
+    EXPECT_NEAR(std::stod(row[2]), d[kTz], 1e-6) << row[0];
+    EXPECT_NEAR(std::stod(row[4]), Eigen::Vector3d(d[kTx], d[kTy], 0.0).norm(),
+                1e-6)
+        << row[0];
+    EXPECT_NEAR(std::stod(row[6]), ReprojectionErrorPercent(pair, t), 1e-4)
+        << row[0];
+  };
+  const Rigid3d start = InitialPose(pair, ParseInit(init));
+  expect_at(rows.at("initial"), start);
+
+  const test::CommandOutput reg =
+      test::RunCommand({"register", SyntheticData(), "--pair", FirstPair(),
+                        "--method", "sift-pnp+regnet", "--model", model,
+                        "--init", init, "--threads", "1", "--json"});
+  ASSERT_EQ(reg.exit_code, 0) << reg.err;
+  const auto j = nlohmann::json::parse(reg.out)["pairs"][0];
+  Rigid3d final_pose;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c)
+      final_pose.rotation(r, c) = j["R"][r][c].get<double>();
+    final_pose.translation[r] = j["t"][r].get<double>();
+  }
+  expect_at(rows.at("final"), final_pose);
+}
+
+// With a conventional refining stage the slice is the photometric cost; a
+// 1-D slice draws the markers as lines on the cost chart.
+TEST(LandscapeCommandMethod, ConventionalRefinementOnOneAxis) {
+  REGNET_REQUIRE_DISPLAY();
+  const std::string dir = Dir() + "/composed_photometric";
+  std::string out;
+  ASSERT_EQ(RunTool({"landscape", SyntheticData(), "--pair", FirstPair(),
+                     "--axes", "rx", "--range", "10deg", "--grid", "5",
+                     "--no-basin", "--method", "sift-pnp+conventional",
+                     "--init", "distorted:paper,1", "--out", dir},
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("photometric cost of level 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("sift-pnp+conventional from distorted:paper,1"),
+            std::string::npos)
+      << out;
+  std::string header;
+  const auto rows = ReadPoses(dir + "/poses.csv", &header);
+  EXPECT_EQ(header.rfind("pose,rx,inside_slice,", 0), 0u) << header;
+  EXPECT_EQ(rows.size(), 4u);
+  EXPECT_TRUE(fs::exists(dir + "/cost.png"));
 }
 
 }  // namespace
