@@ -320,7 +320,7 @@ std::string SummaryMarkdown(const EvaluationReport& report) {
   }
   const SummaryTable pooled = PooledDepthTable(report);
   if (!pooled.rows.empty()) {
-    md << "## " << kPooledSection << "\n\n" << MarkdownTable(pooled) << "\n";
+    md << "## " << kPooledSection << "\n" << MarkdownTable(pooled) << "\n";
   }
   return md.str();
 }
