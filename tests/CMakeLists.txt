@@ -37,7 +37,8 @@ target_compile_definitions(regnet_test_main PRIVATE
 regnet_add_test(NAME core_util_test
   SOURCES core/util/file_util_test.cc core/util/fnv1a_test.cc
           core/util/parallel_test.cc core/util/progress_bar_test.cc
-          core/util/dynamic_library_test.cc core/util/string_util_test.cc
+          core/util/dynamic_library_test.cc core/util/malloc_tuning_test.cc
+          core/util/string_util_test.cc
           core/util/temporary_files_test.cc
           core/util/zip_integrity_test.cc
   LIBS regnet_util)

@@ -1,5 +1,9 @@
 #include "core/util/malloc_tuning.h"
 
+// <cstdlib> defines __GLIBC__ on glibc (through <features.h>); without a libc
+// header the test below would silently compile TuneMalloc to nothing.
+#include <cstdlib>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
