@@ -95,12 +95,14 @@ at::Tensor LearnedJacobian::PoseJacobian(const WarpState& state) {
   // output weight by ~lr, which at l0 otherwise swamps the (small) numerical
   // Jacobian of smooth coarse features and stalls the level-0 LM.
   constexpr double kResidualScale = 0.01;
-  out = out.contiguous();
   if (mode_ == JacobianMode::kLearnedPose) {
-    if (!residual_) return out;
-    return kResidualScale * out +
-           numerical_.PoseJacobian(state).to(out.dtype());
+    if (!residual_) return out.contiguous();
+    // The numerical Jacobian is a fresh tensor: add the correction in place.
+    return numerical_.PoseJacobian(state)
+        .to(out.dtype())
+        .add_(kResidualScale * out);
   }
+  out = out.contiguous();
   if (residual_) {
     out = kResidualScale * out +
           NumericalFeatureGradient(state.f2, state.uv.to(state.f2.dtype()));

@@ -45,11 +45,14 @@ at::Tensor ChainPoseJacobian(const at::Tensor& df2_duv,
                              const at::Tensor& duv_ddelta) {
   // Eq. 5: dr/dT = -[df2/du df2/dv] [du/dT dv/dT]^T.
   // Broadcast multiply-add instead of a batched [C,2] x [2,6] matmul per pixel
-  // (much faster on the CPU).
+  // (much faster on the CPU). The minus goes on the small d(u,v)/dT factor and
+  // the sum is taken in place: the same floats as -(a b + c d), with one
+  // full-size temporary instead of three.
   const at::Tensor d =
-      duv_ddelta.to(df2_duv.scalar_type()).unsqueeze(3);  // [B,H,W,1,2,6]
-  return -(df2_duv.select(-1, 0).unsqueeze(-1) * d.select(4, 0) +
-           df2_duv.select(-1, 1).unsqueeze(-1) * d.select(4, 1));
+      -duv_ddelta.to(df2_duv.scalar_type()).unsqueeze(3);  // [B,H,W,1,2,6]
+  at::Tensor j = df2_duv.select(-1, 0).unsqueeze(-1) * d.select(4, 0);
+  j.add_(df2_duv.select(-1, 1).unsqueeze(-1) * d.select(4, 1));
+  return j;
 }
 
 at::Tensor DepthFromBasis(const at::Tensor& bases, const at::Tensor& weights) {

@@ -255,6 +255,34 @@ std::vector<Rigid3d> ModelProblem::Solve(
   return out;
 }
 
+std::vector<Rigid3d> ModelProblem::EvaluateAndSolve(
+    const std::vector<Rigid3d>& starts, int level_index, ModelJacobianKind kind,
+    const RegistrationOptions& solver,
+    std::vector<CostAndStep>* evaluated) const {
+  const Impl& m = *impl_;
+  CheckLevelAndKind(level_index, kind);
+  solver.Check();
+  REGNET_CHECK(evaluated != nullptr)
+      << "ModelProblem::EvaluateAndSolve needs an output for the evaluation";
+  RegistrationOptions ro = solver;
+  ro.differentiable = false;
+  std::vector<Rigid3d> out(starts.size());
+  evaluated->assign(starts.size(), {});
+  m.ForEachBatch(
+      starts, level_index, kind,
+      [&](const LmLevel& level, const torch::Tensor& pose, size_t offset) {
+        const LmStep first = EvaluateLmStep(level, pose, ro.initial_lambda, ro);
+        const std::vector<CostAndStep> part =
+            ToCostAndSteps(first, ro.min_valid_pixels);
+        std::copy(part.begin(), part.end(), evaluated->begin() + offset);
+        const LmOutput lm = SolveLm({level}, pose, ro, &first);
+        const std::vector<Rigid3d> poses =
+            tg::TensorToPoses(lm.cam1_from_cam0.to(torch::kFloat64));
+        std::copy(poses.begin(), poses.end(), out.begin() + offset);
+      });
+  return out;
+}
+
 CostAndStep ModelProblem::Evaluate(const Rigid3d& pose, int level,
                                    double lambda,
                                    ModelJacobianKind kind) const {

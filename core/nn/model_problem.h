@@ -122,6 +122,16 @@ class ModelProblem {
       const std::vector<Rigid3d>& cam1_from_cam0_starts, int level,
       ModelJacobianKind kind, const RegistrationOptions& solver,
       std::vector<RegistrationSummary>* summaries = nullptr) const;
+  // Evaluate(starts, level, solver.initial_lambda, kind) into `evaluated` and
+  // Solve(starts, level, kind, solver) in one pass, batch by batch: the
+  // solver's first iteration takes the evaluated steps instead of evaluating
+  // them again (for an energy landscape with its convergence basin). The
+  // evaluation uses `solver`'s damping, min_valid_pixels and min_z, which
+  // SolverOptions() sets to Evaluate's. Returns the final poses.
+  virtual std::vector<Rigid3d> EvaluateAndSolve(
+      const std::vector<Rigid3d>& cam1_from_cam0_starts, int level,
+      ModelJacobianKind kind, const RegistrationOptions& solver,
+      std::vector<CostAndStep>* evaluated) const;
 
  private:
   // Throws regnet::Error for a level out of range, or kLearned on a model

@@ -135,6 +135,88 @@ void EvaluateCost(const LmLevel& level, const at::Tensor& pose,
   *num_valid = e.num_valid;
 }
 
+namespace {
+
+// The sums of NormalEquations for P = 6 without autograd: per batch element
+// one pass over the valid pixels' rows of J, one float sum per entry in row
+// order, as the matrix product of the masked J takes them (masked rows add
+// exact zeros).
+template <typename T>
+void SumPoseNormalEquations(const at::Tensor& jacobian, const at::Tensor& valid,
+                            const at::Tensor& residual, at::Tensor* hessian,
+                            at::Tensor* gradient) {
+  constexpr int kP = 6;
+  const int64_t batch = jacobian.size(0), h = jacobian.size(1),
+                w = jacobian.size(2), c = jacobian.size(3);
+  *hessian = at::empty({batch, kP, kP}, jacobian.options());
+  *gradient = at::empty({batch, kP}, jacobian.options());
+  const T* j = jacobian.data_ptr<T>();
+  const T* r = residual.data_ptr<T>();
+  const bool* v = valid.data_ptr<bool>();
+  const auto js = jacobian.strides(), rs = residual.strides(),
+             vs = valid.strides();
+  T* hs = hessian->data_ptr<T>();
+  T* gs = gradient->data_ptr<T>();
+  at::parallel_for(0, batch, 16, [&](int64_t b0, int64_t b1) {
+    for (int64_t b = b0; b < b1; ++b) {
+      T hu[kP * (kP + 1) / 2] = {};  // upper triangle, row by row
+      T g[kP] = {};
+      for (int64_t y = 0; y < h; ++y) {
+        for (int64_t x = 0; x < w; ++x) {
+          if (!v[b * vs[0] + y * vs[2] + x * vs[3]]) continue;
+          for (int64_t k = 0; k < c; ++k) {
+            const T* row = j + b * js[0] + y * js[1] + x * js[2] + k * js[3];
+            T jr[kP];
+            for (int a = 0; a < kP; ++a) jr[a] = row[a * js[4]];
+            const T rk = r[b * rs[0] + k * rs[1] + y * rs[2] + x * rs[3]];
+            int e = 0;
+            for (int a = 0; a < kP; ++a) {
+              for (int q = a; q < kP; ++q) hu[e++] += jr[a] * jr[q];
+              g[a] += jr[a] * rk;
+            }
+          }
+        }
+      }
+      T* hb = hs + b * kP * kP;
+      int e = 0;
+      for (int a = 0; a < kP; ++a) {
+        for (int q = a; q < kP; ++q, ++e)
+          hb[a * kP + q] = hb[q * kP + a] = hu[e];
+        gs[b * kP + a] = g[a];
+      }
+    }
+  });
+}
+
+}  // namespace
+
+void NormalEquations(const at::Tensor& jacobian, const at::Tensor& valid,
+                     const at::Tensor& residual, const at::Tensor& num_valid,
+                     at::Tensor* hessian, at::Tensor* gradient) {
+  const int64_t b = jacobian.size(0), p = jacobian.size(4);
+  const at::Tensor rt = residual.to(jacobian.scalar_type());
+  at::Tensor h, g;
+  if (!at::GradMode::is_enabled() && jacobian.device().is_cpu() && p == 6 &&
+      valid.scalar_type() == at::kBool) {
+    AT_DISPATCH_FLOATING_TYPES(jacobian.scalar_type(), "NormalEquations", [&] {
+      SumPoseNormalEquations<scalar_t>(jacobian, valid, rt, &h, &g);
+    });
+  } else {
+    // A finite Jacobian on invalid pixels is the source's contract; the mask
+    // zeroes their rows.
+    const at::Tensor mask = valid.permute({0, 2, 3, 1})
+                                .unsqueeze(-1)
+                                .to(jacobian.scalar_type());  // [B,H,W,1,1]
+    const at::Tensor jf = (jacobian * mask).reshape({b, -1, p});
+    const at::Tensor rf = rt.permute({0, 2, 3, 1}).reshape({b, -1, 1});
+    h = at::matmul(jf.transpose(1, 2), jf);
+    g = at::matmul(jf.transpose(1, 2), rf).squeeze(-1);
+  }
+  const at::Tensor n = at::clamp_min(num_valid, 1).to(jacobian.scalar_type());
+  *hessian = h / n.view({b, 1, 1});
+  *gradient = g / n.view({b, 1});
+}
+
 LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
                       const at::Tensor& lambda,
                       const RegistrationOptions& options,
@@ -176,21 +258,8 @@ LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
          DepthBasisJacobian(df2_duv, s.duv_ddepth, level.depth_bases, weights)},
         -1);
   }
-  const int64_t p = j.size(4);
-  const at::Tensor mask = e.valid.permute({0, 2, 3, 1})
-                              .unsqueeze(-1)
-                              .to(j.scalar_type());  // [B,H,W,1,1]
-  j = j * mask;
-  // A finite Jacobian on invalid pixels is the source's contract; where() also
-  // removes non-finite entries there.
-  out.jacobian = j;
-  const at::Tensor jf = j.reshape({b, -1, p});
-  const at::Tensor rf =
-      e.residual.permute({0, 2, 3, 1}).reshape({b, -1, 1}).to(j.scalar_type());
-  const at::Tensor n =
-      at::clamp_min(e.num_valid, 1).to(j.scalar_type()).view({b, 1, 1});
-  out.hessian = at::matmul(jf.transpose(1, 2), jf) / n;
-  out.gradient = (at::matmul(jf.transpose(1, 2), rf) / n).squeeze(-1);
+  NormalEquations(j, e.valid, e.residual, e.num_valid, &out.hessian,
+                  &out.gradient);
   const at::Tensor ok = e.num_valid >= options.min_valid_pixels;
   out.step = DampedStep(out.hessian, out.gradient, lambda, ok, options.damping);
   return out;
@@ -270,15 +339,16 @@ struct BatchState {
 std::vector<char> SolveLmLevel(const LmLevel& level, bool with_w,
                                int iterations,
                                const RegistrationOptions& options,
-                               BatchState* st) {
+                               const LmStep* first, BatchState* st) {
   const int64_t batch = static_cast<int64_t>(st->active.size());
   const int li = level.index;
   const at::TensorOptions dev = level.f1.options();
   std::vector<LmStrategy> strategies(batch, LmStrategy(options));
   std::vector<char> converged(batch, 0);
   at::Tensor lambda = LambdaTensor(strategies, dev);
-  LmStep cur =
-      EvaluateLmStep(level, st->pose, lambda, options, with_w, st->weights);
+  LmStep cur = first != nullptr ? *first
+                                : EvaluateLmStep(level, st->pose, lambda,
+                                                 options, with_w, st->weights);
   const std::vector<double> n0 = ToHost(cur.num_valid);
   for (int64_t b = 0; b < batch; ++b) {
     if (st->active[b] && n0[b] < options.min_valid_pixels) {
@@ -377,13 +447,20 @@ std::vector<char> SolveLmLevel(const LmLevel& level, bool with_w,
 }  // namespace
 
 LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
-                 const RegistrationOptions& options) {
+                 const RegistrationOptions& options, const LmStep* first) {
   options.Check();
   REGNET_CHECK(!levels.empty()) << "SolveLm needs at least one level";
   REGNET_CHECK(init.dim() == 3 && init.size(1) == 4 && init.size(2) == 4 &&
                init.size(0) == levels[0].f1.size(0))
       << "SolveLm: init must be [B,4,4] with B = " << levels[0].f1.size(0)
       << ", got " << init.sizes();
+  REGNET_CHECK(first == nullptr ||
+               (first->cost.defined() && first->num_valid.defined() &&
+                first->hessian.defined() && first->gradient.defined() &&
+                first->step.defined() && first->step.size(0) == init.size(0) &&
+                first->step.size(1) == 6))
+      << "SolveLm: the first step must be EvaluateLmStep of the first level "
+         "at init (pose unknowns only)";
   if (options.num_threads > 0) at::set_num_threads(options.num_threads);
   at::AutoGradMode grad_mode(options.differentiable &&
                              at::GradMode::is_enabled());
@@ -394,11 +471,16 @@ LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
   st.pose = init;
   st.active.assign(batch, 1);
   st.summaries.resize(batch);
-  // Initial cost at the finest level, for the summary.
+  // Initial cost at the finest level, for the summary (the first step's when
+  // that is the only level).
   {
     at::NoGradGuard no_grad;
     at::Tensor c, n;
-    EvaluateCost(levels.back(), init, options, &c, &n);
+    if (first != nullptr && levels.size() == 1) {
+      c = first->cost;
+    } else {
+      EvaluateCost(levels.back(), init, options, &c, &n);
+    }
     const std::vector<double> ch = ToHost(c);
     for (int64_t b = 0; b < batch; ++b) st.summaries[b].initial_cost = ch[b];
   }
@@ -411,10 +493,12 @@ LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
                         level.depth_bases.defined() &&
                         level.depth_weights.defined();
     if (with_w) st.weights = level.depth_weights;
+    REGNET_CHECK(first == nullptr || li > 0 || !with_w)
+        << "SolveLm: a given first step has no depth-weight unknowns";
     const int iterations =
         level.iterations >= 0 ? level.iterations : options.iterations_per_level;
-    const std::vector<char> converged =
-        SolveLmLevel(level, with_w, iterations, options, &st);
+    const std::vector<char> converged = SolveLmLevel(
+        level, with_w, iterations, options, li == 0 ? first : nullptr, &st);
     out.level_poses.push_back(st.pose);
     if (last) {
       for (int64_t b = 0; b < batch; ++b) {

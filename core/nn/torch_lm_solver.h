@@ -66,15 +66,20 @@ struct LmOutput {
 // depth, depth bases / weights, init and whatever the Jacobian sources depend
 // on. Pairs whose level has fewer than options.min_valid_pixels valid pixels
 // stop there (kTooFewValidPixels) keeping their pose; no NaN is produced.
+// `first`, when given, is EvaluateLmStep(levels[0], init,
+// options.initial_lambda, options) computed by the caller (e.g. for an energy
+// landscape at the same poses): the first iteration takes its step instead of
+// evaluating it again, with the same result.
+struct LmStep;
 LmOutput SolveLm(const std::vector<LmLevel>& levels, const at::Tensor& init,
-                 const RegistrationOptions& options);
+                 const RegistrationOptions& options,
+                 const LmStep* first = nullptr);
 
 // The residual, Jacobian and LM step of one level at a pose.
 struct LmStep {
   at::Tensor cost;       // [B] mean over valid pixels of ||r_i||^2 (0 if none)
   at::Tensor num_valid;  // [B] int64
   at::Tensor residual;   // [B,C,H,W] f1 - f2_warped, zero where not valid
-  at::Tensor jacobian;   // [B,H,W,C,P] dr/d(delta, w), P = 6 (+ N)
   at::Tensor hessian;    // [B,P,P] J^T J / n over valid pixels
   at::Tensor gradient;   // [B,P]   J^T r / n
   at::Tensor step;       // [B,P] -(H + lambda D)^-1 g; 0 where too few valid
@@ -93,6 +98,16 @@ LmStep EvaluateLmStep(const LmLevel& level, const at::Tensor& pose,
                       double lambda, const RegistrationOptions& options,
                       bool with_depth_weights = false,
                       const at::Tensor& weights = at::Tensor());
+
+// The Gauss-Newton quantities of a level's Jacobian [B,H,W,C,P] (P = 6 + N):
+// hessian [B,P,P] = J^T J / n and gradient [B,P] = J^T r / n over the valid
+// pixels (valid [B,1,H,W] bool; residual [B,C,H,W], zero where not valid; n =
+// max(num_valid, 1)). With autograd, the batched matrix products of the masked
+// J; without (a CPU pose Jacobian, P = 6), one pass over J per pose with the
+// same float sums in the same order, and no masked copy of J.
+void NormalEquations(const at::Tensor& jacobian, const at::Tensor& valid,
+                     const at::Tensor& residual, const at::Tensor& num_valid,
+                     at::Tensor* hessian, at::Tensor* gradient);
 
 // The batched LM step -(H + lambda D)^-1 g of hessian [B,P,P] and gradient
 // [B,P] with damping lambda [B], solved in double and returned in hessian's

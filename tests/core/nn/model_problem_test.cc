@@ -342,6 +342,40 @@ TEST(ModelProblem, SolveIsTheLearnedMethodsSolveOfOneLevel) {
   }
 }
 
+// One pass of evaluation and solve gives Evaluate's values and Solve's poses.
+TEST(ModelProblem, EvaluateAndSolveIsEvaluateThenSolve) {
+  const std::string path =
+      SaveFreshModel(TestConfig(), "jpn_evaluate_and_solve", 10.0);
+  const ImagePair pair = TestPair();
+  ModelProblemOptions o;
+  o.batch_size = 3;
+  const ModelProblem problem(path, pair, o);
+  const std::vector<Rigid3d> starts = PosesAround(pair.cam1_from_cam0());
+  RegistrationOptions ro = problem.SolverOptions();
+  ro.iterations_per_level = 3;
+  ro.initial_lambda = problem.FixedLambda();
+  for (ModelJacobianKind kind :
+       {ModelJacobianKind::kLearned, ModelJacobianKind::kNumerical}) {
+    const std::string what = ModelJacobianKindName(kind);
+    std::vector<CostAndStep> evaluated;
+    const std::vector<Rigid3d> got =
+        problem.EvaluateAndSolve(starts, 0, kind, ro, &evaluated);
+    const std::vector<CostAndStep> want =
+        problem.Evaluate(starts, 0, ro.initial_lambda, kind);
+    const std::vector<Rigid3d> want_poses = problem.Solve(starts, 0, kind, ro);
+    ASSERT_EQ(evaluated.size(), starts.size()) << what;
+    ASSERT_EQ(got.size(), starts.size()) << what;
+    for (size_t k = 0; k < starts.size(); ++k) {
+      EXPECT_EQ(evaluated[k].valid, want[k].valid) << what << " " << k;
+      EXPECT_EQ(evaluated[k].num_valid, want[k].num_valid) << what << " " << k;
+      EXPECT_EQ(evaluated[k].cost, want[k].cost) << what << " " << k;
+      EXPECT_EQ(evaluated[k].step, want[k].step) << what << " " << k;
+      EXPECT_EQ(got[k].ToMatrix(), want_poses[k].ToMatrix())
+          << what << " " << k;
+    }
+  }
+}
+
 TEST(ModelProblem, BadInputsThrowClearErrors) {
   const ImagePair pair = TestPair();
   const ModelProblem jpn(SaveFreshModel(TestConfig(), "jpn"), pair);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <torch/csrc/autograd/autograd.h>
 
+#include <cmath>
 #include <map>
 #include <random>
 #include <vector>
@@ -289,6 +290,84 @@ TEST(SolveLm, BatchedElementsAreIndependent) {
   for (const auto& r : it) {
     if (r.accepted) {
       EXPECT_LE(r.new_cost, r.cost);
+    }
+  }
+}
+
+// Without autograd, the normal equations are one pass over the valid rows of
+// J (any strides); they equal the matrix products of the masked J, whatever
+// J holds on invalid pixels.
+TEST(NormalEquations, WithoutAutogradEqualsTheMaskedMatrixProducts) {
+  at::manual_seed(5);
+  const int64_t b = 3, h = 4, w = 5, c = 7;
+  const at::Tensor valid = at::rand({b, 1, h, w}) > 0.3;
+  const at::Tensor residual = at::randn({b, c, h, w}) * valid.to(at::kFloat);
+  const at::Tensor num_valid = valid.sum({1, 2, 3});
+  // A permuted layout, as a network's output viewed as [B,H,W,C,6].
+  const at::Tensor jacobian =
+      at::randn({b, c, 6, h, w}).permute({0, 3, 4, 1, 2});
+  at::Tensor h_ref, g_ref, h_fast, g_fast;
+  {
+    at::AutoGradMode grad(true);
+    NormalEquations(jacobian, valid, residual, num_valid, &h_ref, &g_ref);
+  }
+  const at::Tensor invalid = valid.logical_not().permute({0, 2, 3, 1});
+  const at::Tensor poisoned =
+      jacobian.clone().masked_fill_(invalid.unsqueeze(-1).unsqueeze(-1), NAN);
+  {
+    at::NoGradGuard no_grad;
+    NormalEquations(poisoned, valid, residual, num_valid, &h_fast, &g_fast);
+  }
+  ASSERT_EQ(h_fast.sizes(), h_ref.sizes());
+  ASSERT_EQ(g_fast.sizes(), g_ref.sizes());
+  EXPECT_TRUE(at::allclose(h_fast, h_ref, 1e-5, 1e-6));
+  EXPECT_TRUE(at::allclose(g_fast, g_ref, 1e-5, 1e-6));
+  EXPECT_TRUE(at::equal(h_fast, h_fast.transpose(1, 2)));
+}
+
+// A first step evaluated by the caller gives the solve that evaluates it.
+TEST(SolveLm, GivenFirstStepEqualsItsOwnEvaluation) {
+  const ImagePair pair = test::PlanePair(24, 18);
+  at::Tensor f1 = at::empty({1, 1, 18, 24}, at::kFloat);
+  at::Tensor f2 = at::empty({1, 1, 18, 24}, at::kFloat);
+  at::Tensor d0 = at::empty({1, 1, 18, 24}, at::kFloat);
+  for (int y = 0; y < 18; ++y)
+    for (int x = 0; x < 24; ++x) {
+      f1[0][0][y][x] = pair.v0.image.at(x, y) / 255.0;
+      f2[0][0][y][x] = pair.v1.image.at(x, y) / 255.0;
+      d0[0][0][y][x] = pair.v0.depth.at(x, y);
+    }
+  LmLevel level;
+  level.f1 = f1.expand({2, 1, 18, 24});
+  level.f2 = f2.expand({2, 1, 18, 24});
+  level.depth = d0.expand({2, 1, 18, 24});
+  level.K0 = tg::CamerasToTensor({pair.v0.camera, pair.v0.camera}, at::kFloat);
+  level.K1 = level.K0;
+  NumericalJacobian numerical;
+  level.jacobian = &numerical;
+  const Rigid3d gt = pair.cam1_from_cam0();
+  Vector6d d;
+  d << 0.02, 0.0, -0.01, 0.0, 0.01, 0.01;
+  const at::Tensor init = tg::PosesToTensor(
+      {PerturbLeft(d, gt), PerturbLeft(-d, gt)}, at::TensorOptions());
+  for (bool adaptive : {false, true}) {
+    RegistrationOptions o;
+    o.iterations_per_level = 3;
+    o.adaptive_lambda = adaptive;
+    o.initial_lambda = 0.05;
+    at::NoGradGuard no_grad;
+    const LmStep first = EvaluateLmStep(level, init, o.initial_lambda, o);
+    const LmOutput reused = SolveLm({level}, init, o, &first);
+    const LmOutput own = SolveLm({level}, init, o);
+    EXPECT_TRUE(at::equal(reused.cam1_from_cam0, own.cam1_from_cam0))
+        << "adaptive " << adaptive;
+    ASSERT_EQ(reused.summaries.size(), 2u);
+    for (size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(reused.summaries[k].initial_cost,
+                own.summaries[k].initial_cost);
+      EXPECT_EQ(reused.summaries[k].final_cost, own.summaries[k].final_cost);
+      EXPECT_EQ(reused.summaries[k].num_iterations,
+                own.summaries[k].num_iterations);
     }
   }
 }
