@@ -333,7 +333,8 @@ void SetUpPhotometric(const ImagePair& pair, const LandscapeCli& c,
 }
 
 // One Jacobian kind of the model's feature-metric problem at `level`; the
-// basin runs the learned methods' solver (SolveLm) at that level.
+// basin runs the learned methods' solver (SolveLm) at that level, its first
+// iteration on the slice's steps.
 LandscapeJacobian ModelLandscapeJacobian(const ModelProblem* mp, int level,
                                          ModelJacobianKind kind,
                                          const RegistrationOptions& solver) {
@@ -345,6 +346,14 @@ LandscapeJacobian ModelLandscapeJacobian(const ModelProblem* mp, int level,
   };
   j.solve = [mp, level, kind, solver](const std::vector<Rigid3d>& starts) {
     return mp->Solve(starts, level, kind, solver);
+  };
+  j.evaluate_and_solve = [mp, level, kind, solver](
+                             const std::vector<Rigid3d>& starts, double lambda,
+                             std::vector<CostAndStep>* evaluated) {
+    REGNET_CHECK(lambda == solver.initial_lambda)
+        << "the landscape's step damping " << lambda
+        << " is not the basin's first damping " << solver.initial_lambda;
+    return mp->EvaluateAndSolve(starts, level, kind, solver, evaluated);
   };
   return j;
 }

@@ -100,8 +100,11 @@ BasinSolver PhotometricBasinSolver(const PhotometricProblem* problem,
 
 LandscapeJacobian PhotometricLandscapeJacobian(
     const PhotometricProblem* problem, int level) {
-  return {"numerical", PhotometricEvaluator(problem, level),
-          PhotometricBasinSolver(problem, level)};
+  LandscapeJacobian j;
+  j.name = "numerical";
+  j.evaluate = PhotometricEvaluator(problem, level);
+  j.solve = PhotometricBasinSolver(problem, level);
+  return j;
 }
 
 namespace {
@@ -143,24 +146,15 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
-}  // namespace
-
-LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
-                                     const Rigid3d& cam1_from_cam0_gt,
-                                     const CostStepEvaluator& evaluator,
-                                     double lambda, int batch_size) {
-  spec.Check();
+// The slice of the evaluations `out` of every cell.
+LandscapeSlice SliceOf(const LandscapeGridSpec& spec,
+                       const std::vector<CostAndStep>& out) {
   LandscapeSlice slice;
   slice.spec = spec;
   const int n = spec.NumCells();
   slice.cost.assign(n, kNaN);
   slice.num_valid.assign(n, 0);
   slice.step.assign(n, Vector6d::Zero());
-  const std::vector<CostAndStep> out = CallChunked<Rigid3d, CostAndStep>(
-      CellPoses(spec, cam1_from_cam0_gt), batch_size, "evaluator",
-      [&](const std::vector<Rigid3d>& poses) {
-        return evaluator(poses, lambda);
-      });
   for (int cell = 0; cell < n; ++cell) {
     slice.num_valid[cell] = out[cell].num_valid;
     if (!out[cell].valid) continue;
@@ -168,6 +162,20 @@ LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
     slice.step[cell] = out[cell].step;
   }
   return slice;
+}
+
+}  // namespace
+
+LandscapeSlice ComputeLandscapeSlice(const LandscapeGridSpec& spec,
+                                     const Rigid3d& cam1_from_cam0_gt,
+                                     const CostStepEvaluator& evaluator,
+                                     double lambda, int batch_size) {
+  spec.Check();
+  return SliceOf(spec, CallChunked<Rigid3d, CostAndStep>(
+                           CellPoses(spec, cam1_from_cam0_gt), batch_size,
+                           "evaluator", [&](const std::vector<Rigid3d>& poses) {
+                             return evaluator(poses, lambda);
+                           }));
 }
 
 namespace {
@@ -188,6 +196,33 @@ Basin SolveBasin(const LandscapeGridSpec& spec,
       });
   basin.iterations_ms = MillisecondsSince(start);
   return basin;
+}
+
+// The slice and the basin of one kind of Jacobian through its
+// evaluate_and_solve, in calls of up to `batch_size` starts (each advances
+// `progress` by its starts).
+void SolveSliceAndBasin(const LandscapeGridSpec& spec,
+                        const std::vector<Rigid3d>& starts,
+                        const SliceAndBasinSolver& solver, double lambda,
+                        int batch_size, ProgressBar* progress,
+                        LandscapeRun* run) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<CostAndStep> evaluated;
+  evaluated.reserve(starts.size());
+  run->basin.spec = spec;
+  run->basin.final_pose = CallChunked<Rigid3d, Rigid3d>(
+      starts, batch_size, "solver", [&](const std::vector<Rigid3d>& chunk) {
+        std::vector<CostAndStep> part;
+        std::vector<Rigid3d> out = solver(chunk, lambda, &part);
+        REGNET_CHECK(part.size() == chunk.size())
+            << "landscape evaluate_and_solve returned " << part.size()
+            << " evaluations for " << chunk.size() << " poses";
+        evaluated.insert(evaluated.end(), part.begin(), part.end());
+        progress->Increment(chunk.size());
+        return out;
+      });
+  run->basin.iterations_ms = MillisecondsSince(start);
+  run->slice = SliceOf(spec, evaluated);
 }
 
 // Scores the starts and every basin's final poses in one reprojection_pct
@@ -245,18 +280,22 @@ LandscapeResult ComputeLandscape(const LandscapeProblem& problem,
   LandscapeResult result;
   result.spec = options.spec;
   result.has_basin = options.basin;
+  const bool basin = options.basin;
   for (const LandscapeJacobian& jacobian : problem.jacobians) {
-    REGNET_CHECK(jacobian.evaluate && (!options.basin || jacobian.solve))
+    REGNET_CHECK(jacobian.evaluate &&
+                 (!basin || jacobian.solve || jacobian.evaluate_and_solve))
         << "landscape Jacobian '" << jacobian.name
         << "' needs an evaluator and, for the basin, a solver";
     LandscapeRun run;
     run.name = jacobian.name;
-    run.slice = ComputeLandscapeSlice(options.spec, problem.cam1_from_cam0_gt,
-                                      jacobian.evaluate, options.lambda,
-                                      options.batch_size);
+    if (!basin || !jacobian.evaluate_and_solve) {
+      run.slice = ComputeLandscapeSlice(options.spec, problem.cam1_from_cam0_gt,
+                                        jacobian.evaluate, options.lambda,
+                                        options.batch_size);
+    }
     result.runs.push_back(std::move(run));
   }
-  if (!options.basin) return result;
+  if (!basin) return result;
   ProgressBar progress("landscape basin",
                        static_cast<int64_t>(options.spec.NumCells()) *
                            static_cast<int64_t>(problem.jacobians.size()),
@@ -265,10 +304,16 @@ LandscapeResult ComputeLandscape(const LandscapeProblem& problem,
       CellPoses(options.spec, problem.cam1_from_cam0_gt);
   std::vector<Basin*> basins;
   for (size_t k = 0; k < problem.jacobians.size(); ++k) {
-    result.runs[k].basin =
-        SolveBasin(options.spec, starts, problem.jacobians[k].solve,
-                   options.batch_size, &progress);
-    basins.push_back(&result.runs[k].basin);
+    const LandscapeJacobian& jacobian = problem.jacobians[k];
+    LandscapeRun& run = result.runs[k];
+    if (jacobian.evaluate_and_solve) {
+      SolveSliceAndBasin(options.spec, starts, jacobian.evaluate_and_solve,
+                         options.lambda, options.batch_size, &progress, &run);
+    } else {
+      run.basin = SolveBasin(options.spec, starts, jacobian.solve,
+                             options.batch_size, &progress);
+    }
+    basins.push_back(&run.basin);
   }
   progress.Finish();
   ScoreBasins(starts, problem.reprojection_pct, basins);

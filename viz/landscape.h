@@ -57,6 +57,15 @@ using CostStepEvaluator = std::function<std::vector<CostAndStep>(
 using BasinSolver = std::function<std::vector<Rigid3d>(
     const std::vector<Rigid3d>& cam1_from_cam0_starts)>;
 
+// The slice and the basin from the same starts in one pass: the cost and LM
+// step with damping lambda at each start into `evaluated` (a
+// CostStepEvaluator's values), and the final poses of the registration's LM
+// from them, whose first iteration takes those steps (lambda is its first
+// damping), e.g. ModelProblem::EvaluateAndSolve.
+using SliceAndBasinSolver = std::function<std::vector<Rigid3d>(
+    const std::vector<Rigid3d>& cam1_from_cam0_starts, double lambda,
+    std::vector<CostAndStep>* evaluated)>;
+
 // The reprojection error (% of the width, docs/PROTOCOL.md 3) of each pose,
 // e.g. ReprojectionErrorEvaluator::Percent of the pair (core/eval/metrics.h).
 using ReprojectionScorer = std::function<std::vector<double>(
@@ -102,7 +111,9 @@ struct Basin {
   // after.
   std::vector<double> initial_error_pct;
   std::vector<double> final_error_pct;
-  // Wall time of the LM (the solver calls), ms.
+  // Wall time of the LM (the solver calls; with
+  // LandscapeJacobian::evaluate_and_solve they include the slice's evaluation,
+  // the LM's first), ms.
   double iterations_ms = 0.0;
   // Wall time of the LM plus the reprojection errors, ms (ComputeLandscape
   // scores the starts and all kinds' final poses in one pass).
@@ -125,6 +136,9 @@ struct LandscapeJacobian {
   CostStepEvaluator evaluate;
   // The registration's LM with this Jacobian (the basin).
   BasinSolver solve;
+  // Optional: both in one pass, the slice's steps reused as the basin's first
+  // (used for the slice and the basin when set and the basin runs).
+  SliceAndBasinSolver evaluate_and_solve;
 };
 
 // The numerical Jacobian of `level` of `problem` (PhotometricEvaluator and

@@ -167,7 +167,8 @@ TEST(LandscapeCommandModel, LearnedAndNumericalOfOneModel) {
 }
 
 // A model's landscape evaluated for all cells in one batch per call equals,
-// cell by cell to float tolerance, the one-pose calls of the same problem;
+// cell by cell to float tolerance, the one-pose calls of the same problem,
+// and exactly so when the basin's first iteration takes the slice's steps;
 // the reprojection errors of the starts are the per-pose function's exactly.
 TEST(LandscapeCommandModel, BatchedEqualsPerCellEvaluation) {
   const std::string model = TinyModel(JacobianMode::kLearnedPose);
@@ -202,8 +203,29 @@ TEST(LandscapeCommandModel, BatchedEqualsPerCellEvaluation) {
     };
     lp.jacobians.push_back(j);
   }
+  const LandscapeResult separate = ComputeLandscape(lp, lo);
+  // The slice's steps reused as the basin's first give the same landscape.
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    const ModelJacobianKind kind = kinds[k];
+    lp.jacobians[k].evaluate_and_solve =
+        [&, kind](const std::vector<Rigid3d>& starts, double lambda,
+                  std::vector<CostAndStep>* evaluated) {
+          EXPECT_EQ(lambda, solver.initial_lambda);
+          return problem.EvaluateAndSolve(starts, 0, kind, solver, evaluated);
+        };
+  }
   const LandscapeResult result = ComputeLandscape(lp, lo);
   ASSERT_EQ(result.runs.size(), 2u);
+  ASSERT_EQ(separate.runs.size(), 2u);
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    const LandscapeRun& a = result.runs[k];
+    const LandscapeRun& b = separate.runs[k];
+    EXPECT_EQ(a.slice.cost, b.slice.cost) << a.name;
+    EXPECT_EQ(a.slice.num_valid, b.slice.num_valid) << a.name;
+    EXPECT_EQ(a.slice.step, b.slice.step) << a.name;
+    EXPECT_EQ(a.basin.final_error_pct, b.basin.final_error_pct) << a.name;
+    EXPECT_EQ(a.basin.initial_error_pct, b.basin.initial_error_pct) << a.name;
+  }
   for (size_t k = 0; k < kinds.size(); ++k) {
     const LandscapeRun& run = result.runs[k];
     for (int cell = 0; cell < lo.spec.NumCells(); ++cell) {
