@@ -8,6 +8,11 @@
 #include "core/util/check.h"
 #include "core/util/parallel.h"
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define REGNET_PIXEL_ERRORS_AVX2 1
+#endif
+
 namespace regnet {
 namespace {
 
@@ -199,16 +204,17 @@ namespace {
 
 // Per pixel i < m of a block (x, y, z in cam0; u_gt, v_gt the ground truth's
 // projection): error[i] = |tau(x, T, D) - tau(x, T_gt, D0)| and z1[i] the
-// point's depth in v1; returns how many points lie behind v1 (z1 <= 0). The
-// error of a point behind v1 is meaningless, but then the pose's error is
-// +inf whatever the sum. The arithmetic is Rigid3d::operator* and
+// point's depth in v1. The error of a point behind v1 (z1 <= 0) is
+// meaningless, but then the pose's error is +inf whatever the sum. The
+// arithmetic is Rigid3d::operator* and
 // PinholeCamera::Project with the same operations in the same order, in a
 // loop the compiler vectorises, so the values equal a per-pixel loop's.
-int PixelErrors(const double* __restrict x, const double* __restrict y,
-                const double* __restrict z, const double* __restrict u_gt,
-                const double* __restrict v_gt, int m, const Rigid3d& pose,
-                const PinholeCamera& c1, double* __restrict z1,
-                double* __restrict error) {
+void PixelErrorsScalar(const double* __restrict x, const double* __restrict y,
+                       const double* __restrict z,
+                       const double* __restrict u_gt,
+                       const double* __restrict v_gt, int m,
+                       const Rigid3d& pose, const PinholeCamera& c1,
+                       double* __restrict z1, double* __restrict error) {
   const Eigen::Matrix3d& r = pose.rotation;
   const Eigen::Vector3d& t = pose.translation;
   const double r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0),
@@ -231,6 +237,85 @@ int PixelErrors(const double* __restrict x, const double* __restrict y,
   // for errno).
   Eigen::Map<Eigen::ArrayXd> e(error, m);
   e = e.sqrt();
+}
+
+#if defined(REGNET_PIXEL_ERRORS_AVX2)
+// PixelErrorsScalar four pixels at a time with AVX2 (no FMA: every operation
+// rounds as in the scalar loop, in the same order; the square root is IEEE
+// exact in both). Returns the pixels done, a multiple of 4.
+__attribute__((target("avx2"))) int PixelErrorsAvx2(
+    const double* x, const double* y, const double* z, const double* u_gt,
+    const double* v_gt, int m, const Rigid3d& pose, const PinholeCamera& c1,
+    double* z1, double* error) {
+  const Eigen::Matrix3d& r = pose.rotation;
+  const Eigen::Vector3d& t = pose.translation;
+  const __m256d r00 = _mm256_set1_pd(r(0, 0)), r01 = _mm256_set1_pd(r(0, 1)),
+                r02 = _mm256_set1_pd(r(0, 2)), r10 = _mm256_set1_pd(r(1, 0)),
+                r11 = _mm256_set1_pd(r(1, 1)), r12 = _mm256_set1_pd(r(1, 2)),
+                r20 = _mm256_set1_pd(r(2, 0)), r21 = _mm256_set1_pd(r(2, 1)),
+                r22 = _mm256_set1_pd(r(2, 2)), t0 = _mm256_set1_pd(t(0)),
+                t1 = _mm256_set1_pd(t(1)), t2 = _mm256_set1_pd(t(2));
+  const __m256d fx = _mm256_set1_pd(c1.fx), fy = _mm256_set1_pd(c1.fy),
+                skew = _mm256_set1_pd(c1.skew), cx = _mm256_set1_pd(c1.cx),
+                cy = _mm256_set1_pd(c1.cy), one = _mm256_set1_pd(1.0);
+  int i = 0;
+  for (; i + 4 <= m; i += 4) {
+    const __m256d xi = _mm256_loadu_pd(x + i), yi = _mm256_loadu_pd(y + i),
+                  zi = _mm256_loadu_pd(z + i);
+    const __m256d a = _mm256_add_pd(
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(r00, xi), _mm256_mul_pd(r01, yi)),
+            _mm256_mul_pd(r02, zi)),
+        t0);
+    const __m256d b = _mm256_add_pd(
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(r10, xi), _mm256_mul_pd(r11, yi)),
+            _mm256_mul_pd(r12, zi)),
+        t1);
+    const __m256d c = _mm256_add_pd(
+        _mm256_add_pd(
+            _mm256_mul_pd(r20, xi),
+            _mm256_add_pd(_mm256_mul_pd(r21, yi), _mm256_mul_pd(r22, zi))),
+        t2);
+    const __m256d inv_z = _mm256_div_pd(one, c);
+    const __m256d du = _mm256_sub_pd(
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(fx, a), inv_z),
+                          _mm256_mul_pd(_mm256_mul_pd(skew, b), inv_z)),
+            cx),
+        _mm256_loadu_pd(u_gt + i));
+    const __m256d dv = _mm256_sub_pd(
+        _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(fy, b), inv_z), cy),
+        _mm256_loadu_pd(v_gt + i));
+    _mm256_storeu_pd(error + i,
+                     _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(du, du),
+                                                  _mm256_mul_pd(dv, dv))));
+    _mm256_storeu_pd(z1 + i, c);
+  }
+  return i;
+}
+
+bool HasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
+
+// Per pixel i < m of a block: PixelErrorsScalar's values (with AVX2 where the
+// CPU has it); returns how many points lie behind v1.
+int PixelErrors(const double* x, const double* y, const double* z,
+                const double* u_gt, const double* v_gt, int m,
+                const Rigid3d& pose, const PinholeCamera& c1, double* z1,
+                double* error) {
+  int done = 0;
+#if defined(REGNET_PIXEL_ERRORS_AVX2)
+  if (HasAvx2())
+    done = PixelErrorsAvx2(x, y, z, u_gt, v_gt, m, pose, c1, z1, error);
+#endif
+  if (done < m) {
+    PixelErrorsScalar(x + done, y + done, z + done, u_gt + done, v_gt + done,
+                      m - done, pose, c1, z1 + done, error + done);
+  }
   int behind = 0;
   for (int i = 0; i < m; ++i) behind += !(z1[i] > 0.0);
   return behind;
