@@ -313,7 +313,7 @@ TEST(NormalEquations, WithoutAutogradEqualsTheMaskedMatrixProducts) {
   }
   const at::Tensor invalid = valid.logical_not().permute({0, 2, 3, 1});
   const at::Tensor poisoned =
-      jacobian.clone().masked_fill_(invalid.unsqueeze(-1).unsqueeze(-1), NAN);
+      jacobian.clone().masked_fill_(invalid.unsqueeze(-1), NAN);
   {
     at::NoGradGuard no_grad;
     NormalEquations(poisoned, valid, residual, num_valid, &h_fast, &g_fast);
