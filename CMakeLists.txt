@@ -35,8 +35,10 @@ if(CCACHE_PROGRAM)
 endif()
 
 if(REGNET_SANITIZE)
+  # -O1 with line tables only (-g1), after the build type's flags: symbolized
+  # stacks at a fraction of the compile time of -O2 -g.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer)
+                      -fno-omit-frame-pointer -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -17,24 +17,23 @@ fi
 cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
 cd ..
-# The suites of the libraries that do not link LibTorch (util, geometry, io)
-# and the fuzz tests that do not link it (DeMoN files, text, eval folders)
-# again under AddressSanitizer and UndefinedBehaviorSanitizer, in a second
-# build of only those targets.
-# LibTorch's own libraries are not instrumented, so the suites that link it
-# run in the plain build only.
-sanitized=(core_util_test core_geometry_test loaders_io_test
-           loaders_demon_fuzz_test loaders_text_fuzz_test
-           core_eval_folder_fuzz_test)
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREGNET_SANITIZE=ON \
+# Every test again under AddressSanitizer and UndefinedBehaviorSanitizer, in a
+# second build (REGNET_SANITIZE: -O1, line tables only; no benchmarks).
+# LibTorch, OpenCV, VTK and Mesa are not instrumented: ASan still checks
+# every access our code makes, and LeakSanitizer reports leaks in them only
+# when scripts/lsan.supp does not name the library.
+# intercept_tls_get_addr=0: GCC 12's sanitizer runtime takes some dynamic TLS
+# blocks of glibc >= 2.25 for an older layout and reads a bogus range from
+# them, and LeakSanitizer's exit-time tracer then crashes ("Tracer caught
+# signal 11") scanning it; without the interceptor leaks are still checked.
+# The sanitizer options are set before the build too: gtest_discover_tests
+# runs each test binary to list its tests.
+export ASAN_OPTIONS=halt_on_error=1:print_stacktrace=1:intercept_tls_get_addr=0
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp:print_suppressions=0
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DREGNET_SANITIZE=ON \
   -DREGNET_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build-asan -j"$(nproc)" --target "${sanitized[@]}"
-for t in "${sanitized[@]}"; do
-  echo "== $t (AddressSanitizer, UndefinedBehaviorSanitizer)"
-  options=""
-  # LeakSanitizer's exit-time tracer crashes in this binary ("Tracer caught
-  # signal 11", after every test has passed): addresses and undefined
-  # behaviour are still checked, leaks are not.
-  [ "$t" = loaders_text_fuzz_test ] && options="detect_leaks=0"
-  ASAN_OPTIONS="$options" build-asan/tests/"$t" --gtest_brief=1
-done
+cmake --build build-asan -j"$(nproc)"
+# `layering` reads only the sources: the plain build has run it.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" --timeout 900 \
+  -E '^layering$'

@@ -94,7 +94,7 @@ regnet_add_test(NAME loaders_io_test
           loaders/io/tum_dataset_test.cc
   LIBS regnet_io hdf5::hdf5 ${OpenCV_LIBS} PkgConfig::OIIO)
 # The fuzz test links only regnet_io (no LibTorch, OpenCV's heavy modules,
-# VTK): scripts/test.sh builds it alone under the sanitizers (build-asan).
+# VTK).
 regnet_add_test(NAME loaders_demon_fuzz_test
   SOURCES loaders/io/demon_fuzz_test.cc
   LIBS regnet_io hdf5::hdf5

@@ -4,7 +4,8 @@
 // the zip's headers and directory. Loading each must either refuse it with
 // regnet::Error or give bit-identical parameters, buffers and configuration:
 // never a crash, another exception or a silently different model. Labelled
-// "fuzz"; it links LibTorch, so it runs in the plain build only.
+// "fuzz"; scripts/test.sh also runs it under AddressSanitizer and
+// UndefinedBehaviorSanitizer.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 

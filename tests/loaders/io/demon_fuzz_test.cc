@@ -2,7 +2,7 @@
 // payloads) are mutated hundreds of times; every read must either succeed with
 // a consistent result or throw regnet::Error -- never crash, hang or throw
 // anything else. Labelled "fuzz"; scripts/test.sh also runs it under
-// AddressSanitizer.
+// AddressSanitizer and UndefinedBehaviorSanitizer.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
