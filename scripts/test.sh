@@ -19,9 +19,9 @@ ctest --output-on-failure -j"$(nproc)" --timeout 900
 cd ..
 # Every test again under AddressSanitizer and UndefinedBehaviorSanitizer, in a
 # second build (REGNET_SANITIZE: -O1, line tables only; no benchmarks).
-# LibTorch, OpenCV, VTK and Mesa are not instrumented: ASan still checks
-# every access our code makes, and LeakSanitizer reports leaks in them only
-# when scripts/lsan.supp does not name the library.
+# LibTorch, OpenCV, VTK and Mesa are not instrumented: ASan checks the
+# accesses of our code, LeakSanitizer every allocation (none of them reports
+# a leak, so no suppressions file is needed).
 # intercept_tls_get_addr=0: GCC 12's sanitizer runtime takes some dynamic TLS
 # blocks of glibc >= 2.25 for an older layout and reads a bogus range from
 # them, and LeakSanitizer's exit-time tracer then crashes ("Tracer caught
@@ -30,10 +30,12 @@ cd ..
 # runs each test binary to list its tests.
 export ASAN_OPTIONS=halt_on_error=1:print_stacktrace=1:intercept_tls_get_addr=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-export LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp:print_suppressions=0
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DREGNET_SANITIZE=ON \
   -DREGNET_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-asan -j"$(nproc)"
-# `layering` reads only the sources: the plain build has run it.
+# `layering` reads only the sources: the plain build has run it. The other
+# script tests (libtorch_on_demand, vector_figures, report_html_in_chromium)
+# run the instrumented `regnet` and its on-demand libraries, so they run here
+# too.
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" --timeout 900 \
   -E '^layering$'
