@@ -17,6 +17,8 @@ fi
 cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
 cd ..
+# The install tree, the samples built against it and the Debian packages.
+scripts/check_install.sh build
 # Every test again under AddressSanitizer and UndefinedBehaviorSanitizer, in a
 # second build (REGNET_SANITIZE: -O1, line tables only; no benchmarks).
 # LibTorch, OpenCV, VTK and Mesa are not instrumented: ASan checks the

@@ -236,6 +236,7 @@ void TrainCommandOptions::Check() const {
   TrainerOptions(*this).Check();
   CheckDatasetOptions(dataset);
   CheckInputFile(t.resume_path, "--resume");
+  CheckInputFile(t.init_path, "--init");
   CheckOutputPath(out, "--out", force);
   // A resumed run continues its own checkpoint and appends to its log.
   if (t.resume_path.empty()) {
@@ -317,6 +318,10 @@ int RunTrain(int argc, char** argv) {
   app.add_flag("--no-detach", options.no_detach,
                "let the loss of a finer level train the coarser levels "
                "through the pose it starts from");
+  app.add_flag("--joint-depth-stage", o.depth_stage_trains_features,
+               "stage 3's monocular cost (Eq. 9) also trains the features "
+               "and the JPN, as in the paper (default: only the depth "
+               "network; an RGB-D pass over all levels trains the features)");
   app.add_option("--max-error", o.max_pixel_error_percent,
                  "loss: reprojection error (% of width) beyond which it grows "
                  "linearly instead of quadratically")
@@ -339,6 +344,9 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--checkpoint", o.checkpoint_path,
                  "checkpoint path (default OUT.ckpt)");
   app.add_option("--resume", o.resume_path, "continue from a checkpoint");
+  app.add_option("--init", o.init_path,
+                 "start from this model's weights with a fresh optimiser and "
+                 "the whole schedule (fine-tuning)");
   AddSeedOption(app, &o.seed,
                 "seed of weights, data order, split, distortions");
   AddIntOption(app, "--threads", &o.num_threads, "LibTorch threads",
