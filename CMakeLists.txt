@@ -36,9 +36,13 @@ endif()
 
 if(REGNET_SANITIZE)
   # -O1 with line tables only (-g1), after the build type's flags: symbolized
-  # stacks at a fraction of the compile time of -O2 -g.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer -O1 -g1)
+  # stacks at a fraction of the compile time of -O2 -g. No vptr check: it needs
+  # the typeinfo of every class called through a pointer, and ModelProblem's
+  # lives in libregnet_learned.so, which the commands open on demand and do not
+  # link.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
