@@ -82,8 +82,8 @@ TEST(Summarize, VerdictPrecisionAndRecall) {
   records[3].termination = "failure";
   records[4].termination = "failure";
   records[5].termination = "exception";
-  const MethodFileSummary& e =
-      Summarize(records, {"m"}).summaries.at("m").at("f");
+  const EvaluationSummary s = Summarize(records, {"m"});
+  const MethodFileSummary& e = s.summaries.at("m").at("f");
   EXPECT_EQ(e.num_trials, 6);
   EXPECT_EQ(e.num_trusted, 3);
   EXPECT_DOUBLE_EQ(e.verdict_precision, 2.0 / 3.0);
