@@ -228,21 +228,28 @@ TEST(Trainer, AllStagesCheckpointResumeAndLearnedMethods) {
   EXPECT_THROW(CreateRegistrationMethod("learned-feature", mo), Error);
 }
 
+// The tiny network, batches of 2, 2 LM iterations, no validation and no
+// checkpoints: a few quick steps of `stage_steps`.
+TrainOptions QuickOptions(std::array<int64_t, 4> stage_steps, uint64_t seed) {
+  TrainOptions o;
+  o.config = "tiny";
+  o.stage_steps = stage_steps;
+  o.batch_size = 2;
+  o.lm_iterations = 2;
+  o.val_fraction = 0;
+  o.checkpoint_every = 0;
+  o.quiet = true;
+  o.seed = seed;
+  return o;
+}
+
 // Stage 3 alone, twice from the same seed with different weights of the
 // reprojection term of Eq. 9; returns the two models.
 std::pair<RegNetModel, RegNetModel> DepthStageWithTwoLambdas(bool joint) {
   const std::string dir = test::MakeTempDir("regnet_train");
   VectorPairSource data(TinyPairs(2, 21));
-  TrainOptions o;
-  o.config = "tiny";
-  o.stage_steps = {0, 0, 0, 2};
-  o.batch_size = 2;
-  o.lm_iterations = 2;
-  o.val_fraction = 0;
-  o.checkpoint_every = 0;
+  TrainOptions o = QuickOptions({0, 0, 0, 2}, 4);
   o.vary_distortion = false;
-  o.quiet = true;
-  o.seed = 4;
   o.depth_stage_trains_features = joint;
   o.depth_stage_lambda = 0.1;
   Train(data, o, dir + "/a.pt");
@@ -278,15 +285,7 @@ TEST(Trainer, SplitDepthStageKeepsTheMonocularCostOffTheFeatures) {
 TEST(Trainer, InitStartsFromAModelsWeights) {
   const std::string dir = test::MakeTempDir("regnet_train");
   VectorPairSource data(TinyPairs(2, 23));
-  TrainOptions o;
-  o.config = "tiny";
-  o.stage_steps = {1, 0, 0, 0};
-  o.batch_size = 2;
-  o.lm_iterations = 2;
-  o.val_fraction = 0;
-  o.checkpoint_every = 0;
-  o.quiet = true;
-  o.seed = 1;
+  const TrainOptions o = QuickOptions({1, 0, 0, 0}, 1);
   Train(data, o, dir + "/a.pt");
   // A step too small to matter from a's weights, against a fresh start.
   TrainOptions fine = o;
