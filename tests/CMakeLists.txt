@@ -60,6 +60,7 @@ regnet_add_test(NAME core_nn_test
           core/nn/torch_geometry_test.cc
           core/nn/torch_lm_solver_test.cc
           core/nn/torch_photometric_problem_test.cc core/nn/trainer_test.cc
+          core/nn/weight_average_test.cc
   LIBS regnet_learned regnet_nn regnet_methods regnet_synth ${TORCH_LIBRARIES})
 regnet_add_test(NAME core_methods_test
   SOURCES core/methods/classical_methods_test.cc

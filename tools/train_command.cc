@@ -329,6 +329,11 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--bootstrap", o.bootstrap_fraction,
                  "fraction of each stage trained with log(L + 1)")
       ->capture_default_str();
+  app.add_option("--average-decay", o.weight_average_decay,
+                 "keep an exponential moving average of the weights with this "
+                 "decay (0.99: about the last 100 steps) for validation and "
+                 "the model file; 0 = the last weights")
+      ->capture_default_str();
   app.add_option("--val-fraction", o.val_fraction,
                  "held-out fraction of the pairs")
       ->capture_default_str();

@@ -15,7 +15,7 @@ target_link_libraries(regnet_nn PUBLIC regnet_solver)
 regnet_install_library(regnet_nn nn EXCLUDE
   conv_layer.h depth_network.h distributed_torch.h feature_network.h jacobian_network.h
   jacobian_source.h regnet_model_torch.h torch_geometry.h torch_lm_solver.h
-  torch_photometric_problem.h)
+  torch_photometric_problem.h weight_average.h)
 
 # regnet_nn_torch: the networks (U-Net features, Jacobian prediction, depth
 # basis), the batched LibTorch LM solver, model files, the model problem and
@@ -37,6 +37,7 @@ add_library(regnet_nn_torch OBJECT
   torch_lm_solver.cc
   torch_photometric_problem.cc
   trainer.cc
+  weight_average.cc
 )
 target_link_libraries(regnet_nn_torch
   PUBLIC regnet_nn

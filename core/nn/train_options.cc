@@ -46,6 +46,8 @@ void TrainOptions::Check() const {
       << "distortion bounds must be >= 0";
   REGNET_CHECK(val_fraction >= 0 && val_fraction < 1)
       << "val fraction must be in [0, 1), got " << val_fraction;
+  REGNET_CHECK(weight_average_decay >= 0 && weight_average_decay < 1)
+      << "weight average decay must be in [0, 1), got " << weight_average_decay;
   REGNET_CHECK(max_val_pairs >= 0 && val_every >= 0 && checkpoint_every >= 0)
       << "val / checkpoint intervals must be >= 0";
   REGNET_CHECK(init_path.empty() || resume_path.empty())

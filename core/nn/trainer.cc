@@ -17,6 +17,7 @@
 #include "core/nn/distributed_torch.h"
 #include "core/nn/regnet_model_torch.h"
 #include "core/nn/torch_geometry.h"
+#include "core/nn/weight_average.h"
 #include "core/util/check.h"
 #include "core/util/file_util.h"
 #include "core/util/malloc_tuning.h"
@@ -152,6 +153,10 @@ class TrainerImpl {
     model_->to(device_);
     optimizer_ = std::make_unique<torch::optim::Adam>(
         model_->parameters(), torch::optim::AdamOptions(options.learning_rate));
+    if (options.weight_average_decay > 0) {
+      average_ = std::make_unique<WeightAverage>(model_->parameters(),
+                                                 options.weight_average_decay);
+    }
     // The split: a seeded permutation; the first n_val pairs are held out.
     const size_t n = data.NumPairs();
     size_t n_val = static_cast<size_t>(std::floor(options.val_fraction * n));
@@ -166,6 +171,8 @@ class TrainerImpl {
 
   RegNetModel& model() { return model_; }
   torch::optim::Adam& optimizer() { return *optimizer_; }
+  // The weight average (TrainOptions::weight_average_decay); null when off.
+  WeightAverage* average() { return average_.get(); }
   const std::vector<size_t>& train_indices() const { return train_; }
   const std::vector<size_t>& val_indices() const { return val_; }
 
@@ -283,6 +290,7 @@ class TrainerImpl {
     rec.stage = stage;
     if (val_.empty()) return rec;
     torch::NoGradGuard no_grad;
+    ScopedAveragedWeights averaged(average_.get());
     model_->eval();
     // Each rank validates every world_size-th pair; the sums are added up
     // over the ranks.
@@ -334,6 +342,7 @@ class TrainerImpl {
   NetworkConfig config_;
   RegNetModel model_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<WeightAverage> average_;
   std::vector<size_t> train_, val_;
   std::vector<size_t> perm_;
   int64_t perm_epoch_ = -1;
@@ -365,8 +374,10 @@ std::string Metadata(const TrainOptions& o, const std::string& init_hash,
     << "detach_between_levels=" << (o.detach_between_levels ? 1 : 0) << "\n"
     << "max_pixel_error_percent=" << o.max_pixel_error_percent << "\n"
     << "depth_stage_trains_features=" << (o.depth_stage_trains_features ? 1 : 0)
-    << "\n"
-    << "distortion=" << o.max_rotation_deg << "deg," << o.max_translation_ratio
+    << "\n";
+  if (o.weight_average_decay > 0)
+    s << "weight_average_decay=" << o.weight_average_decay << "\n";
+  s << "distortion=" << o.max_rotation_deg << "deg," << o.max_translation_ratio
     << "\n"
     << "wall_seconds=" << wall << "\n";
   if (val) {
@@ -579,6 +590,7 @@ StepStats TrainStep(const PairSource& data, const TrainOptions& options,
                              &stats, all_reduce_seconds);
   }
   if (learn) trainer->optimizer().step();
+  if (trainer->average()) trainer->average()->Update();
   REGNET_CHECK(std::isfinite(stats.loss))
       << "training diverged at step " << step << " (stage " << stage
       << "): loss " << stats.loss;
@@ -646,6 +658,7 @@ class TrainingRun {
       std::vector<torch::Tensor> params = trainer_.model()->parameters();
       group_->BroadcastFromRankZero(&params);
     }
+    if (WeightAverage* average = trainer_.average()) StartAverage(average);
   }
 
   TrainSummary Run(const std::string& out_path) {
@@ -695,6 +708,10 @@ class TrainingRun {
         summary_.pairs / std::max(summary_.wall_seconds, 1e-9);
     SummariseStageLosses(stage_losses, &summary_);
     if (writes_files_) {
+      // The last weights stay resumable; the model file holds the average.
+      if (trainer_.average() && options_.checkpoint_every > 0)
+        SaveCheckpoint(total);
+      ScopedAveragedWeights averaged(trainer_.average());
       const ModelInfo info =
           SaveModel(trainer_.model(), out_path,
                     Metadata(options_, init_hash_, total,
@@ -716,6 +733,21 @@ class TrainingRun {
     return have_val_ ? &last_val_ : nullptr;
   }
 
+  // The average starts from the weights the run starts from; a resumed run
+  // continues the checkpoint's average.
+  void StartAverage(WeightAverage* average) {
+    if (options_.resume_path.empty()) {
+      average->Reset(resume_.step);
+      return;
+    }
+    const std::string path = options_.resume_path + ".average";
+    REGNET_CHECK(IsFile(path))
+        << options_.resume_path << ": no weight average beside the checkpoint "
+        << "(" << path << "); it was written by a run without weight "
+        << "averaging";
+    average->Load(path, resume_.step);
+  }
+
   // Validates after step `step` and records it; returns the record.
   const ValidationRecord* Validate(int64_t step, int stage) {
     last_val_ = trainer_.Validate(step + 1, stage);
@@ -732,6 +764,8 @@ class TrainingRun {
     std::ostringstream adam;
     torch::save(trainer_.optimizer(), adam);
     WriteFileAtomic(checkpoint_path_ + ".adam", adam.str());
+    if (trainer_.average())
+      trainer_.average()->Save(checkpoint_path_ + ".average");
     SaveModel(trainer_.model(), checkpoint_path_,
               Metadata(options_, init_hash_, steps,
                        resume_.wall_seconds + Elapsed(), LastValidation()));

@@ -124,8 +124,14 @@ struct TrainOptions {
   double val_fraction = 0.05;
   int max_val_pairs = 64;
   int val_every = 200;
-  // Checkpoint (model file + ".adam" optimiser state) every checkpoint_every
-  // steps to checkpoint_path ("" = output path + ".ckpt"); 0 = never.
+  // Keep an exponential moving average of the weights with this decay
+  // (core/nn/weight_average.h; 0 = off): validation and the model file then
+  // use the average, and the run also writes its last checkpoint (the last
+  // weights themselves). 0.99 averages about the last 100 steps.
+  double weight_average_decay = 0.0;
+  // Checkpoint (model file + ".adam" optimiser state, + ".average" with
+  // weight averaging) every checkpoint_every steps to checkpoint_path ("" =
+  // output path + ".ckpt"); 0 = never.
   int checkpoint_every = 500;
   std::string checkpoint_path;
   // Continue from a checkpoint written by a run with the same options.

@@ -270,6 +270,68 @@ TEST(Trainer, SplitDepthStageKeepsTheMonocularCostOffTheFeatures) {
   EXPECT_GT(MaxParameterDifference(*c->fln(), *d->fln()), 0.0);
 }
 
+// Pairs of another source; throws on the read after the first `reads`, as a
+// run that dies part-way would.
+class FailingPairSource : public PairSource {
+ public:
+  FailingPairSource(const PairSource& source, int reads)
+      : source_(source), reads_left_(reads) {}
+  size_t NumPairs() const override { return source_.NumPairs(); }
+  ImagePair Read(size_t index) const override {
+    REGNET_CHECK(reads_left_-- > 0) << "the run was interrupted";
+    return source_.Read(index);
+  }
+
+ private:
+  const PairSource& source_;
+  mutable int reads_left_;
+};
+
+TEST(Trainer, WeightAveragingKeepsTheAverageAndResumesIt) {
+  const std::string dir = test::MakeTempDir("regnet_train");
+  VectorPairSource data(TinyPairs(3, 27));
+  TrainOptions o = QuickOptions({4, 0, 0, 0}, 3);
+  o.learning_rate = 1e-3;
+  o.weight_average_decay = 0.9;
+  o.checkpoint_every = 2;
+  Train(data, o, dir + "/avg.pt");
+  ModelInfo info;
+  const RegNetModel avg = LoadModel(dir + "/avg.pt", torch::kCPU, &info);
+  EXPECT_EQ(info.MetadataValue("weight_average_decay"), "0.9");
+  // The final checkpoint holds the last weights, which differ from the
+  // average; the same run without averaging ends at those last weights.
+  const RegNetModel last = LoadModel(dir + "/avg.pt.ckpt", torch::kCPU, &info);
+  EXPECT_EQ(info.MetadataValue("step"), "4");
+  EXPECT_GT(MaxParameterDifference(*avg, *last), 1e-5);
+  TrainOptions plain = o;
+  plain.weight_average_decay = 0;
+  Train(data, plain, dir + "/plain.pt");
+  const RegNetModel p = LoadModel(dir + "/plain.pt", torch::kCPU, &info);
+  EXPECT_LT(MaxParameterDifference(*p, *last), 1e-6);
+
+  // Interrupted in its third step (batches of 2), resumed from the step-2
+  // checkpoint: the same average as the uninterrupted run.
+  FailingPairSource failing(data, 5);
+  EXPECT_THROW(Train(failing, o, dir + "/cut.pt"), Error);
+  TrainOptions r = o;
+  r.resume_path = dir + "/cut.pt.ckpt";
+  EXPECT_EQ(ReadModelInfo(r.resume_path).MetadataValue("step"), "2");
+  Train(data, r, dir + "/resumed.pt");
+  const RegNetModel resumed =
+      LoadModel(dir + "/resumed.pt", torch::kCPU, &info);
+  EXPECT_LT(MaxParameterDifference(*avg, *resumed), 1e-6);
+  // A checkpoint written without averaging has no average to continue.
+  r.resume_path = dir + "/plain.pt.ckpt";
+  try {
+    Train(data, r, dir + "/bad.pt");
+    ADD_FAILURE() << "resumed an average that was never written";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no weight average"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Trainer, InitStartsFromAModelsWeights) {
   const std::string dir = test::MakeTempDir("regnet_train");
   VectorPairSource data(TinyPairs(2, 23));
