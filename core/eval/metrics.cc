@@ -23,10 +23,10 @@ constexpr double kMinTranslationNorm = 1e-6;
 bool ValidDepth(float z) { return std::isfinite(z) && z > 0.0f; }
 
 // Poses per pass over the pixels (a block of pixels stays in cache for all of
-// them), pixels per block, and poses whose sums are added side by side.
+// them), pixels per block, and poses evaluated side by side (one per lane).
 constexpr int kPosesPerPass = 64;
-constexpr int kPixelBlock = 256;
-constexpr int kSumLanes = 4;
+constexpr int kPixelBlock = 512;
+constexpr int kPoseLanes = 4;
 }  // namespace
 
 double RotationErrorDeg(const Eigen::Matrix3d& r_gt,
@@ -202,66 +202,86 @@ ReprojectionErrorEvaluator::ReprojectionErrorEvaluator(const ImagePair& pair,
 
 namespace {
 
-// Per pixel i < m of a block (x, y, z in cam0; u_gt, v_gt the ground truth's
-// projection): error[i] = |tau(x, T, D) - tau(x, T_gt, D0)| and z1[i] the
-// point's depth in v1. The error of a point behind v1 (z1 <= 0) is
-// meaningless, but then the pose's error is +inf whatever the sum. The
-// arithmetic is Rigid3d::operator* and
-// PinholeCamera::Project with the same operations in the same order, in a
-// loop the compiler vectorises, so the values equal a per-pixel loop's.
-void PixelErrorsScalar(const double* __restrict x, const double* __restrict y,
-                       const double* __restrict z,
-                       const double* __restrict u_gt,
-                       const double* __restrict v_gt, int m,
-                       const Rigid3d& pose, const PinholeCamera& c1,
-                       double* __restrict z1, double* __restrict error) {
-  const Eigen::Matrix3d& r = pose.rotation;
-  const Eigen::Vector3d& t = pose.translation;
-  const double r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0),
-               r11 = r(1, 1), r12 = r(1, 2), r20 = r(2, 0), r21 = r(2, 1),
-               r22 = r(2, 2), t0 = t(0), t1 = t(1), t2 = t(2);
-  const double fx = c1.fx, fy = c1.fy, skew = c1.skew, cx = c1.cx, cy = c1.cy;
-  for (int i = 0; i < m; ++i) {
-    // Eigen's 3x3 product sums the first two rows left to right (its packet
-    // path) and the third as a0 + (a1 + a2) (its scalar reduction).
-    const double a = r00 * x[i] + r01 * y[i] + r02 * z[i] + t0;
-    const double b = r10 * x[i] + r11 * y[i] + r12 * z[i] + t1;
-    const double c = r20 * x[i] + (r21 * y[i] + r22 * z[i]) + t2;
-    const double inv_z = 1.0 / c;
-    const double du = fx * a * inv_z + skew * b * inv_z + cx - u_gt[i];
-    const double dv = fy * b * inv_z + cy - v_gt[i];
-    error[i] = du * du + dv * dv;
-    z1[i] = c;
+// The poses of one group of kPoseLanes, structure of arrays: lane l holds
+// pose l's rotation r[3 * row + col][l] and translation t[k][l]. Lanes past
+// the last pose repeat it (their sums are unused).
+struct PoseGroup {
+  alignas(32) double r[9][kPoseLanes];
+  alignas(32) double t[3][kPoseLanes];
+};
+
+PoseGroup MakePoseGroup(const Rigid3d* poses, int count) {
+  PoseGroup g;
+  for (int l = 0; l < kPoseLanes; ++l) {
+    const Rigid3d& pose = poses[std::min(l, count - 1)];
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col)
+        g.r[3 * row + col][l] = pose.rotation(row, col);
+      g.t[row][l] = pose.translation(row);
+    }
   }
-  // Eigen's packet square root (std::sqrt would keep the loop above scalar
-  // for errno).
-  Eigen::Map<Eigen::ArrayXd> e(error, m);
-  e = e.sqrt();
+  return g;
+}
+
+// For every lane's pose and pixel i < m of a block (x, y, z in cam0; u_gt,
+// v_gt the ground truth's projection): adds |tau(x, T, D) - tau(x, T_gt, D0)|
+// to sum[lane], in pixel order, and counts in behind[lane] the points behind
+// v1 (z1 <= 0; then the pose's error is +inf whatever the sum). The
+// arithmetic is Rigid3d::operator* and PinholeCamera::Project with the same
+// operations in the same order, so the sums equal a per-pixel loop's.
+void AccumulateScalar(const double* x, const double* y, const double* z,
+                      const double* u_gt, const double* v_gt, int m,
+                      const PoseGroup& g, const PinholeCamera& c1, double* sum,
+                      int* behind) {
+  const double fx = c1.fx, fy = c1.fy, skew = c1.skew, cx = c1.cx, cy = c1.cy;
+  for (int l = 0; l < kPoseLanes; ++l) {
+    const double r00 = g.r[0][l], r01 = g.r[1][l], r02 = g.r[2][l],
+                 r10 = g.r[3][l], r11 = g.r[4][l], r12 = g.r[5][l],
+                 r20 = g.r[6][l], r21 = g.r[7][l], r22 = g.r[8][l],
+                 t0 = g.t[0][l], t1 = g.t[1][l], t2 = g.t[2][l];
+    double s = sum[l];
+    int n_behind = 0;
+    for (int i = 0; i < m; ++i) {
+      // Eigen's 3x3 product sums the first two rows left to right (its
+      // packet path) and the third as a0 + (a1 + a2) (its scalar reduction).
+      const double a = r00 * x[i] + r01 * y[i] + r02 * z[i] + t0;
+      const double b = r10 * x[i] + r11 * y[i] + r12 * z[i] + t1;
+      const double c = r20 * x[i] + (r21 * y[i] + r22 * z[i]) + t2;
+      const double inv_z = 1.0 / c;
+      const double du = fx * a * inv_z + skew * b * inv_z + cx - u_gt[i];
+      const double dv = fy * b * inv_z + cy - v_gt[i];
+      s += std::sqrt(du * du + dv * dv);
+      n_behind += !(c > 0.0);
+    }
+    sum[l] = s;
+    behind[l] += n_behind;
+  }
 }
 
 #if defined(REGNET_PIXEL_ERRORS_AVX2)
-// PixelErrorsScalar four pixels at a time with AVX2 (no FMA: every operation
-// rounds as in the scalar loop, in the same order; the square root is IEEE
-// exact in both). Returns the pixels done, a multiple of 4.
-__attribute__((target("avx2"))) int PixelErrorsAvx2(
+// AccumulateScalar with the four pose lanes in one AVX2 register: each
+// lane's operations are the scalar loop's, in its order (no FMA; the square
+// root is IEEE exact in both), and the sums need no horizontal adds.
+__attribute__((target("avx2"))) void AccumulateAvx2(
     const double* x, const double* y, const double* z, const double* u_gt,
-    const double* v_gt, int m, const Rigid3d& pose, const PinholeCamera& c1,
-    double* z1, double* error) {
-  const Eigen::Matrix3d& r = pose.rotation;
-  const Eigen::Vector3d& t = pose.translation;
-  const __m256d r00 = _mm256_set1_pd(r(0, 0)), r01 = _mm256_set1_pd(r(0, 1)),
-                r02 = _mm256_set1_pd(r(0, 2)), r10 = _mm256_set1_pd(r(1, 0)),
-                r11 = _mm256_set1_pd(r(1, 1)), r12 = _mm256_set1_pd(r(1, 2)),
-                r20 = _mm256_set1_pd(r(2, 0)), r21 = _mm256_set1_pd(r(2, 1)),
-                r22 = _mm256_set1_pd(r(2, 2)), t0 = _mm256_set1_pd(t(0)),
-                t1 = _mm256_set1_pd(t(1)), t2 = _mm256_set1_pd(t(2));
+    const double* v_gt, int m, const PoseGroup& g, const PinholeCamera& c1,
+    double* sum, int* behind) {
+  static_assert(kPoseLanes == 4, "one AVX2 register of doubles");
+  const __m256d r00 = _mm256_load_pd(g.r[0]), r01 = _mm256_load_pd(g.r[1]),
+                r02 = _mm256_load_pd(g.r[2]), r10 = _mm256_load_pd(g.r[3]),
+                r11 = _mm256_load_pd(g.r[4]), r12 = _mm256_load_pd(g.r[5]),
+                r20 = _mm256_load_pd(g.r[6]), r21 = _mm256_load_pd(g.r[7]),
+                r22 = _mm256_load_pd(g.r[8]), t0 = _mm256_load_pd(g.t[0]),
+                t1 = _mm256_load_pd(g.t[1]), t2 = _mm256_load_pd(g.t[2]);
   const __m256d fx = _mm256_set1_pd(c1.fx), fy = _mm256_set1_pd(c1.fy),
                 skew = _mm256_set1_pd(c1.skew), cx = _mm256_set1_pd(c1.cx),
-                cy = _mm256_set1_pd(c1.cy), one = _mm256_set1_pd(1.0);
-  int i = 0;
-  for (; i + 4 <= m; i += 4) {
-    const __m256d xi = _mm256_loadu_pd(x + i), yi = _mm256_loadu_pd(y + i),
-                  zi = _mm256_loadu_pd(z + i);
+                cy = _mm256_set1_pd(c1.cy), one = _mm256_set1_pd(1.0),
+                zero = _mm256_setzero_pd();
+  __m256d s = _mm256_loadu_pd(sum), n_behind = zero;
+  for (int i = 0; i < m; ++i) {
+    const __m256d xi = _mm256_broadcast_sd(x + i),
+                  yi = _mm256_broadcast_sd(y + i),
+                  zi = _mm256_broadcast_sd(z + i);
     const __m256d a = _mm256_add_pd(
         _mm256_add_pd(
             _mm256_add_pd(_mm256_mul_pd(r00, xi), _mm256_mul_pd(r01, yi)),
@@ -283,16 +303,20 @@ __attribute__((target("avx2"))) int PixelErrorsAvx2(
             _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(fx, a), inv_z),
                           _mm256_mul_pd(_mm256_mul_pd(skew, b), inv_z)),
             cx),
-        _mm256_loadu_pd(u_gt + i));
+        _mm256_broadcast_sd(u_gt + i));
     const __m256d dv = _mm256_sub_pd(
         _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(fy, b), inv_z), cy),
-        _mm256_loadu_pd(v_gt + i));
-    _mm256_storeu_pd(error + i,
-                     _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(du, du),
-                                                  _mm256_mul_pd(dv, dv))));
-    _mm256_storeu_pd(z1 + i, c);
+        _mm256_broadcast_sd(v_gt + i));
+    s = _mm256_add_pd(s, _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(du, du),
+                                                      _mm256_mul_pd(dv, dv))));
+    // !(c > 0), NaN included.
+    n_behind = _mm256_add_pd(
+        n_behind, _mm256_and_pd(_mm256_cmp_pd(c, zero, _CMP_NGT_UQ), one));
   }
-  return i;
+  _mm256_storeu_pd(sum, s);
+  alignas(32) double counts[kPoseLanes];
+  _mm256_store_pd(counts, n_behind);
+  for (int l = 0; l < kPoseLanes; ++l) behind[l] += static_cast<int>(counts[l]);
 }
 
 bool HasAvx2() {
@@ -301,24 +325,19 @@ bool HasAvx2() {
 }
 #endif
 
-// Per pixel i < m of a block: PixelErrorsScalar's values (with AVX2 where the
-// CPU has it); returns how many points lie behind v1.
-int PixelErrors(const double* x, const double* y, const double* z,
+// AccumulateAvx2 where the CPU has AVX2, else AccumulateScalar (the same
+// sums).
+void Accumulate(const double* x, const double* y, const double* z,
                 const double* u_gt, const double* v_gt, int m,
-                const Rigid3d& pose, const PinholeCamera& c1, double* z1,
-                double* error) {
-  int done = 0;
+                const PoseGroup& g, const PinholeCamera& c1, double* sum,
+                int* behind) {
 #if defined(REGNET_PIXEL_ERRORS_AVX2)
-  if (HasAvx2())
-    done = PixelErrorsAvx2(x, y, z, u_gt, v_gt, m, pose, c1, z1, error);
-#endif
-  if (done < m) {
-    PixelErrorsScalar(x + done, y + done, z + done, u_gt + done, v_gt + done,
-                      m - done, pose, c1, z1 + done, error + done);
+  if (HasAvx2()) {
+    AccumulateAvx2(x, y, z, u_gt, v_gt, m, g, c1, sum, behind);
+    return;
   }
-  int behind = 0;
-  for (int i = 0; i < m; ++i) behind += !(z1[i] > 0.0);
-  return behind;
+#endif
+  AccumulateScalar(x, y, z, u_gt, v_gt, m, g, c1, sum, behind);
 }
 
 }  // namespace
@@ -330,36 +349,26 @@ std::vector<ReprojectionError> ReprojectionErrorEvaluator::Compute(
   std::vector<ReprojectionError> out(num_poses);
   const int passes = (num_poses + kPosesPerPass - 1) / kPosesPerPass;
   // Each pass takes up to kPosesPerPass poses through the pixels block by
-  // block; every pose's sum still runs over the pixels in order.
+  // block (a block stays in cache for all of them); every pose's sum still
+  // runs over the pixels in order.
   ParallelFor(passes, num_threads, [&](int pass) {
     const int first = pass * kPosesPerPass;
     const int count = std::min(num_poses, first + kPosesPerPass) - first;
-    // Lanes padded to whole groups of kSumLanes (padding sums are unused).
-    const int lanes = (count + kSumLanes - 1) / kSumLanes * kSumLanes;
-    std::vector<double> sum(lanes, 0.0);
-    std::vector<int> behind(lanes, 0);
-    std::vector<double> error(static_cast<size_t>(kPixelBlock) * lanes, 0.0);
-    std::vector<double> z1(kPixelBlock);
+    const int groups = (count + kPoseLanes - 1) / kPoseLanes;
+    std::vector<PoseGroup> group(groups);
+    for (int k = 0; k < groups; ++k) {
+      const int lane0 = first + k * kPoseLanes;
+      group[k] = MakePoseGroup(&poses[lane0],
+                               std::min(kPoseLanes, first + count - lane0));
+    }
+    std::vector<double> sum(groups * kPoseLanes, 0.0);
+    std::vector<int> behind(groups * kPoseLanes, 0);
     for (int b0 = 0; b0 < n; b0 += kPixelBlock) {
       const int m = std::min(n, b0 + kPixelBlock) - b0;
-      for (int k = 0; k < count; ++k) {
-        behind[k] +=
-            PixelErrors(x_.data() + b0, y_.data() + b0, z_.data() + b0,
-                        u_.data() + b0, v_.data() + b0, m, poses[first + k],
-                        camera1_, z1.data(), error.data() + k * kPixelBlock);
-      }
-      // In pixel order per pose, kSumLanes independent sums at a time.
-      for (int k = 0; k < lanes; k += kSumLanes) {
-        double s[kSumLanes];
-        const double* e[kSumLanes];
-        for (int l = 0; l < kSumLanes; ++l) {
-          s[l] = sum[k + l];
-          e[l] = error.data() + (k + l) * kPixelBlock;
-        }
-        for (int i = 0; i < m; ++i) {
-          for (int l = 0; l < kSumLanes; ++l) s[l] += e[l][i];
-        }
-        for (int l = 0; l < kSumLanes; ++l) sum[k + l] = s[l];
+      for (int k = 0; k < groups; ++k) {
+        Accumulate(x_.data() + b0, y_.data() + b0, z_.data() + b0,
+                   u_.data() + b0, v_.data() + b0, m, group[k], camera1_,
+                   sum.data() + k * kPoseLanes, behind.data() + k * kPoseLanes);
       }
     }
     for (int k = 0; k < count; ++k)
