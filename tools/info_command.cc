@@ -62,8 +62,11 @@ double RotationAngleDeg(const Eigen::Matrix3d& r) {
 PairInfo Describe(const ImagePair& pair) {
   PairInfo info;
   info.name = pair.name;
-  info.width = pair.v0.image.width();
-  info.height = pair.v0.image.height();
+  // Without decoded pixels (PairDataset::ReadPairGeometry) the depth has the
+  // image's size.
+  const bool pixels = !pair.v0.image.empty();
+  info.width = pixels ? pair.v0.image.width() : pair.v0.depth.width();
+  info.height = pixels ? pair.v0.image.height() : pair.v0.depth.height();
   info.camera = pair.v0.camera;
   info.depth0 = ComputeDepthStats(pair.v0.depth);
   info.depth1 = ComputeDepthStats(pair.v1.depth);
@@ -152,8 +155,9 @@ void InfoCommand(const InfoCommandOptions& options) {
   auto dataset = OpenDataset(options.path, options.dataset);
   const int n = static_cast<int>(dataset->NumPairs());
   std::vector<PairInfo> infos(n);
-  ParallelFor(n, options.jobs,
-              [&](int i) { infos[i] = Describe(dataset->ReadPair(i)); });
+  ParallelFor(n, options.jobs, [&](int i) {
+    infos[i] = Describe(dataset->ReadPairGeometry(i));
+  });
   if (options.json) {
     PrintJson(infos);
   } else {

@@ -25,6 +25,13 @@ class PairDataset {
   // Reads and decodes pair `index`; throws regnet::Error naming the file, the
   // pair and what was wrong.
   virtual ImagePair ReadPair(size_t index) const = 0;
+  // ReadPair for callers that need no pixels (`regnet info`): formats that
+  // can skip decoding the images (DeMoN .h5) leave them empty, and then the
+  // depth has their size. Everything else is read and checked as ReadPair
+  // does.
+  virtual ImagePair ReadPairGeometry(size_t index) const {
+    return ReadPair(index);
+  }
   // Index of the pair with this name; throws when absent.
   size_t IndexOf(const std::string& name) const;
 };

@@ -96,14 +96,11 @@ ImageF DecodeLz4HalfDepth(const void* data, size_t size, int width, int height,
       << context << ": LZ4 block decompresses to " << got
       << " bytes, expected h*w*2 = " << expected << " for extents " << height
       << " x " << width;
+  // Little-endian float16, as on x86 and ARM.
+  std::vector<uint16_t> halves(static_cast<size_t>(width) * height);
+  std::memcpy(halves.data(), raw.data(), expected);
   ImageF depth(width, height, 1);
-  float* out = depth.data();
-  for (size_t i = 0; i < depth.size(); ++i) {
-    uint16_t h;
-    std::memcpy(&h, raw.data() + 2 * i, 2);  // little-endian, as on x86/ARM
-    const float z = HalfToFloat(h);
-    out[i] = (std::isfinite(z) && z > 0.f) ? z : 0.f;
-  }
+  HalvesToDepth(halves.data(), halves.size(), depth.data());
   return depth;
 }
 
@@ -111,6 +108,11 @@ namespace {
 
 inline uint16_t DepthToHalf(float z) {
   return (std::isfinite(z) && z > 0.f) ? FloatToHalf(z) : 0;
+}
+
+inline float HalfToDepth(uint16_t h) {
+  const float z = HalfToFloat(h);
+  return (std::isfinite(z) && z > 0.f) ? z : 0.f;
 }
 
 }  // namespace
@@ -146,12 +148,36 @@ __attribute__((target("avx,f16c"))) void DepthToHalvesF16c(const float* depth,
   }
   for (; i < n; ++i) halves[i] = DepthToHalf(depth[i]);
 }
+
+// vcvtph2ps is exact (subnormals, inf and NaN included); lanes that are not
+// finite and > 0 are masked to +0.
+__attribute__((target("avx,f16c"))) void HalvesToDepthF16c(
+    const uint16_t* halves, size_t n, float* depth) {
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 z = _mm256_cvtph_ps(
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(halves + i)));
+    const __m256 valid = _mm256_and_ps(_mm256_cmp_ps(z, zero, _CMP_GT_OQ),
+                                       _mm256_cmp_ps(z, inf, _CMP_LT_OQ));
+    _mm256_storeu_ps(depth + i, _mm256_and_ps(z, valid));
+  }
+  for (; i < n; ++i) depth[i] = HalfToDepth(halves[i]);
+}
 #else
 bool HasF16c() { return false; }
 void DepthToHalvesF16c(const float* depth, size_t n, uint16_t* halves) {
   DepthToHalvesPortable(depth, n, halves);
 }
+void HalvesToDepthF16c(const uint16_t* halves, size_t n, float* depth) {
+  HalvesToDepthPortable(halves, n, depth);
+}
 #endif
+
+void HalvesToDepthPortable(const uint16_t* halves, size_t n, float* depth) {
+  for (size_t i = 0; i < n; ++i) depth[i] = HalfToDepth(halves[i]);
+}
 
 #if defined(__SSE2__)
 namespace {
@@ -207,6 +233,14 @@ void DepthToHalvesPortable(const float* depth, size_t n, uint16_t* halves) {
 
 }  // namespace internal
 
+void HalvesToDepth(const uint16_t* halves, size_t n, float* depth) {
+  if (internal::HasF16c()) {
+    internal::HalvesToDepthF16c(halves, n, depth);
+  } else {
+    internal::HalvesToDepthPortable(halves, n, depth);
+  }
+}
+
 void DepthToHalves(const float* depth, size_t n, uint16_t* halves) {
   if (internal::HasF16c()) {
     internal::DepthToHalvesF16c(depth, n, halves);
@@ -239,13 +273,22 @@ std::vector<uint8_t> EncodeLz4HalfDepth(const ImageF& depth) {
   return std::vector<uint8_t>(compressed.data(), compressed.data() + n);
 }
 
+WebpSize ReadWebpSize(const void* data, size_t size,
+                      const std::string& context) {
+  WebpSize s;
+  REGNET_CHECK(size > 0 &&
+               WebPGetInfo(static_cast<const uint8_t*>(data), size, &s.width,
+                           &s.height) &&
+               s.width > 0 && s.height > 0)
+      << context << ": not a valid WebP image (" << size << " bytes)";
+  return s;
+}
+
 ImageRgb8 DecodeWebp(const void* data, size_t size,
                      const std::string& context) {
   const auto* bytes = static_cast<const uint8_t*>(data);
-  int width = 0, height = 0;
-  REGNET_CHECK(size > 0 && WebPGetInfo(bytes, size, &width, &height) &&
-               width > 0 && height > 0)
-      << context << ": not a valid WebP image (" << size << " bytes)";
+  const WebpSize s = ReadWebpSize(data, size, context);
+  const int width = s.width, height = s.height;
   ImageRgb8 image(width, height, 3);
   REGNET_CHECK(WebPDecodeRGBInto(bytes, size, image.data(), image.size(),
                                  width * 3) != nullptr)

@@ -24,12 +24,19 @@ float HalfToFloat(uint16_t half);
 // CPU has it; every path gives FloatToHalf's bits.
 void DepthToHalves(const float* depth, size_t n, uint16_t* halves);
 
+// The depth DecodeLz4HalfDepth reads from each of `n` float16: HalfToFloat
+// where that is finite and > 0, else 0 (invalid). Uses F16C where the CPU has
+// it; every path gives the same bits.
+void HalvesToDepth(const uint16_t* halves, size_t n, float* depth);
+
 namespace internal {
-// The paths behind DepthToHalves, for tests. The F16C one may only be called
-// where HasF16c().
+// The paths behind DepthToHalves and HalvesToDepth, for tests. The F16C ones
+// may only be called where HasF16c().
 bool HasF16c();
 void DepthToHalvesF16c(const float* depth, size_t n, uint16_t* halves);
 void DepthToHalvesPortable(const float* depth, size_t n, uint16_t* halves);
+void HalvesToDepthF16c(const uint16_t* halves, size_t n, float* depth);
+void HalvesToDepthPortable(const uint16_t* halves, size_t n, float* depth);
 }  // namespace internal
 
 // Decompresses a raw LZ4 block that must expand to exactly width * height * 2
@@ -44,6 +51,13 @@ std::vector<uint8_t> EncodeLz4HalfDepth(const ImageF& depth);
 
 // Decodes a WebP file into RGB8 (alpha, if any, is dropped).
 ImageRgb8 DecodeWebp(const void* data, size_t size, const std::string& context);
+// The width and height a WebP file's header gives, without decoding it.
+struct WebpSize {
+  int width = 0;
+  int height = 0;
+};
+WebpSize ReadWebpSize(const void* data, size_t size,
+                      const std::string& context);
 // Encodes RGB8 as WebP: lossy with `quality` in [0, 100], or lossless (the
 // image then decodes bit-identically). `method` is libwebp's lossy effort in
 // [0, 6] (4, the default, gives the bytes of WebPEncodeRGB); lossless

@@ -106,8 +106,9 @@ RawView ReadRawView(hid_t t0, int view_index, const std::string& context) {
   return raw;
 }
 
-// Decodes one view outside the HDF5 lock.
-Frame DecodeView(const RawView& raw) {
+// Decodes one view outside the HDF5 lock; without `decode_image` the image
+// stays empty (its header is still checked against the depth's size).
+Frame DecodeView(const RawView& raw, bool decode_image) {
   Frame frame;
   const std::vector<double>& c = raw.camera;
   for (double v : c) {
@@ -130,16 +131,23 @@ Frame DecodeView(const RawView& raw) {
   }
   frame.cam_from_world.translation = Eigen::Vector3d(c[14], c[15], c[16]);
 
-  frame.image = DecodeWebp(raw.image_bytes.data(), raw.image_bytes.size(),
-                           raw.context + "/image");
+  WebpSize image_size;
+  if (decode_image) {
+    frame.image = DecodeWebp(raw.image_bytes.data(), raw.image_bytes.size(),
+                             raw.context + "/image");
+    image_size = {frame.image.width(), frame.image.height()};
+  } else {
+    image_size = ReadWebpSize(raw.image_bytes.data(), raw.image_bytes.size(),
+                              raw.context + "/image");
+  }
   frame.depth = DecodeLz4HalfDepth(raw.depth_bytes.data(),
                                    raw.depth_bytes.size(), raw.depth_width,
                                    raw.depth_height, raw.context + "/depth");
-  REGNET_CHECK(frame.depth.width() == frame.image.width() &&
-               frame.depth.height() == frame.image.height())
+  REGNET_CHECK(frame.depth.width() == image_size.width &&
+               frame.depth.height() == image_size.height)
       << raw.context << ": depth extents " << frame.depth.height() << " x "
-      << frame.depth.width() << " differ from the image's "
-      << frame.image.height() << " x " << frame.image.width();
+      << frame.depth.width() << " differ from the image's " << image_size.height
+      << " x " << image_size.width;
   if (raw.ray_length) {
     // z = ray length / |K^-1 (x + 0.5, y + 0.5, 1)| (pixel centres).
     const Eigen::Matrix3d k_inv = frame.camera.KInverse();
@@ -176,7 +184,13 @@ class DemonH5Dataset : public PairDataset {
   const std::string& path() const override { return path_; }
   const std::vector<std::string>& PairNames() const override { return names_; }
 
-  ImagePair ReadPair(size_t index) const override {
+  ImagePair ReadPair(size_t index) const override { return Read(index, true); }
+  ImagePair ReadPairGeometry(size_t index) const override {
+    return Read(index, false);
+  }
+
+ private:
+  ImagePair Read(size_t index, bool decode_images) const {
     REGNET_CHECK(index < entries_.size())
         << path_ << ": pair index " << index << " out of range ("
         << entries_.size() << " pairs)";
@@ -194,12 +208,11 @@ class DemonH5Dataset : public PairDataset {
     }
     ImagePair pair;
     pair.name = names_[index];
-    pair.v0 = DecodeView(raw0);
-    pair.v1 = DecodeView(raw1);
+    pair.v0 = DecodeView(raw0, decode_images);
+    pair.v1 = DecodeView(raw1, decode_images);
     return pair;
   }
 
- private:
   // Lists the pairs; runs under the HDF5 lock.
   void Open() {
     const htri_t is_hdf5 = H5Fis_hdf5(path_.c_str());

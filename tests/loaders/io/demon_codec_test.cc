@@ -222,6 +222,38 @@ ImageF MakeDepth(int w, int h) {
   return depth;
 }
 
+// Every float16 bit pattern, at every offset into the array (the vector
+// loop and its tail): each path gives HalfToFloat of the valid ones, +0 for
+// zero, negative, inf and NaN, bit for bit.
+TEST(HalvesToDepth, EveryHalfOnEveryPath) {
+  std::vector<uint16_t> halves(65536 + 7);
+  for (size_t i = 0; i < halves.size(); ++i)
+    halves[i] = static_cast<uint16_t>(i % 65536);
+  using Path = void (*)(const uint16_t*, size_t, float*);
+  std::vector<std::pair<const char*, Path>> paths = {
+      {"dispatched", HalvesToDepth},
+      {"portable", internal::HalvesToDepthPortable}};
+  if (internal::HasF16c()) {
+    paths.emplace_back("f16c", internal::HalvesToDepthF16c);
+  }
+  for (const auto& [name, path] : paths) {
+    for (size_t offset : {0, 3}) {
+      const size_t n = halves.size() - offset;
+      std::vector<float> got(n, -1.f);
+      path(halves.data() + offset, n, got.data());
+      for (size_t i = 0; i < n; ++i) {
+        const float f = HalfToFloat(halves[offset + i]);
+        const float want = (std::isfinite(f) && f > 0.f) ? f : 0.f;
+        uint32_t got_bits, want_bits;
+        std::memcpy(&got_bits, &got[i], 4);
+        std::memcpy(&want_bits, &want, 4);
+        ASSERT_EQ(got_bits, want_bits)
+            << name << " path, half 0x" << std::hex << halves[offset + i];
+      }
+    }
+  }
+}
+
 TEST(Lz4HalfDepth, RoundTripsToHalfPrecision) {
   ImageF depth = MakeDepth(37, 23);
   depth.at(0, 0) = 0.f;

@@ -111,6 +111,15 @@ TEST(DemonH5Writer, LosslessRoundTrip) {
     }
     ExpectSameCamera(got.v0, want.v0);
     ExpectSameCamera(got.v1, want.v1);
+    // Without the pixels: everything else as ReadPair gives it.
+    const ImagePair geometry =
+        dataset->ReadPairGeometry(dataset->IndexOf(want.name));
+    EXPECT_TRUE(geometry.v0.image.empty());
+    EXPECT_TRUE(geometry.v1.image.empty());
+    EXPECT_EQ(geometry.v0.depth, got.v0.depth);
+    EXPECT_EQ(geometry.v1.depth, got.v1.depth);
+    ExpectSameCamera(geometry.v0, want.v0);
+    ExpectSameCamera(geometry.v1, want.v1);
   }
 }
 
@@ -341,9 +350,15 @@ class DemonH5File : public ::testing::Test {
     Close();
     return OpenDemonH5Dataset(path_);
   }
-  std::string ErrorOf(size_t index) {
+  // The error of ReadPair(index) (of ReadPairGeometry with `geometry`).
+  std::string ErrorOf(size_t index, bool geometry = false) {
     try {
-      Open()->ReadPair(index);
+      auto dataset = Open();
+      if (geometry) {
+        dataset->ReadPairGeometry(index);
+      } else {
+        dataset->ReadPair(index);
+      }
     } catch (const Error& e) {
       return e.what();
     }
@@ -453,12 +468,14 @@ TEST_F(DemonH5File, ExtentsMismatchIsNamed) {
   std::vector<ViewSpec> views = TwoViews(1);
   views[0].extents_width_delta = 1;
   PutScene(file_, "bad", views, {0, 1});
-  const std::string msg = ErrorOf(0);
-  EXPECT_NE(
-      msg.find("pair 'bad': v0/depth: LZ4 block decompresses to 240 bytes, "
-               "expected h*w*2 = 260"),
-      std::string::npos)
-      << msg;
+  for (bool geometry : {false, true}) {
+    const std::string msg = ErrorOf(0, geometry);
+    EXPECT_NE(
+        msg.find("pair 'bad': v0/depth: LZ4 block decompresses to 240 bytes, "
+                 "expected h*w*2 = 260"),
+        std::string::npos)
+        << msg;
+  }
 }
 
 TEST_F(DemonH5File, CorruptPayloadsAreNamed) {
