@@ -287,6 +287,18 @@ class OpenCvRgbdMethod : public internal::TimedMethod {
   ClassicalOptions classical_;
 };
 
+// How many of the inlier points lie in front of v1 (z > 0) at the pose.
+int InliersInFront(const std::vector<cv::Point3d>& object,
+                   const std::vector<int>& inliers,
+                   const Rigid3d& cam1_from_cam0) {
+  int n = 0;
+  for (int i : inliers) {
+    const cv::Point3d& p = object[i];
+    n += (cam1_from_cam0 * Eigen::Vector3d(p.x, p.y, p.z)).z() > 0.0;
+  }
+  return n;
+}
+
 // SIFT keypoints and descriptors of one grey image.
 struct SiftFeatures {
   std::vector<cv::KeyPoint> keypoints;
@@ -452,11 +464,15 @@ class SiftMethod : public internal::TimedMethod {
     }
     cv::Mat rvec, tvec;
     std::vector<int> inliers;
+    // SQPnP (Terzakis and Lourakis, ECCV 2020) for the samples and the
+    // inliers: the iterative solver's minimisation of the image error alone
+    // may return the mirror solution with every point behind v1, whose
+    // projections are the same (far, nearly planar scenes).
     const bool ok = cv::solvePnPRansac(
         object, image, CvCameraMatrix(pair.v1.camera, CV_64F), cv::noArray(),
         rvec, tvec, false, classical_.ransac_iterations,
         static_cast<float>(classical_.pnp_threshold_px),
-        classical_.ransac_confidence, inliers, cv::SOLVEPNP_ITERATIVE);
+        classical_.ransac_confidence, inliers, cv::SOLVEPNP_SQPNP);
     const int num_inliers = static_cast<int>(inliers.size());
     if (!ok || num_inliers < classical_.min_pnp_points) {
       return FailureResult(init, "pair '" + pair.name +
@@ -473,6 +489,13 @@ class SiftMethod : public internal::TimedMethod {
       return FailureResult(init, "pair '" + pair.name +
                                      "': solvePnPRansac gave a "
                                      "non-finite pose");
+    }
+    const int in_front = InliersInFront(object, inliers, result.cam1_from_cam0);
+    if (in_front < classical_.min_pnp_points) {
+      return FailureResult(
+          init, "pair '" + pair.name + "': solvePnPRansac's pose puts " +
+                    std::to_string(num_inliers - in_front) + " of its " +
+                    std::to_string(num_inliers) + " inliers behind v1");
     }
     result.summary.termination = TerminationType::kConverged;
     result.summary.message = std::to_string(n) + " lifted matches, " +

@@ -41,8 +41,9 @@
 //   therefore not meaningful. The initial pose is not used; no depth is needed
 //   (runs in mono mode).
 // - sift-pnp: the same matches, v0's keypoints lifted with D0 (the depth at the
-//   keypoint's pixel, valid ones only), cv::solvePnPRansac into v1's camera
-//   (metric pose). The initial pose is not used (RANSAC's minimal solver).
+//   keypoint's pixel, valid ones only), cv::solvePnPRansac with SQPnP into v1's
+//   camera (metric pose); a pose that puts its inliers behind v1 is a failure.
+//   The initial pose is not used (RANSAC's minimal solver).
 
 #include <memory>
 

@@ -96,6 +96,26 @@ TEST(RealDataRegistrationTest, OpenCvRgbdLowersReprojectionErrorOnMostPairs) {
       << " failures";
 }
 
+// Two TUM RGB-D pairs of a far, nearly planar ceiling under 17-26 deg of
+// rotation, where PnP's iterative solver finds the mirror pose with every
+// inlier behind v1 (rotation error 153-180 deg): sift-pnp registers both to
+// about a degree.
+TEST(RealDataRegistrationTest, SiftPnpAvoidsTheMirrorPose) {
+  REGNET_REQUIRE_SHARED(rgbd, "data/demon/rgbd_dev.h5");
+  auto dataset = OpenDataset(rgbd);
+  auto method = CreateRegistrationMethod("sift-pnp", MethodOptions());
+  for (const char* name : {"rgbd_test_00020", "rgbd_test_00028"}) {
+    SCOPED_TRACE(name);
+    const ImagePair pair = dataset->ReadPair(dataset->IndexOf(name));
+    const RegistrationResult r = method->Register(pair, Rigid3d::Identity());
+    ASSERT_TRUE(r.summary.usable()) << r.summary.message;
+    EXPECT_LT(RotationErrorDeg(pair.cam1_from_cam0().rotation,
+                               r.cam1_from_cam0.rotation),
+              3.0);
+    EXPECT_LT(ReprojectionErrorPercent(pair, r.cam1_from_cam0), 5.0);
+  }
+}
+
 TEST(RealDataRegistrationTest, PairsWithoutDepthAreReportedNotHidden) {
   REGNET_REQUIRE_SHARED(rgbd, "data/demon/rgbd_dev.h5");
   ImagePair pair = OpenDataset(rgbd)->ReadPair(0);
