@@ -46,3 +46,7 @@ target_link_libraries(regnet_nn_torch
 # the build defines USE_C10D_GLOO; its headers come from libgloo-dev.
 set_source_files_properties(distributed_torch.cc PROPERTIES
   COMPILE_DEFINITIONS USE_C10D_GLOO)
+# The one-pass Jacobian must round as the tensor expression does: no fused
+# multiply-add contraction (the default on targets with FMA in the baseline).
+set_source_files_properties(jacobian_source.cc PROPERTIES
+  COMPILE_OPTIONS -ffp-contract=off)

@@ -47,7 +47,7 @@ torch::Tensor ForwardConv(torch::nn::Conv2d& conv, const torch::Tensor& x) {
     conv_padding = {0, 0};
   }
   return at::mkldnn_convolution(
-      input.contiguous(), c.weight,
+      input.contiguous(input.suggest_memory_format()), c.weight,
       c.bias.defined() ? c10::optional<at::Tensor>(c.bias) : c10::nullopt,
       conv_padding, *o.stride(), *o.dilation(), o.groups());
 }

@@ -66,7 +66,10 @@ torch::Tensor JacobianNetworkImpl::forward(const torch::Tensor& f1,
   torch::Tensor x = F::leaky_relu(
       ForwardConv(input_, torch::cat({f1, f2_warped, coords}, 1)), kAct);
   for (auto& block : blocks_) x = block(x);
-  return ForwardConv(output_, x);
+  // Channels-last output (same shape): LearnedJacobian's [B, H, W, C, k] view
+  // of it is then contiguous, so the residual sum streams memory instead of
+  // transposing the largest tensor of the level.
+  return ForwardConv(output_, x.contiguous(at::MemoryFormat::ChannelsLast));
 }
 
 LearnedJacobian::LearnedJacobian(JacobianNetwork network, JacobianMode mode,
@@ -95,10 +98,8 @@ at::Tensor LearnedJacobian::PoseJacobian(const WarpState& state) {
   constexpr double kResidualScale = 0.01;
   if (mode_ == JacobianMode::kLearnedPose) {
     if (!residual_) return out.contiguous();
-    // The numerical Jacobian is a fresh tensor: add the correction in place.
-    return numerical_.PoseJacobian(state)
-        .to(out.dtype())
-        .add_(kResidualScale * out);
+    return ChainPoseJacobian(NumericalFeatureGradient(state.f2, state.uv),
+                             state.duv_ddelta, out, kResidualScale);
   }
   out = out.contiguous();
   if (residual_) {

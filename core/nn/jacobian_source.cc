@@ -1,6 +1,7 @@
 #include "core/nn/jacobian_source.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 
 #include "core/nn/torch_geometry.h"
 #include "core/util/check.h"
@@ -41,8 +42,12 @@ at::Tensor FeaturesWithCentralDifferences(const at::Tensor& f2) {
   return at::cat({f2, gu, gv}, 1);
 }
 
-at::Tensor ChainPoseJacobian(const at::Tensor& df2_duv,
-                             const at::Tensor& duv_ddelta) {
+namespace internal {
+
+at::Tensor ChainPoseJacobianTensorOps(const at::Tensor& df2_duv,
+                                      const at::Tensor& duv_ddelta,
+                                      const at::Tensor& correction,
+                                      double correction_scale) {
   // Eq. 5: dr/dT = -[df2/du df2/dv] [du/dT dv/dT]^T.
   // Broadcast multiply-add instead of a batched [C,2] x [2,6] matmul per pixel
   // (much faster on the CPU). The minus goes on the small d(u,v)/dT factor and
@@ -52,7 +57,82 @@ at::Tensor ChainPoseJacobian(const at::Tensor& df2_duv,
       -duv_ddelta.to(df2_duv.scalar_type()).unsqueeze(3);  // [B,H,W,1,2,6]
   at::Tensor j = df2_duv.select(-1, 0).unsqueeze(-1) * d.select(4, 0);
   j.add_(df2_duv.select(-1, 1).unsqueeze(-1) * d.select(4, 1));
+  if (correction.defined()) {
+    j = j.to(correction.scalar_type()).add_(correction_scale * correction);
+  }
   return j;
+}
+
+}  // namespace internal
+
+namespace {
+
+bool FusableOnCpu(const at::Tensor& t) {
+  return t.is_cpu() && t.scalar_type() == at::kFloat &&
+         !(t.requires_grad() && at::GradMode::is_enabled());
+}
+
+// ChainPoseJacobianTensorOps for CPU float tensors outside autograd, one pixel
+// [b, h, w] at a time: j = (a_u * -d_u) + (a_v * -d_v) [+ scale * corr], each
+// product and sum rounded to float in the tensor expression's order.
+at::Tensor ChainPoseJacobianCpu(const at::Tensor& df2_duv,
+                                const at::Tensor& duv_ddelta,
+                                const at::Tensor& correction,
+                                double correction_scale) {
+  const int64_t b = df2_duv.size(0), h = df2_duv.size(1), w = df2_duv.size(2),
+                c = df2_duv.size(3);
+  const at::Tensor duv = duv_ddelta.to(at::kFloat).contiguous();
+  at::Tensor j = at::empty({b, h, w, c, 6}, df2_duv.options());
+  const float* a = df2_duv.data_ptr<float>();
+  const auto as = df2_duv.strides();
+  const float* corr =
+      correction.defined() ? correction.data_ptr<float>() : nullptr;
+  const auto cs =
+      correction.defined() ? correction.strides() : at::IntArrayRef(as);
+  const float scale = static_cast<float>(correction_scale);
+  const float* d = duv.data_ptr<float>();
+  float* out = j.data_ptr<float>();
+  at::parallel_for(0, b * h * w, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t p = begin; p < end; ++p) {
+      const int64_t pb = p / (h * w), ph = p / w % h, pw = p % w;
+      float du[6], dv[6];
+      for (int k = 0; k < 6; ++k) {
+        du[k] = -d[p * 12 + k];
+        dv[k] = -d[p * 12 + 6 + k];
+      }
+      const float* ap = a + pb * as[0] + ph * as[1] + pw * as[2];
+      float* op = out + p * c * 6;
+      for (int64_t ch = 0; ch < c; ++ch) {
+        const float au = ap[ch * as[3]], av = ap[ch * as[3] + as[4]];
+        for (int k = 0; k < 6; ++k) op[ch * 6 + k] = au * du[k] + av * dv[k];
+      }
+      if (corr == nullptr) continue;
+      const float* cp = corr + pb * cs[0] + ph * cs[1] + pw * cs[2];
+      for (int64_t ch = 0; ch < c; ++ch) {
+        for (int k = 0; k < 6; ++k)
+          op[ch * 6 + k] += scale * cp[ch * cs[3] + k * cs[4]];
+      }
+    }
+  });
+  return j;
+}
+
+}  // namespace
+
+at::Tensor ChainPoseJacobian(const at::Tensor& df2_duv,
+                             const at::Tensor& duv_ddelta,
+                             const at::Tensor& correction,
+                             double correction_scale) {
+  const bool fusable =
+      FusableOnCpu(df2_duv) && duv_ddelta.is_cpu() &&
+      !(duv_ddelta.requires_grad() && at::GradMode::is_enabled()) &&
+      (!correction.defined() || FusableOnCpu(correction));
+  if (!fusable) {
+    return internal::ChainPoseJacobianTensorOps(df2_duv, duv_ddelta, correction,
+                                                correction_scale);
+  }
+  return ChainPoseJacobianCpu(df2_duv, duv_ddelta, correction,
+                              correction_scale);
 }
 
 at::Tensor DepthFromBasis(const at::Tensor& bases, const at::Tensor& weights) {

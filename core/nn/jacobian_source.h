@@ -58,9 +58,24 @@ at::Tensor NumericalFeatureGradient(const at::Tensor& f2, const at::Tensor& uv);
 at::Tensor FeaturesWithCentralDifferences(const at::Tensor& f2);
 
 // Eq. 5: dr/d delta = -df2/d(u,v) * d(u,v)/d delta.
-// df2_duv [B,H,W,C,2], duv_ddelta [B,H,W,2,6] -> [B,H,W,C,6].
+// df2_duv [B,H,W,C,2], duv_ddelta [B,H,W,2,6] -> [B,H,W,C,6]; with a
+// `correction` [B,H,W,C,6], plus correction_scale * correction (the learned
+// residual). CPU float tensors outside autograd take one pass that writes the
+// result once; every other input the tensor expression. Both give the same
+// floats: each lane -(a d_u) ... is rounded in the same order.
 at::Tensor ChainPoseJacobian(const at::Tensor& df2_duv,
-                             const at::Tensor& duv_ddelta);
+                             const at::Tensor& duv_ddelta,
+                             const at::Tensor& correction = at::Tensor(),
+                             double correction_scale = 0.0);
+
+namespace internal {
+// ChainPoseJacobian through the tensor expression, whatever the input (for
+// tests of the one-pass path).
+at::Tensor ChainPoseJacobianTensorOps(const at::Tensor& df2_duv,
+                                      const at::Tensor& duv_ddelta,
+                                      const at::Tensor& correction,
+                                      double correction_scale);
+}  // namespace internal
 
 // Eq. 6 for D = ReLU(w^T B): dr/dw = -df2/d(u,v) * d(u,v)/dD * dD/dw with
 // dD/dw_n = B_n where w^T B > 0, else 0.

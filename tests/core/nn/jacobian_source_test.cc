@@ -81,6 +81,29 @@ TEST(ChainPoseJacobian, IsMinusTheChainRule) {
   EXPECT_NEAR(j[1][2][3][4][5].item<double>(), ref, 1e-12);
 }
 
+// The one-pass CPU path gives the tensor expression's floats bit for bit, on
+// the strided views the solver hands it (the f2 gradient and the JPN output
+// are permuted views), with and without the learned correction; inputs that
+// need gradients take the tensor expression.
+TEST(ChainPoseJacobian, OnePassEqualsTheTensorExpressionBitForBit) {
+  const at::Tensor df =
+      at::randn({3, 5, 4, 7, 2}, at::kFloat).permute({0, 2, 3, 1, 4});
+  const at::Tensor duv = at::randn({3, 4, 7, 2, 6}, at::kDouble);
+  const at::Tensor corr =
+      at::randn({3, 5, 6, 4, 7}, at::kFloat).permute({0, 3, 4, 1, 2});
+  ASSERT_FALSE(df.is_contiguous());
+  EXPECT_TRUE(at::equal(
+      ChainPoseJacobian(df, duv),
+      internal::ChainPoseJacobianTensorOps(df, duv, at::Tensor(), 0.0)));
+  EXPECT_TRUE(
+      at::equal(ChainPoseJacobian(df, duv, corr, 0.01),
+                internal::ChainPoseJacobianTensorOps(df, duv, corr, 0.01)));
+  // Autograd: the correction's gradient is the scale, everywhere.
+  const at::Tensor leaf = corr.detach().clone().requires_grad_(true);
+  ChainPoseJacobian(df, duv, leaf, 0.5).sum().backward();
+  EXPECT_TRUE(at::allclose(leaf.grad(), at::full_like(leaf, 0.5)));
+}
+
 // r(T) = f1 - f2(tau(x, T, D)) on a smooth image; its finite-difference
 // Jacobian is what Eq. 5 + 7 approximate.
 struct Problem {
