@@ -67,9 +67,12 @@ at::Tensor ChainPoseJacobianTensorOps(const at::Tensor& df2_duv,
 
 namespace {
 
+bool NeedsGradient(const at::Tensor& t) {
+  return t.requires_grad() && at::GradMode::is_enabled();
+}
+
 bool FusableOnCpu(const at::Tensor& t) {
-  return t.is_cpu() && t.scalar_type() == at::kFloat &&
-         !(t.requires_grad() && at::GradMode::is_enabled());
+  return t.is_cpu() && t.scalar_type() == at::kFloat && !NeedsGradient(t);
 }
 
 // ChainPoseJacobianTensorOps for CPU float tensors outside autograd, one pixel
@@ -87,8 +90,8 @@ at::Tensor ChainPoseJacobianCpu(const at::Tensor& df2_duv,
   const auto as = df2_duv.strides();
   const float* corr =
       correction.defined() ? correction.data_ptr<float>() : nullptr;
-  const auto cs =
-      correction.defined() ? correction.strides() : at::IntArrayRef(as);
+  const at::IntArrayRef cs =
+      correction.defined() ? correction.strides() : at::IntArrayRef();
   const float scale = static_cast<float>(correction_scale);
   const float* d = duv.data_ptr<float>();
   float* out = j.data_ptr<float>();
@@ -123,10 +126,9 @@ at::Tensor ChainPoseJacobian(const at::Tensor& df2_duv,
                              const at::Tensor& duv_ddelta,
                              const at::Tensor& correction,
                              double correction_scale) {
-  const bool fusable =
-      FusableOnCpu(df2_duv) && duv_ddelta.is_cpu() &&
-      !(duv_ddelta.requires_grad() && at::GradMode::is_enabled()) &&
-      (!correction.defined() || FusableOnCpu(correction));
+  const bool fusable = FusableOnCpu(df2_duv) && duv_ddelta.is_cpu() &&
+                       !NeedsGradient(duv_ddelta) &&
+                       (!correction.defined() || FusableOnCpu(correction));
   if (!fusable) {
     return internal::ChainPoseJacobianTensorOps(df2_duv, duv_ddelta, correction,
                                                 correction_scale);

@@ -82,12 +82,12 @@ ImageF DecodeLz4HalfDepth(const void* data, size_t size, int width, int height,
       << context << ": depth of " << height << " x " << width
       << " is too large";
   REGNET_CHECK(size > 0) << context << ": empty LZ4 block";
-  // A few spare bytes tell "decompresses to more than h*w*2" apart from
-  // corrupt.
-  std::vector<char> raw(expected + 16);
-  const int got =
-      LZ4_decompress_safe(static_cast<const char*>(data), raw.data(),
-                          static_cast<int>(size), static_cast<int>(raw.size()));
+  // Little-endian float16 (as on x86 and ARM), decompressed in place; a few
+  // spare bytes tell "decompresses to more than h*w*2" apart from corrupt.
+  std::vector<uint16_t> halves(expected / 2 + 8);
+  const int got = LZ4_decompress_safe(
+      static_cast<const char*>(data), reinterpret_cast<char*>(halves.data()),
+      static_cast<int>(size), static_cast<int>(2 * halves.size()));
   REGNET_CHECK(got >= 0) << context << ": corrupt LZ4 block of " << size
                          << " bytes (or it decompresses to more than h*w*2 = "
                          << expected << " bytes for extents " << height << " x "
@@ -96,11 +96,8 @@ ImageF DecodeLz4HalfDepth(const void* data, size_t size, int width, int height,
       << context << ": LZ4 block decompresses to " << got
       << " bytes, expected h*w*2 = " << expected << " for extents " << height
       << " x " << width;
-  // Little-endian float16, as on x86 and ARM.
-  std::vector<uint16_t> halves(static_cast<size_t>(width) * height);
-  std::memcpy(halves.data(), raw.data(), expected);
   ImageF depth(width, height, 1);
-  HalvesToDepth(halves.data(), halves.size(), depth.data());
+  HalvesToDepth(halves.data(), depth.size(), depth.data());
   return depth;
 }
 
